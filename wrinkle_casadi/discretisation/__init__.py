@@ -1,0 +1,1 @@
+"""Discretisation of the membrane and assembly of the symbolic problem (CasADi)."""

@@ -1,0 +1,254 @@
+"""The user-facing model object: a case built once, solved many times.
+
+>>> from wrinkle_casadi import Case, Load, Membrane
+>>> membrane = Membrane(Case(nodes=41, delta=1.2))
+>>> result = membrane.solve(Load("pressure", 0.3))
+>>> result.converged
+True
+
+:func:`solve` is the one-call shortcut.  The pipeline is one-way: the case builds a
+:class:`~wrinkle_casadi.discretisation.problem.Problem` (CasADi functions, once), the
+pre-stretched state is computed, a solver finds the equilibrium, and a NumPy-only
+:class:`~wrinkle_casadi.results.result.Result` is assembled.
+"""
+
+from __future__ import annotations
+
+import logging
+import platform
+import time
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from . import __version__
+from .case import Case, Load
+from .discretisation.prestretch import PrestretchedState, relaxed_prestretch
+from .discretisation.problem import Layout, Problem
+from .errors import ConvergenceError, InputError
+from .results.result import Result, stability_summary
+from .results.stability import count_negative_eigenvalues
+from .results.wrinkles import classify, wrinkled_intervals
+from .solvers.ipopt import ipopt_solve
+from .solvers.newton import newton_solve, step_to
+
+log = logging.getLogger(__name__)
+
+CONTROL_OF_LOAD = {"pressure": "pressure", "volume-ratio": "volume",
+                   "fluid-level": "fluid-level", "fluid-volume-ratio": "fluid-volume"}
+SOLVERS = ("newton", "ipopt")
+
+
+def versions() -> dict[str, str]:
+    return {"wrinkle_casadi": __version__, "casadi": ca.__version__, "numpy": np.__version__,
+            "python": platform.python_version()}
+
+
+def top_force(problem: Problem, nodes: np.ndarray, parameters: np.ndarray) -> float:
+    """Axial force on the top disk, ``dU/dz_N`` (from the last element's stress)."""
+    r, z = nodes[0::2], nodes[1::2]
+    dr, dz = r[-1] - r[-2], z[-1] - z[-2]
+    dZ = problem.element_lengths[-1]
+    l1 = np.hypot(dr, dz) / dZ
+    l2 = 0.5 * (r[-1] + r[-2])
+    l1s = np.full((1, problem.elements), 1.0)
+    l2s = np.full((1, problem.elements), 1.0)
+    l1s[0, -1], l2s[0, -1] = l1, l2
+    dw_dl1 = float(np.asarray(problem.stress_function(l1s, l2s, parameters)[1])[0, -1])
+    return float(2 * np.pi * problem.thickness[-1] * dw_dl1 * dz / (l1 * dZ))
+
+
+def prestretched_state(case: Case, problem: Problem) -> PrestretchedState:
+    """Stage 1 of MODEL section 6, followed by the zero-load equilibrium of the case energy."""
+    relaxed = relaxed_prestretch(problem)
+    if case.prestretch == "relaxed":
+        return relaxed
+    pre = Problem(case, Layout("prestretch", False), energy="standard")
+    undeformed = np.empty(2 * problem.grid.size)
+    undeformed[0::2], undeformed[1::2] = 1.0, problem.grid
+    length = case.aspect
+
+    def at(t: float) -> np.ndarray:
+        return pre.parameters(top_position=length * (1 + t * (case.delta - 1)))
+
+    try:
+        x, _ = step_to(pre, "pressure", undeformed[pre.free], at)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"standard pre-stretch to delta = {case.delta:g} failed: {exc}") from exc
+    nodes = np.asarray(pre.energy(x, at(1.0))[5]).ravel()
+    params = problem.parameters(bottom_radius=nodes[0], top_radius=nodes[-2])
+    if case.energy != "standard":  # re-equilibrate with the relaxed energy, same disks
+        fixed = Problem(case, Layout("inflation", False))
+        xin, _, _ = newton_solve(fixed, "pressure", nodes[fixed.free], params)
+        nodes[fixed.free] = xin
+    return PrestretchedState(nodes, top_force(problem, nodes, params), None, "standard")
+
+
+class Membrane:
+    """A case with its symbolic problem and pre-stretched state, ready to solve.
+
+    Parameters
+    ----------
+    case : Case
+        The membrane.
+    """
+
+    def __init__(self, case: Case):
+        if not isinstance(case, Case):
+            raise InputError(f"Membrane needs a Case, got {type(case).__name__}")
+        began = time.perf_counter()
+        self.case = case
+        self.problem = Problem(case)
+        self.prestretch = prestretched_state(case, self.problem)
+        force = 0.0
+        if case.end == "axial-force":
+            force = self.prestretch.force if case.axial_force is None else case.axial_force
+        self.axial_force = force
+        self.base_parameters = self.problem.parameters(
+            bottom_radius=self.prestretch.bottom_radius, top_radius=self.prestretch.top_radius,
+            top_position=self.prestretch.top_position, force=force)
+        self.build_seconds = time.perf_counter() - began
+
+    @property
+    def prestretch_volume(self) -> float:
+        return self.prestretch.volume
+
+    def parameters(self, **values: Any) -> np.ndarray:
+        """The base parameter vector of this membrane with some entries replaced."""
+        out = self.base_parameters.copy()
+        for name, value in values.items():
+            out[self.problem.parameter_layout[name]] = value
+        return out
+
+    def load_parameters(self, load: Load, fraction: float = 1.0) -> np.ndarray:
+        """Parameters with ``fraction`` of the way from the pre-stretched state to ``load``."""
+        vpre = self.prestretch_volume
+        if load.kind == "pressure":
+            return self.parameters(pressure=fraction * load.value)
+        if load.kind == "fluid-level":
+            return self.parameters(level=fraction * load.value)
+        if load.kind == "volume-ratio":
+            return self.parameters(volume=vpre * (1 + fraction * (load.value - 1)))
+        return self.parameters(fluid_volume=fraction * load.value * vpre)
+
+    def start(self, control: str) -> np.ndarray:
+        """Unknowns of ``control`` at the pre-stretched state."""
+        x = self.prestretch.nodes[self.problem.free]
+        if control in ("volume", "fluid-volume"):
+            return np.concatenate([x, [0.0]])
+        return x.copy()
+
+    def _level_guess(self, fluid_volume: float, y: np.ndarray) -> np.ndarray:
+        guess = y.copy()
+        level = fluid_volume / (np.pi * self.prestretch.bottom_radius**2)
+        guess[-1] = min(level, self.prestretch.top_position)
+        return guess
+
+    # ------------------------------------------------------------------ solving
+    def solve(self, load: Load, solver: str = "newton", options: dict | None = None) -> Result:
+        """Equilibrium under ``load`` by ``solver`` (``newton`` or ``ipopt``).
+
+        ``newton`` steps the load from the pre-stretched state, cutting steps on failure;
+        ``ipopt`` minimises the energy from the pre-stretched state.  Raises
+        :class:`ConvergenceError` if no equilibrium with a small residual is found.
+        """
+        if not isinstance(load, Load):
+            raise InputError(f"load must be a Load, got {type(load).__name__}")
+        load.check_against(self.case)
+        if solver not in SOLVERS:
+            raise InputError(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}")
+        control = CONTROL_OF_LOAD[load.kind]
+        began = time.perf_counter()
+        start = self.start(control)
+        target = self.load_parameters(load)
+        if solver == "newton":
+            first_guess = None
+            if control == "fluid-volume":
+                def first_guess(t: float, y: np.ndarray) -> np.ndarray:
+                    return self._level_guess(t * load.value * self.prestretch_volume, y)
+            try:
+                y, stats = step_to(self.problem, control, start, lambda t: self.load_parameters(load, t),
+                                   options=options, first_guess=first_guess)
+            except ConvergenceError as exc:
+                hint = " (above the limit pressure? try volume control)" if control == "pressure" else ""
+                raise ConvergenceError(f"no equilibrium at {load.kind} = {load.value:g}{hint}: {exc}") from exc
+            solver_stats = stats.to_dict()
+        else:
+            if control == "fluid-volume":
+                start = self._level_guess(load.value * self.prestretch_volume, start)
+            try:
+                y, solver_stats = ipopt_solve(self.problem, control, start, target, options)
+            except ConvergenceError as exc:
+                raise ConvergenceError(f"no minimum at {load.kind} = {load.value:g}: {exc}") from exc
+        solve_seconds = time.perf_counter() - began
+        result = self.result(control, y, target, solver, solver_stats, load)
+        result.timing.update(build_s=self.build_seconds, solve_s=solve_seconds)
+        return result
+
+    # ------------------------------------------------------------------ results
+    def effective_parameters(self, control: str, y: np.ndarray, parameters: np.ndarray) -> np.ndarray:
+        """Parameters with the unknown pressure or level of a volume control filled in."""
+        if control == "volume":
+            return self._with(parameters, pressure=y[-1])
+        if control == "fluid-volume":
+            return self._with(parameters, level=y[-1])
+        return parameters
+
+    def _with(self, parameters: np.ndarray, **values: float) -> np.ndarray:
+        out = np.array(parameters, dtype=float)
+        for name, value in values.items():
+            out[self.problem.parameter_layout[name]] = value
+        return out
+
+    def negative_eigenvalues(self, control: str, y: np.ndarray, parameters: np.ndarray) -> int:
+        """Negative eigenvalues of the Hessian (on the constraint's tangent space for volume control)."""
+        jac = self.problem.jacobian_function(control)(y, parameters)[0]
+        rows, cols = jac.sparsity().get_triplet()
+        count = count_negative_eigenvalues(jac.size1(), np.array(rows), np.array(cols), np.array(jac.nonzeros()))
+        return count - 1 if control in ("volume", "fluid-volume") else count
+
+    def result(self, control: str, y: np.ndarray, parameters: np.ndarray, solver: str = "newton",
+               solver_stats: dict | None = None, load: Load | None = None) -> Result:
+        """Assemble the NumPy :class:`Result` of the unknowns ``y``."""
+        began = time.perf_counter()
+        problem = self.problem
+        n = problem.size
+        effective = self.effective_parameters(control, y, parameters)
+        out = problem.energy(y[:n], effective)
+        potential, internal, volume, _, fluid_volume, nodes_v, l1, l2 = (np.asarray(o).ravel() for o in out)
+        r, z = nodes_v[0::2], nodes_v[1::2]
+        w, w1, w2 = (np.asarray(o).ravel() for o in problem.stress_function(l1[None, :], l2[None, :], effective))
+        h = problem.thickness
+        elements = {
+            "Z": problem.midpoints.copy(), "lambda1": l1, "lambda2": l2, "thickness": h.copy(),
+            "T1": h * w1 / l2, "T2": h * w2 / l1, "sigma1": l1 * w1, "sigma2": l2 * w2,
+            "state": classify(l1, l2),
+        }
+        fluid = self.case.fluid_density is not None
+        level = problem.parameter(effective, "level")
+        if control != "fluid-volume" and not fluid:
+            level_out, fluid_volume_out = None, None
+        else:
+            level_out, fluid_volume_out = level, float(fluid_volume[0])
+        residual = problem.residual_function(control)(y, parameters)
+        residual_norm = float(np.max(np.abs(np.asarray(residual)))) if n else 0.0
+        negative = self.negative_eigenvalues(control, y, parameters)
+        force = self.axial_force if self.case.end == "axial-force" else top_force(problem, nodes_v, effective)
+        result = Result(
+            case=self.case.to_dict(), loading=(load.to_dict() if load else {"kind": control}), solver=solver,
+            converged=True, nodes={"Z": problem.grid.copy(), "r": r, "z": z}, elements=elements,
+            pressure=problem.parameter(effective, "pressure"), volume=float(volume[0]),
+            prestretch_volume=self.prestretch_volume, fluid_level=level_out, fluid_volume=fluid_volume_out,
+            energy=float(internal[0]), axial_force=force, residual_norm=residual_norm,
+            wrinkled=wrinkled_intervals(l1, l2, problem.grid), stability=stability_summary(negative, control),
+            solver_stats=dict(solver_stats or {}), timing={}, versions=versions(),
+        )
+        result.solver_stats["potential"] = float(potential[0])
+        result.timing["result_s"] = time.perf_counter() - began
+        return result
+
+
+def solve(case: Case, load: Load, solver: str = "newton", options: dict | None = None) -> Result:
+    """Build ``case`` and solve it under ``load``: ``Membrane(case).solve(load, solver)``."""
+    return Membrane(case).solve(load, solver, options)

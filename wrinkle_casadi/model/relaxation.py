@@ -1,0 +1,125 @@
+r"""Tension-field relaxation of the membrane energy (Pipkin 1986, Steigmann 1990).
+
+The sign of the hoop Cauchy stress is the sign of ``l2^4 l1^2 - 1`` for every isotropic
+incompressible material, so the state of the membrane is read off the stretches alone.
+The first row that applies wins (ties on a boundary count as tense):
+
+========  ==================================  ==============
+state     condition                           energy ``W_R``
+========  ==================================  ==============
+tense     ``l2 >= l1^-1/2`` and ``l1 >= l2^-1/2``   ``W(l1, l2)``
+hoop      ``l1 > 1`` and ``l2 < l1^-1/2``       ``Wbar(l1)``
+merid.    ``l2 > 1`` and ``l1 < l2^-1/2``       ``Wbar(l2)``
+slack     otherwise                           ``0``
+========  ==================================  ==============
+
+``hoop`` means the hoop direction is compressed (wrinkles run along the meridian);
+``meridional`` means the meridian is compressed (wrinkles run around the hoop).
+
+Switching between the rows is assembled symbolically, either
+
+* ``exact``: nested ``if_else`` on the conditions (conditions written without roots,
+  ``l2^2 l1 >= 1`` and ``l1^2 l2 >= 1``), or
+* ``smooth``: every Heaviside function replaced by the quintic smooth step of half-width
+  ``eps`` (stretch units) in the indicators ``s2 = l2 - l1^-1/2``, ``s1 = l1 - l2^-1/2``,
+  ``l1 - 1`` and ``l2 - 1``.  The step is ``C^2`` and exactly 0 or 1 outside
+  ``|s| < eps``, so the energy is exact away from the boundaries and its Hessian is
+  continuous.
+
+``if_else`` evaluates every branch and reverse-mode differentiation multiplies the unused
+branch's derivative by zero, so ``0 * inf`` would leak NaN: every branch is evaluated at
+stretches replaced by 1 wherever that branch is not in use.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+
+from .material import Material, uniaxial_energy
+
+ENERGIES = ("relaxed", "standard")
+SWITCHES = ("exact", "smooth")
+
+
+def smooth_step(s: Any, width: Any) -> Any:
+    """Quintic ``C^2`` step: 0 for ``s <= -width``, 1 for ``s >= width``."""
+    t = ca.fmin(ca.fmax((s + width) / (2 * width), 0), 1)
+    return t**3 * (10 - 15 * t + 6 * t**2)
+
+
+def _guard(active: Any, stretch: Any) -> Any:
+    """``stretch`` where ``active`` holds, 1 elsewhere (keeps unused branches finite)."""
+    return ca.if_else(active, stretch, 1)
+
+
+def relaxed_energy(
+    material: Material,
+    l1: Any,
+    l2: Any,
+    parameters: tuple[Any, ...],
+    switching: str = "exact",
+    width: Any = None,
+) -> Any:
+    """Relaxed energy ``W_R(l1, l2)`` as a CasADi expression.
+
+    Parameters
+    ----------
+    material : Material
+        The material law ``W``.
+    l1, l2 : casadi.SX
+        Meridional and hoop stretches.
+    parameters : tuple
+        The material parameters (symbols or numbers), as in ``material.parameter_names``.
+    switching : {"exact", "smooth"}
+        How the state boundaries are switched.
+    width : casadi.SX or float, optional
+        Half-width ``eps > 0`` of the smooth step (stretch units); only for ``smooth``.
+    """
+    energy = material.strain_energy
+
+    def wbar(stretch: Any) -> Any:
+        return uniaxial_energy(material, stretch, *parameters)
+
+    if switching == "exact":
+        tense = ca.logic_and(l2 * l2 * l1 >= 1, l1 * l1 * l2 >= 1)
+        hoop = ca.logic_and(l1 > 1, l2 * l2 * l1 < 1)
+        meridional = ca.logic_and(l2 > 1, l1 * l1 * l2 < 1)
+        w_tense = energy(_guard(tense, l1), _guard(tense, l2), *parameters)
+        w_hoop = wbar(_guard(hoop, l1))
+        w_meridional = wbar(_guard(meridional, l2))
+        return ca.if_else(tense, w_tense, ca.if_else(hoop, w_hoop, ca.if_else(meridional, w_meridional, 0)))
+    if switching == "smooth":
+        if width is None:
+            raise ValueError("smooth switching needs a width")
+        positive = ca.logic_and(l1 > 0, l2 > 0)
+        l1p, l2p = _guard(positive, l1), _guard(positive, l2)
+        s2 = l2p - l1p**-0.5
+        s1 = l1p - l2p**-0.5
+        weight_tense = smooth_step(s2, width) * smooth_step(s1, width)
+        weight_hoop = smooth_step(l1 - 1, width) * smooth_step(-s2, width)
+        weight_meridional = smooth_step(l2 - 1, width) * smooth_step(-s1, width)
+        w_tense = energy(_guard(weight_tense > 0, l1), _guard(weight_tense > 0, l2), *parameters)
+        w_hoop = wbar(_guard(weight_hoop > 0, l1))
+        w_meridional = wbar(_guard(weight_meridional > 0, l2))
+        wrinkled = weight_hoop * w_hoop + (1 - weight_hoop) * weight_meridional * w_meridional
+        return weight_tense * w_tense + (1 - weight_tense) * wrinkled
+    raise ValueError(f"switching must be one of {SWITCHES}, got {switching!r}")
+
+
+def membrane_energy(
+    material: Material,
+    l1: Any,
+    l2: Any,
+    parameters: tuple[Any, ...],
+    energy: str = "relaxed",
+    switching: str = "exact",
+    width: Any = None,
+) -> Any:
+    """``W_R`` for ``energy="relaxed"``, the plain ``W`` for ``energy="standard"``."""
+    if energy == "standard":
+        return material.strain_energy(l1, l2, *parameters)
+    if energy == "relaxed":
+        return relaxed_energy(material, l1, l2, parameters, switching, width)
+    raise ValueError(f"energy must be one of {ENERGIES}, got {energy!r}")

@@ -1,0 +1,107 @@
+"""Equilibria by energy minimisation with Ipopt (exact sparse Hessian of the Lagrangian).
+
+==================  ============================  ==========================  ============
+control             variables                     objective                   constraint
+==================  ============================  ==========================  ============
+``pressure``        ``x``                         ``Pi(x)``                   none
+``fluid-level``     ``x``                         ``Pi(x)``                   none
+``volume``          ``x``                         ``U - F z_N``               ``V = V*``
+``fluid-volume``    ``x, zw``                     ``U - F z_N + G(x, zw)``    ``Vf = Vf*``
+==================  ============================  ==========================  ============
+
+``G = rho (zw Vf - Fl)`` is the gravitational potential of the fluid below the surface
+(exact for the discrete fluid terms when ``z`` increases along the meridian).  Under
+volume control the pressure is minus the multiplier of ``V = V*``; under fluid-volume
+control the level is a variable.  The answer is returned as the unknowns ``y`` of the
+matching Newton control, so its residual is checked by the same function.
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from ..discretisation.problem import Problem
+from ..errors import ConvergenceError
+from .newton import residual_norm
+
+# Ipopt stops with a tiny search direction when the tolerance is below what the
+# floating-point energy can resolve; the equilibrium residual checked below decides.
+ACCEPTED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Search_Direction_Becomes_Too_Small")
+IPOPT_DEFAULTS = {"tolerance": 1e-8, "ipopt.tol": 1e-13, "ipopt.max_iter": 300}
+
+
+def nlp_solver(problem: Problem, control: str, options: dict | None = None) -> ca.Function:
+    """The cached Ipopt solver of a control."""
+    opts = {**IPOPT_DEFAULTS, **(options or {})}
+    ipopt_opts = {k: v for k, v in opts.items() if k.startswith("ipopt.")}
+    key = ("ipopt", control, tuple(sorted(ipopt_opts.items())))
+    if key in problem.cache:
+        return problem.cache[key]
+    x = ca.MX.sym("x", problem.size)
+    params = ca.MX.sym("parameters", problem.parameter_size)
+    lay = problem.parameter_layout
+    force, density = params[lay["force"]], params[lay["density"]]
+    if control in ("pressure", "fluid-level"):
+        variables = x
+        objective = problem.energy(x, params)[0]
+        constraint = ca.MX(0, 1)
+    elif control == "volume":
+        variables = x
+        _, internal, volume, *_ , nodes, _, _ = problem.energy(x, params)
+        objective = internal - force * nodes[-1]
+        constraint = volume - params[lay["volume"]]
+    elif control == "fluid-volume":
+        zw = ca.MX.sym("zw")
+        variables = ca.vertcat(x, zw)
+        with_level = ca.vertcat(params[: lay["level"].start], zw, params[lay["level"].stop :])
+        _, internal, _, fluid_work, fluid_volume, nodes, _, _ = problem.energy(x, with_level)
+        objective = internal - force * nodes[-1] + density * (zw * fluid_volume - fluid_work)
+        constraint = fluid_volume - params[lay["fluid_volume"]]
+    else:
+        raise ValueError(f"unknown control {control!r}")
+    solver = ca.nlpsol(
+        f"ipopt_{control.replace('-', '_')}", "ipopt",
+        {"x": variables, "p": params, "f": objective, "g": constraint},
+        {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", **ipopt_opts},
+    )
+    problem.cache[key] = solver
+    return solver
+
+
+def ipopt_solve(problem: Problem, control: str, start: np.ndarray, parameters: np.ndarray,
+                options: dict | None = None) -> tuple[np.ndarray, dict]:
+    """Minimise from ``start`` (the unknowns ``y`` of ``control``); returns ``(y, stats)``.
+
+    Raises :class:`ConvergenceError` if Ipopt fails or the equilibrium residual of the
+    answer is above ``options["tolerance"]``.
+    """
+    opts = {**IPOPT_DEFAULTS, **(options or {})}
+    solver = nlp_solver(problem, control, opts)
+    n = problem.size
+    start = np.asarray(start, dtype=float)
+    x0 = start[: n + 1] if control == "fluid-volume" else start[:n]
+    bounds = {"lbg": 0.0, "ubg": 0.0} if control in ("volume", "fluid-volume") else {}
+    began = time.perf_counter()
+    try:
+        sol = solver(x0=x0, p=parameters, **bounds)
+    except RuntimeError as exc:
+        raise ConvergenceError(f"Ipopt failed in CasADi: {str(exc).splitlines()[-1]}") from exc
+    seconds = time.perf_counter() - began
+    st = solver.stats()
+    variables = np.asarray(sol["x"]).ravel()
+    if control == "volume":
+        y = np.concatenate([variables, [-float(sol["lam_g"])]])
+    else:
+        y = variables
+    stats = {"solver": "ipopt", "iterations": int(st.get("iter_count", -1)),
+             "return_status": st.get("return_status"), "seconds": seconds}
+    if not st.get("success", False) and st.get("return_status") not in ACCEPTED:
+        raise ConvergenceError(f"Ipopt did not converge: {st.get('return_status')} after {stats['iterations']} iterations")
+    norm = residual_norm(problem, control, y, parameters)
+    if not np.isfinite(norm) or norm > opts["tolerance"]:
+        raise ConvergenceError(f"Ipopt's answer has equilibrium residual {norm:.2e} > tolerance {opts['tolerance']:.0e}")
+    stats["residual_norm"] = norm
+    return y, stats

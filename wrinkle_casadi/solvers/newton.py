@@ -1,0 +1,134 @@
+"""Newton solves of the equilibrium equations with a CasADi ``rootfinder``.
+
+The rootfinder is built once per (problem, control, options) and called with the
+parameter vector, so nothing is rebuilt between load steps.  Its Jacobian is the exact
+sparse Hessian of :meth:`Problem.jacobian_function`; the linear systems are solved by
+CSparse.  The rootfinder may report success on a tiny step without a small residual, so
+every solve is judged by the residual norm computed here.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+
+from ..discretisation.problem import Problem
+from ..errors import ConvergenceError
+
+log = logging.getLogger(__name__)
+
+NEWTON_DEFAULTS = {"tolerance": 1e-10, "max_iter": 30, "linear_solver": "csparse"}
+
+
+@dataclass
+class NewtonStats:
+    """Counters of one stepped solve."""
+
+    steps: int = 0
+    failed_steps: int = 0
+    iterations: int = 0
+    seconds: float = 0.0
+    history: list[float] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"solver": "newton", "steps": self.steps, "failed_steps": self.failed_steps,
+                "iterations": self.iterations, "seconds": self.seconds}
+
+
+def rootfinder(problem: Problem, control: str, options: dict | None = None) -> ca.Function:
+    """The cached CasADi rootfinder of a control: ``solve(y0, parameters) -> y``."""
+    opts = {**NEWTON_DEFAULTS, **(options or {})}
+    key = ("rootfinder", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
+    cache = problem.cache
+    if key not in cache:
+        residual = problem.residual_function(control)
+        cache[key] = ca.rootfinder(
+            f"newton_{control.replace('-', '_')}", "newton", residual,
+            {"jacobian_function": problem.jacobian_function(control),
+             "linear_solver": opts["linear_solver"], "abstol": 0.1 * opts["tolerance"],
+             "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False},
+        )
+    return cache[key]
+
+
+def residual_norm(problem: Problem, control: str, y: np.ndarray, parameters: np.ndarray) -> float:
+    """Infinity norm of the residual (NaN if it is not finite)."""
+    r = np.asarray(problem.residual_function(control)(y, parameters)).ravel()
+    return float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else float("nan")
+
+
+def newton_solve(problem: Problem, control: str, start: np.ndarray, parameters: np.ndarray,
+                 options: dict | None = None) -> tuple[np.ndarray, int, float]:
+    """One Newton solve from ``start``; returns ``(y, iterations, residual norm)``.
+
+    Raises :class:`ConvergenceError` if the residual norm is above the tolerance or not
+    finite, whatever the rootfinder reported.
+    """
+    opts = {**NEWTON_DEFAULTS, **(options or {})}
+    solver = rootfinder(problem, control, opts)
+    try:
+        y = np.asarray(solver(start, parameters)).ravel()
+    except RuntimeError as exc:  # evaluation errors inside CasADi
+        raise ConvergenceError(f"Newton failed in CasADi: {str(exc).splitlines()[-1]}") from exc
+    iterations = int(solver.stats().get("iter_count", 0))
+    norm = residual_norm(problem, control, y, parameters)
+    if not np.isfinite(norm) or not np.all(np.isfinite(y)):
+        raise ConvergenceError("Newton produced a non-finite residual or state")
+    if norm > opts["tolerance"]:
+        raise ConvergenceError(f"Newton stopped with residual {norm:.2e} > tolerance {opts['tolerance']:.0e} "
+                               f"after {iterations} iterations")
+    return y, iterations, norm
+
+
+def step_to(problem: Problem, control: str, start: np.ndarray,
+            parameters_at: Callable[[float], np.ndarray], *, first_step: float = 0.25,
+            min_step: float = 1e-6, options: dict | None = None,
+            first_guess: Callable[[float, np.ndarray], np.ndarray] | None = None,
+            ) -> tuple[np.ndarray, NewtonStats]:
+    """Newton load stepping in ``t`` from 0 (``start`` is the solution there) to 1.
+
+    ``parameters_at(t)`` gives the parameter vector at ``t``.  Steps grow by 1.5 after an
+    easy step (at most 4 iterations) and are halved on failure, down to ``min_step``.
+    The predictor extrapolates the last two solutions linearly; ``first_guess(t, y)``
+    may replace it for the first step.
+    """
+    stats = NewtonStats()
+    began = time.perf_counter()
+    t, y = 0.0, np.array(start, dtype=float)
+    previous: tuple[float, np.ndarray] | None = None
+    step = min(first_step, 1.0)
+    while t < 1.0:
+        target = min(1.0, t + step)
+        if previous is not None:
+            t_prev, y_prev = previous
+            guess = y + (y - y_prev) * (target - t) / (t - t_prev)
+        elif first_guess is not None:
+            guess = first_guess(target, y)
+        else:
+            guess = y
+        try:
+            y_new, iterations, norm = newton_solve(problem, control, guess, parameters_at(target), options)
+        except ConvergenceError as exc:
+            stats.failed_steps += 1
+            step *= 0.5
+            log.debug("step to t=%.6g failed (%s); step cut to %.3g", target, exc, step)
+            if step < min_step:
+                stats.seconds = time.perf_counter() - began
+                raise ConvergenceError(
+                    f"load stepping stalled at {t:.6g} of the way to the target "
+                    f"(step below {min_step:g}): {exc}") from exc
+            continue
+        previous = (t, y)
+        t, y = target, y_new
+        stats.steps += 1
+        stats.iterations += iterations
+        stats.history.append(norm)
+        if iterations <= 4:
+            step *= 1.5
+    stats.seconds = time.perf_counter() - began
+    return y, stats
