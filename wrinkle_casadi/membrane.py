@@ -237,7 +237,9 @@ class Membrane:
         force = self.axial_force if self.case.end == "axial-force" else top_force(problem, nodes_v, effective)
         result = Result(
             case=self.case.to_dict(), loading=(load.to_dict() if load else {"kind": control}), solver=solver,
-            converged=True, nodes={"Z": problem.grid.copy(), "r": r, "z": z}, elements=elements,
+            converged=True, elements=elements,
+            nodes={"Z": problem.grid.copy(), "r": r, "z": z, "r_prestretch": self.prestretch.nodes[0::2].copy(),
+                   "z_prestretch": self.prestretch.nodes[1::2].copy()},
             pressure=problem.parameter(effective, "pressure"), volume=float(volume[0]),
             prestretch_volume=self.prestretch_volume, fluid_level=level_out, fluid_volume=fluid_volume_out,
             energy=float(internal[0]), axial_force=force, residual_norm=residual_norm,

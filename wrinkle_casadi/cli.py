@@ -1,0 +1,191 @@
+"""Command-line interface: ``wrinkle-casadi solve ...``.
+
+Bad input prints one line ``wrinkle-casadi: error: ...`` and exits with status 2; a
+solver that finds no equilibrium exits with status 1.  ``--debug`` shows tracebacks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import sys
+from typing import Any, Sequence
+
+from . import __version__
+from .config import CASE_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key, read_case_file
+from .errors import ConvergenceError, InputError, WrinkleError
+
+PROG = "wrinkle-casadi"
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit status 2)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise InputError(message)
+
+
+def _integer(name: str):
+    def parse(text: str) -> int:
+        try:
+            return int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer >= 5 (at least 4 elements), got {text!r}") from None
+    parse.__name__ = name
+    return parse
+
+
+def _add_case_options(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("case (defaults: MODEL section 1)")
+    g.add_argument("--case", metavar="FILE.toml", help="case file with the same keys as these options; flags override it")
+    g.add_argument("--aspect", type=float, help="L = L0/A0, undeformed length over radius (default 8)")
+    g.add_argument("--alpha", type=float, help="Mooney-Rivlin ratio C2/C1 >= 0; 0 is neo-Hookean (default 0.1)")
+    g.add_argument("--delta", type=float, help="axial pre-stretch >= 1 (default 1)")
+    g.add_argument("--M", type=float, help="linear thickness h = M + 2(1-M) Z/L, 0 < M < 2 (default 1, uniform)")
+    g.add_argument("--thickness-file", metavar="CSV", help="thickness table of 'Z/L, h' rows (rescaled to mean 1)")
+    g.add_argument("--nodes", type=_integer("nodes"), help="number of mesh nodes, N+1 for N >= 4 elements (default 101)")
+    g.add_argument("--energy", choices=("relaxed", "standard"), help="relaxed (tension field) or standard energy")
+    g.add_argument("--switch", choices=("exact", "smooth"), help="state switching of the relaxed energy (default exact)")
+    g.add_argument("--smooth-width", type=float, help="half-width of the smooth switch, stretch units (default 0.01)")
+    g.add_argument("--prestretch", choices=("relaxed", "standard"), help="how the pre-stretched state is computed")
+    g.add_argument("--end", choices=("fixed", "axial-force"), help="top end fixed or free under a dead axial force")
+    g.add_argument("--axial-force", type=float, help="dead axial force (default: the pre-stretch force; 0 = closed free end)")
+    g.add_argument("--fluid-density", type=float, help="fluid weight rho g A0^2/(C1 H0) > 0, for fluid loads")
+    loads = parser.add_argument_group("load (exactly one)")
+    loads.add_argument("--pressure", type=float, help="gas pressure P A0/(C1 H0)")
+    loads.add_argument("--volume-ratio", type=float, help="gas volume over the pre-stretched volume")
+    loads.add_argument("--fluid-level", type=float, help="fluid surface height above the bottom end, z/A0")
+    loads.add_argument("--fluid-volume-ratio", type=float, help="fluid volume over the pre-stretched volume")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, description="Wrinkling of pre-stretched cylindrical membranes (tension field theory).")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    solve = sub.add_parser("solve", help="one equilibrium by Newton or Ipopt",
+                           description="Compute one equilibrium of the membrane under one load.")
+    _add_case_options(solve)
+    run = solve.add_argument_group("run")
+    run.add_argument("--solver", choices=("newton", "ipopt"), help="Newton load stepping (default) or Ipopt minimisation")
+    run.add_argument("--out", metavar="FILE.npz", help="write the result (.npz with JSON metadata)")
+    run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
+    run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
+    run.add_argument("--profile", action="store_true", help="with --json: add the node and element fields")
+    run.add_argument("--debug", action="store_true", help="show tracebacks")
+    return parser
+
+
+def merged_options(args: argparse.Namespace) -> dict[str, Any]:
+    """Defaults < case file < flags."""
+    options: dict[str, Any] = {}
+    if args.case:
+        options.update(read_case_file(args.case))
+    for key in CASE_KEYS + LOAD_KEYS + ("solver",):
+        value = getattr(args, key, None)
+        if value is not None:
+            options[key] = value
+    check_keys({normalise_key(k): v for k, v in options.items()}, "options")
+    if any(options.get(k) is not None for k in LOAD_KEYS) and args.case:
+        given_flags = [k for k in LOAD_KEYS if getattr(args, k, None) is not None]
+        if given_flags:  # a load flag replaces the file's load
+            file_loads = [k for k in LOAD_KEYS if k not in given_flags]
+            for k in file_loads:
+                options.pop(k, None)
+    return options
+
+
+def _check_writable(path: str | None, force: bool, flag: str) -> None:
+    if path is None:
+        return
+    folder = os.path.dirname(os.path.abspath(path)) or "."
+    if not os.path.isdir(folder):
+        try:
+            os.makedirs(folder, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"{flag} folder {folder!r} cannot be created: {exc.strerror}") from None
+    if not os.access(folder, os.W_OK):
+        raise InputError(f"{flag} folder {folder!r} is not writable")
+    if flag == "--out" and os.path.exists(path if path.endswith(".npz") else path + ".npz") and not force:
+        raise InputError(f"--out file {path!r} exists; add --force to overwrite it")
+
+
+def _text_summary(result: Any) -> str:
+    lines = [
+        f"converged      {result.converged} ({result.solver}, residual {result.residual_norm:.2e})",
+        f"pressure       {result.pressure:.6g}",
+        f"volume ratio   {result.volume_ratio:.6g}  (V = {result.volume:.6g}, Vpre = {result.prestretch_volume:.6g})",
+    ]
+    if result.fluid_level is not None:
+        lines.append(f"fluid level    {result.fluid_level:.6g}  (Vf/Vpre = {result.fluid_volume_ratio:.6g})")
+    lines += [
+        f"top position   {result.top_position:.6g}   end radii {result.end_radii[0]:.6g}, {result.end_radii[1]:.6g}",
+        f"max radius     {result.max_radius:.6g}",
+        "wrinkled Z/L   " + (", ".join(f"{w['kind']} [{w['start']:.4f}, {w['end']:.4f}]" for w in result.wrinkled) or "none"),
+        f"stability      {result.stability['negative_eigenvalues']} negative eigenvalues "
+        f"({'stable' if result.stability['stable'] else 'unstable'}; axisymmetric only)",
+    ]
+    return "\n".join(lines)
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    options = merged_options(args)
+    case, notes = build_case(options)
+    load = build_load(options)
+    load.check_against(case)
+    solver = options.get("solver", "newton")
+    if solver not in ("newton", "ipopt"):
+        raise InputError(f"solver must be newton or ipopt, got {solver!r}")
+    _check_writable(args.out, args.force, "--out")
+    _check_writable(args.plot, True, "--plot")
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
+    from .membrane import solve
+
+    result = solve(case, load, solver)
+    if args.out:
+        result.save(args.out, overwrite=True)
+    if args.plot:
+        from .plotting import plot_profile
+
+        plot_profile(result, args.plot)
+    if args.json:
+        print(json.dumps(result.summary(profile=args.profile), indent=1))
+    else:
+        print(_text_summary(result))
+        for path in (args.out, args.plot):
+            if path:
+                print(f"wrote          {path}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    logging.basicConfig(level=logging.DEBUG if debug else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 2
+        return {"solve": cmd_solve}[args.command](args)
+    except ConvergenceError as exc:
+        if debug:
+            raise
+        print(f"{PROG}: no equilibrium: {exc}", file=sys.stderr)
+        return 1
+    except WrinkleError as exc:
+        if debug:
+            raise
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

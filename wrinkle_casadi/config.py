@@ -1,0 +1,105 @@
+"""Case options from the command line and TOML case files, merged and validated.
+
+The keys of a case file are the long options of ``wrinkle-casadi solve`` with ``_`` or
+``-`` (``fluid_level = 8`` or ``fluid-level = 8``).  Command-line flags override the
+file; both override the defaults of MODEL section 1.  Unknown keys are rejected with a
+suggestion.
+"""
+
+from __future__ import annotations
+
+import difflib
+import tomllib
+from typing import Any
+
+from .case import Case, Load
+from .errors import InputError
+from .model.material import MooneyRivlin
+from .model.thickness import LinearThickness, UniformThickness, read_thickness_csv
+
+CASE_KEYS = ("aspect", "alpha", "delta", "M", "thickness_file", "nodes", "energy", "switch", "smooth_width",
+             "prestretch", "end", "axial_force", "fluid_density")
+LOAD_KEYS = ("pressure", "volume_ratio", "fluid_level", "fluid_volume_ratio")
+RUN_KEYS = ("solver",)
+KNOWN_KEYS = CASE_KEYS + LOAD_KEYS + RUN_KEYS
+
+
+def normalise_key(key: str) -> str:
+    return key.replace("-", "_")
+
+
+def check_keys(options: dict[str, Any], where: str) -> None:
+    for key in options:
+        if key not in KNOWN_KEYS:
+            close = difflib.get_close_matches(key, KNOWN_KEYS, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; allowed: {', '.join(KNOWN_KEYS)}"
+            raise InputError(f"unknown key {key!r} in {where}{hint}")
+
+
+def read_case_file(path: str) -> dict[str, Any]:
+    """Options from a TOML case file (keys normalised, unknown keys rejected)."""
+    try:
+        with open(path, "rb") as handle:
+            data = tomllib.load(handle)
+    except FileNotFoundError:
+        raise InputError(f"case file {path!r} does not exist") from None
+    except OSError as exc:
+        raise InputError(f"case file {path!r} cannot be read: {exc.strerror}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"case file {path!r} is not valid TOML: {exc}") from None
+    options = {normalise_key(k): v for k, v in data.items()}
+    check_keys(options, f"case file {path!r}")
+    for key, value in options.items():
+        if isinstance(value, (dict, list)):
+            raise InputError(f"key {key!r} in case file {path!r} must be a single value, got {value!r}")
+    return options
+
+
+def _number(options: dict[str, Any], key: str) -> Any:
+    value = options[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"{key} must be a number, got {value!r}")
+    return value
+
+
+def build_case(options: dict[str, Any]) -> tuple[Case, list[str]]:
+    """A :class:`Case` from merged options; also returns notes for the user."""
+    notes: list[str] = []
+    for key in ("aspect", "alpha", "delta", "M", "smooth_width", "axial_force", "fluid_density"):
+        if options.get(key) is not None:
+            _number(options, key)
+    if options.get("M") is not None and options.get("thickness_file") is not None:
+        raise InputError("give either M (linear thickness) or thickness_file, not both")
+    if options.get("thickness_file") is not None:
+        thickness = read_thickness_csv(str(options["thickness_file"]))
+        if thickness.scale != 1.0:
+            notes.append(f"thickness table rescaled by {thickness.scale:.6g} to mean 1")
+    elif options.get("M") is not None:
+        thickness = LinearThickness(options["M"])
+    else:
+        thickness = UniformThickness()
+    fields: dict[str, Any] = {"thickness": thickness}
+    if options.get("alpha") is not None:
+        fields["material"] = MooneyRivlin(options["alpha"])
+    renames = {"switch": "switching"}
+    for key in ("aspect", "delta", "nodes", "energy", "switch", "smooth_width", "prestretch", "end",
+                "axial_force", "fluid_density"):
+        if options.get(key) is not None:
+            fields[renames.get(key, key)] = options[key]
+    nodes = fields.get("nodes")
+    if nodes is not None and (isinstance(nodes, bool) or not isinstance(nodes, int)):
+        if not (isinstance(nodes, float) and nodes.is_integer()):
+            raise InputError(f"nodes must be an integer >= 5 (at least 4 elements), got {nodes!r}")
+    return Case(**fields), notes
+
+
+def build_load(options: dict[str, Any]) -> Load:
+    """The one load among ``pressure, volume_ratio, fluid_level, fluid_volume_ratio``."""
+    given = [k for k in LOAD_KEYS if options.get(k) is not None]
+    flags = ", ".join("--" + k.replace("_", "-") for k in LOAD_KEYS)
+    if not given:
+        raise InputError(f"no load given: give exactly one of {flags}")
+    if len(given) > 1:
+        raise InputError(f"two loads given ({', '.join(given)}): give exactly one of {flags}")
+    key = given[0]
+    return Load(key.replace("_", "-"), _number(options, key))

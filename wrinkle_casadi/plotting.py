@@ -1,0 +1,84 @@
+"""Figures of results (Matplotlib, Agg backend; NumPy results only, never CasADi).
+
+The deformed meridian is drawn to scale in the ``(r, z)`` plane, mirrored about the axis,
+with the wrinkled elements coloured by kind and the fluid surface shaded.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .results.result import Result  # noqa: E402
+from .results.wrinkles import HOOP, MERIDIONAL, SLACK  # noqa: E402
+
+KIND_STYLE = {HOOP: ("tab:red", "hoop-wrinkled (wrinkles along the meridian)"),
+              MERIDIONAL: ("tab:blue", "meridian-wrinkled (wrinkles around the hoop)"),
+              SLACK: ("tab:gray", "slack")}
+
+
+def plot_profile(result: Result, path: str, title: str | None = None) -> str:
+    """Deformed meridian (to scale) and stretches along ``Z/L``; writes ``path`` (PNG)."""
+    nodes, el = result.nodes, result.elements
+    r, z = nodes["r"], nodes["z"]
+    length = result.case["aspect"]
+    s = el["Z"] / length
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 5.6), gridspec_kw={"width_ratios": [1, 1.6]})
+    if "r_prestretch" in nodes:
+        for sign in (1, -1):
+            ax.plot(sign * nodes["r_prestretch"], nodes["z_prestretch"], "k--", lw=0.8,
+                    label="pre-stretched" if sign == 1 else None)
+    if result.fluid_level is not None and result.fluid_level > 0:
+        below = z <= result.fluid_level
+        level = min(result.fluid_level, z[-1])
+        zz = np.concatenate([z[below], [level]])
+        rr = np.concatenate([r[below], [np.interp(level, z, r)]])
+        ax.fill_betweenx(zz, -rr, rr, color="tab:cyan", alpha=0.25, lw=0, label=f"fluid, $z_w$ = {result.fluid_level:.3g}")
+    for sign in (1, -1):
+        ax.plot(sign * r, z, color="k", lw=1.6, label="deformed" if sign == 1 else None)
+    state = el["state"]
+    for code, (colour, label) in KIND_STYLE.items():
+        picked = np.flatnonzero(state == code)
+        for k, e in enumerate(picked):
+            for sign in (1, -1):
+                ax.plot(sign * r[e : e + 2], z[e : e + 2], color=colour, lw=4, solid_capstyle="butt",
+                        label=label if (k == 0 and sign == 1) else None)
+    ax.plot([-r[0], r[0]], [z[0], z[0]], "k-", lw=3)
+    ax.plot([-r[-1], r[-1]], [z[-1], z[-1]], "k-", lw=3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("radius $r/A_0$")
+    ax.set_ylabel("height $z/A_0$")
+    ax.set_title("meridian (to scale)")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=7, frameon=False)
+
+    bx.plot(s, el["lambda1"], label=r"meridional stretch $\lambda_1$")
+    bx.plot(s, el["lambda2"], label=r"hoop stretch $\lambda_2 = r$")
+    bx.plot(s, el["lambda1"] ** -0.5, "k:", label=r"natural width $\lambda_1^{-1/2}$")
+    for w in result.wrinkled:
+        colour = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}[w["kind"]]
+        bx.axvspan(w["start"], w["end"], color=colour, alpha=0.15)
+    bx.set_xlim(0, 1)
+    bx.set_xlabel("undeformed position $Z/L$")
+    bx.set_ylabel("stretch")
+    bx.legend(fontsize=8)
+    bx.grid(alpha=0.3)
+    bands = ", ".join(f"{w['kind']} [{w['start']:.3f}, {w['end']:.3f}]" for w in result.wrinkled) or "none"
+    bx.set_title(f"wrinkled (Z/L): {bands}", fontsize=9)
+    thickness = result.case["thickness"]
+    shape = f"M = {thickness['M']:g}" if thickness.get("kind") == "linear" else f"thickness {thickness.get('kind')}"
+    if result.fluid_level is not None:
+        load = (f"fluid level $z_w$ = {result.fluid_level:.4g}, $V_f/V_{{pre}}$ = {result.fluid_volume_ratio:.4g}, "
+                f"$\\rho$ = {result.case['fluid_density']:g}")
+    else:
+        load = f"p = {result.pressure:.4g}, $V/V_{{pre}}$ = {result.volume_ratio:.4g}"
+    stable = "stable" if result.stability["stable"] else f"unstable ({result.stability['negative_eigenvalues']} neg. eig.)"
+    head = title or (f"L = {length:g}, {shape}, $\\delta$ = {result.case['delta']:g}; {load}; "
+                     f"axisymmetric: {stable}")
+    fig.suptitle(head, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
