@@ -23,7 +23,7 @@ from typing import Any
 
 from .errors import InputError, check_finite
 from .model.material import Material, MooneyRivlin, material_from_dict
-from .model.relaxation import ENERGIES, SWITCHES
+from .model.names import ENERGIES, SWITCHES
 from .model.thickness import Thickness, UniformThickness, thickness_from_dict
 
 PRESTRETCH_MODES = ("relaxed", "standard")

@@ -39,8 +39,7 @@ import casadi as ca
 
 from .material import Material, uniaxial_energy
 
-ENERGIES = ("relaxed", "standard")
-SWITCHES = ("exact", "smooth")
+from .names import ENERGIES, SWITCHES  # noqa: E402
 
 
 def smooth_step(s: Any, width: Any) -> Any:

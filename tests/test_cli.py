@@ -1,0 +1,153 @@
+"""The command line driven as a user would: real runs, JSON output, case files, bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.cli import main
+
+JSON_KEYS = {"converged", "pressure", "volume", "volume_ratio", "prestretch_volume", "fluid_level",
+             "fluid_volume_ratio", "energy", "residual_norm", "end_radii", "top_position", "max_radius",
+             "wrinkled", "stability", "case", "timing"}
+
+
+def run_json(capsys, *argv):
+    assert main(["solve", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_solve_json_has_the_documented_keys(capsys):
+    out = run_json(capsys, "--M", "0.5", "--delta", "1.5", "--fluid-density", "0.2", "--fluid-level", "6",
+                   "--nodes", "41")
+    assert JSON_KEYS <= set(out)
+    assert out["converged"] is True
+    assert out["residual_norm"] < 1e-9
+    assert out["fluid_level"] == 6.0
+    assert out["case"]["thickness"] == {"kind": "linear", "M": 0.5}
+    assert out["wrinkled"] and out["wrinkled"][0]["kind"] == "hoop" and out["wrinkled"][0]["end"] == 1.0
+    assert set(out["stability"]) >= {"negative_eigenvalues", "stable", "control"}
+    assert "nodes" not in out
+
+
+def test_cli_agrees_with_the_api(capsys):
+    out = run_json(capsys, "--delta", "1.2", "--pressure", "0.4", "--nodes", "31", "--alpha", "0.2", "--aspect", "6")
+    result = w.solve(w.Case(aspect=6, delta=1.2, nodes=31, material=w.MooneyRivlin(0.2)), w.Load("pressure", 0.4))
+    assert out["volume"] == pytest.approx(result.volume, rel=1e-12)
+    assert out["case"]["material"]["alpha"] == 0.2
+
+
+def test_profile_adds_fields(capsys):
+    out = run_json(capsys, "--delta", "1.2", "--pressure", "0.2", "--nodes", "21", "--profile")
+    assert len(out["nodes"]["r"]) == 21 and len(out["elements"]["lambda1"]) == 20
+
+
+def test_ipopt_from_the_cli(capsys):
+    a = run_json(capsys, "--delta", "1.2", "--volume-ratio", "1.3", "--nodes", "21")
+    b = run_json(capsys, "--delta", "1.2", "--volume-ratio", "1.3", "--nodes", "21", "--solver", "ipopt")
+    assert abs(a["pressure"] - b["pressure"]) < 1e-9
+
+
+def test_case_file_and_flags_override(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text('aspect = 6\ndelta = 1.2\nM = 0.75\nnodes = 21\nfluid-density = 0.3\nfluid_level = 4.0\n')
+    out = run_json(capsys, "--case", str(case))
+    assert out["case"]["aspect"] == 6 and out["fluid_level"] == 4.0
+    out = run_json(capsys, "--case", str(case), "--M", "1.25", "--fluid-volume-ratio", "0.5")
+    assert out["case"]["thickness"]["M"] == 1.25
+    assert out["fluid_volume_ratio"] == pytest.approx(0.5, rel=1e-9)
+
+
+def test_thickness_file_rescaled_with_a_note(tmp_path, capsys):
+    table = tmp_path / "h.csv"
+    table.write_text("Z/L, h\n0, 1.0\n0.5, 2.0\n1.0, 3.0\n")
+    assert main(["solve", "--thickness-file", str(table), "--delta", "1.2", "--pressure", "0.2", "--nodes", "21",
+                 "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "thickness table rescaled by 0.5 to mean 1" in captured.err
+    assert json.loads(captured.out)["case"]["thickness"]["values"] == [0.5, 1.0, 1.5]
+
+
+def test_out_and_plot_files(tmp_path, capsys):
+    npz, png = tmp_path / "r.npz", tmp_path / "r.png"
+    assert main(["solve", "--delta", "1.2", "--pressure", "0.2", "--nodes", "21", "--out", str(npz),
+                 "--plot", str(png)]) == 0
+    assert "converged" in capsys.readouterr().out
+    result = w.Result.load(str(npz))
+    assert result.pressure == 0.2 and png.stat().st_size > 10_000
+    assert main(["solve", "--delta", "1.2", "--pressure", "0.2", "--nodes", "21", "--out", str(npz)]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert main(["solve", "--delta", "1.2", "--pressure", "0.3", "--nodes", "21", "--out", str(npz), "--force"]) == 0
+    assert w.Result.load(str(npz)).pressure == 0.3
+
+
+BAD = [
+    (["--M", "2.5", "--pressure", "1"], "M must lie in (0, 2)"),
+    (["--M", "0", "--pressure", "1"], "got 0.0"),
+    (["--delta", "0.9", "--pressure", "1"], "delta (axial pre-stretch) must be >= 1, got 0.9"),
+    (["--alpha", "-1", "--pressure", "1"], "alpha must be >= 0"),
+    (["--nodes", "4", "--pressure", "1"], "nodes must be an integer >= 5"),
+    (["--nodes", "2.5", "--pressure", "1"], "nodes must be an integer >= 5"),
+    (["--aspect", "-1", "--pressure", "1"], "aspect L must be positive"),
+    (["--aspect", "nan", "--pressure", "1"], "aspect must be finite"),
+    (["--pressure", "inf"], "pressure must be finite"),
+    ([], "no load given"),
+    (["--pressure", "1", "--volume-ratio", "2"], "two loads given"),
+    (["--fluid-level", "2"], "needs a positive fluid_density"),
+    (["--fluid-level", "2", "--fluid-density", "-1"], "fluid_density must be positive"),
+    (["--fluid-level", "-2", "--fluid-density", "1"], "fluid-level must be >= 0"),
+    (["--volume-ratio", "0"], "volume-ratio must be positive"),
+    (["--smooth-width", "-1", "--pressure", "1"], "smooth_width must be positive"),
+    (["--energy", "soft", "--pressure", "1"], "invalid choice: 'soft'"),
+    (["--case", "missing.toml"], "does not exist"),
+    (["--M", "0.5", "--thickness-file", "x.csv", "--pressure", "1"], "not both"),
+]
+
+
+@pytest.mark.parametrize("argv, message", BAD)
+def test_bad_input_one_line_exit_2(argv, message, capsys):
+    assert main(["solve", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_bad_case_files(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("aspekt = 8\npressure = 1\n")
+    assert main(["solve", "--case", str(bad)]) == 2
+    assert "unknown key 'aspekt' in case file" in (err := capsys.readouterr().err)
+    assert "did you mean 'aspect'" in err
+    bad.write_text("aspect = [\n")
+    assert main(["solve", "--case", str(bad)]) == 2
+    assert "not valid TOML" in capsys.readouterr().err
+    bad.write_text('aspect = "long"\npressure = 1\n')
+    assert main(["solve", "--case", str(bad)]) == 2
+    assert "aspect must be a number, got 'long'" in capsys.readouterr().err
+
+
+def test_no_equilibrium_above_the_limit_pressure(capsys):
+    assert main(["solve", "--delta", "1.2", "--pressure", "5", "--nodes", "21"]) == 1
+    err = capsys.readouterr().err
+    assert "no equilibrium" in err and "volume control" in err and "Traceback" not in err
+
+
+def test_console_script_runs_as_installed(tmp_path):
+    """The real executable: exit status 2 and a one-line message, and a good run."""
+    exe = os.path.join(os.path.dirname(sys.executable), "wrinkle-casadi")
+    command = [exe] if os.path.exists(exe) else [sys.executable, "-m", "wrinkle_casadi.cli"]
+    bad = subprocess.run([*command, "solve", "--delta", "0.5", "--pressure", "1"], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0 and "delta" in bad.stderr
+    good = subprocess.run([*command, "solve", "--delta", "1.2", "--pressure", "0.2", "--nodes", "21", "--json"],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert good.returncode == 0, good.stderr
+    assert np.isclose(json.loads(good.stdout)["pressure"], 0.2)
+    debug = subprocess.run([*command, "solve", "--delta", "0.5", "--pressure", "1", "--debug"],
+                           capture_output=True, text=True)
+    assert debug.returncode != 0 and "Traceback" in debug.stderr

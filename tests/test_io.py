@@ -1,0 +1,78 @@
+"""Result files: round trip, no CasADi needed to load, clear errors on bad files."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+
+
+def test_round_trip(fluid_result, tmp_path):
+    path = fluid_result.save(str(tmp_path / "fill"))
+    assert path.endswith(".npz")
+    back = w.Result.load(path)
+    for key, value in fluid_result.nodes.items():
+        np.testing.assert_array_equal(back.nodes[key], value)
+    for key, value in fluid_result.elements.items():
+        np.testing.assert_array_equal(back.elements[key], value)
+    assert back.summary() == json.loads(json.dumps(fluid_result.summary()))
+    assert back.volume_ratio == fluid_result.volume_ratio and back.wrinkled == fluid_result.wrinkled
+
+
+def test_load_needs_no_casadi(fluid_result, tmp_path):
+    path = fluid_result.save(str(tmp_path / "r.npz"))
+    code = (
+        "import sys; sys.modules['casadi'] = None\n"
+        "import wrinkle_casadi as w\n"
+        f"r = w.Result.load({path!r})\n"
+        "from wrinkle_casadi.plotting import plot_profile\n"
+        f"plot_profile(r, {str(tmp_path / 'r.png')!r})\n"
+        "print(r.fluid_level)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert float(run.stdout) == fluid_result.fluid_level
+
+
+def test_no_overwrite_unless_asked(fluid_result, tmp_path):
+    path = fluid_result.save(str(tmp_path / "r.npz"))
+    with pytest.raises(w.ResultFileError, match="exists"):
+        fluid_result.save(path, overwrite=False)
+
+
+def test_corrupt_and_missing_files(tmp_path):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip file at all")
+    with pytest.raises(w.ResultFileError, match="not a readable"):
+        w.Result.load(str(bad))
+    with pytest.raises(w.ResultFileError, match="does not exist"):
+        w.Result.load(str(tmp_path / "none.npz"))
+    other = tmp_path / "other.npz"
+    np.savez(other, metadata=np.array(json.dumps({"format": "something/else"})))
+    with pytest.raises(w.ResultFileError, match="format"):
+        w.Result.load(str(other))
+
+
+def test_other_version_warns(fluid_result, tmp_path):
+    path = fluid_result.save(str(tmp_path / "r.npz"))
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays["metadata"]))
+    meta["versions"]["wrinkle_casadi"] = "0.0.1"
+    arrays["metadata"] = np.array(json.dumps(meta))
+    np.savez(path, **arrays)
+    with pytest.warns(UserWarning, match="0.0.1"):
+        w.Result.load(path)
+
+
+def test_metadata_records_versions(fluid_result):
+    import casadi
+
+    assert fluid_result.versions["casadi"] == casadi.__version__
+    assert fluid_result.versions["numpy"] == np.__version__
+    assert fluid_result.versions["wrinkle_casadi"] == w.__version__
