@@ -8,6 +8,7 @@ construction with the value received and what is allowed.
 
 Examples
 --------
+>>> from wrinkle_casadi import LinearThickness
 >>> case = Case(aspect=8, thickness=LinearThickness(0.5), delta=1.2)
 >>> case.elements
 100
@@ -189,7 +190,7 @@ class Dimensions:
     Examples
     --------
     >>> d = Dimensions(radius_mm=10, length_mm=80, thickness_mm=0.1, c1_mpa=0.1, c2_mpa=0.01)
-    >>> d.aspect, d.alpha, round(d.pressure_scale_kpa, 6)
+    >>> d.aspect, round(d.alpha, 12), round(d.pressure_scale_kpa, 6)
     (8.0, 0.1, 1.0)
     """
 
