@@ -1,0 +1,108 @@
+"""Arclength continuation: limit points, stability along the path, controls that agree."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.path import follow
+
+
+@pytest.fixture(scope="module")
+def tube():
+    return w.Membrane(w.Case(nodes=61, aspect=20, delta=1.2))
+
+
+@pytest.fixture(scope="module")
+def pressure_path(tube):
+    return follow(tube, "pressure", max_volume_ratio=4.0)
+
+
+def pressure_at_volume(tube, ratio):
+    return tube.solve(w.Load("volume-ratio", ratio)).pressure
+
+
+def test_pressure_path_passes_its_limit_point(pressure_path):
+    assert pressure_path.termination == "bound"
+    assert pressure_path.volume_ratio[-1] >= 4.0
+    [limit] = pressure_path.limit_points
+    assert limit["kind"] == "maximum"
+    assert limit["pressure"] >= pressure_path.pressure.max() - 1e-12
+
+
+def test_limit_point_located_to_1e8(tube, pressure_path):
+    """Golden-section maximisation of p(V) under volume control, independent of the path."""
+    limit = pressure_path.limit_points[0]
+    a, b = limit["volume_ratio"] - 0.3, limit["volume_ratio"] + 0.3
+    g = (np.sqrt(5) - 1) / 2
+    c, d = b - g * (b - a), a + g * (b - a)
+    pc, pd = pressure_at_volume(tube, c), pressure_at_volume(tube, d)
+    while b - a > 1e-5:
+        if pc > pd:
+            b, d, pd = d, c, pc
+            c = b - g * (b - a)
+            pc = pressure_at_volume(tube, c)
+        else:
+            a, c, pc = c, d, pd
+            d = a + g * (b - a)
+            pd = pressure_at_volume(tube, d)
+    assert abs(max(pc, pd) - limit["pressure"]) < 1e-8
+    assert abs(0.5 * (a + b) - limit["volume_ratio"]) < 1e-3
+
+
+def test_pressure_control_unstable_after_the_limit(pressure_path):
+    limit_volume = pressure_path.limit_points[0]["volume_ratio"]
+    before = pressure_path.negative_eigenvalues[pressure_path.volume_ratio < limit_volume - 1e-3]
+    after = pressure_path.negative_eigenvalues[pressure_path.volume_ratio > limit_volume + 1e-3]
+    assert np.all(before == 0) and after.size and np.all(after == 1)
+
+
+def test_volume_control_follows_the_same_curve_and_stays_stable(tube, pressure_path):
+    branch = follow(tube, "volume", to=4.0 * tube.prestretch_volume)
+    assert branch.termination == "reached target"
+    assert branch.volume_ratio[-1] == pytest.approx(4.0, abs=1e-9)
+    assert not branch.limit_points and np.all(branch.negative_eigenvalues == 0)
+    # same pressure at the same volume, checked by independent solves
+    limit_volume = pressure_path.limit_points[0]["volume_ratio"]
+    for v, p in list(zip(branch.volume_ratio, branch.pressure))[1::4]:
+        assert p == pytest.approx(pressure_at_volume(tube, v), abs=1e-9)
+        if v < limit_volume - 0.1:  # the stable part of the pressure-controlled branch
+            assert tube.solve(w.Load("pressure", p)).volume_ratio == pytest.approx(v, abs=1e-8)
+
+
+def test_fluid_level_path_passes_a_level_limit_point():
+    membrane = w.Membrane(w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2))
+    branch = follow(membrane, "fluid-level", max_volume_ratio=12.0)
+    assert branch.termination == "bound"
+    [limit] = branch.limit_points
+    assert limit["kind"] == "maximum"
+    by_volume = follow(membrane, "fluid-volume", max_volume_ratio=12.0)
+    sampled = np.nanmax(by_volume.fluid_level)
+    assert sampled - 1e-9 <= limit["fluid_level"] < sampled + 1e-2  # the located maximum tops every sample
+    with pytest.raises(w.ConvergenceError):
+        membrane.solve(w.Load("fluid-level", limit["fluid_level"] + 0.05))
+    assert membrane.solve(w.Load("fluid-level", limit["fluid_level"] - 0.05)).converged
+
+
+def test_band_moves_up_while_filling():
+    membrane = w.Membrane(w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2))
+    branch = follow(membrane, "fluid-level", to=8.0)
+    starts = [band[0]["start"] for band in branch.wrinkled[1:]]
+    assert branch.termination == "reached target" and branch.fluid_level[-1] == pytest.approx(8.0)
+    assert np.all(np.diff(starts) >= -1e-12) and starts[-1] > starts[0] + 0.3
+
+
+def test_branch_round_trip(pressure_path, tmp_path):
+    path = pressure_path.save(str(tmp_path / "branch.npz"))
+    back = type(pressure_path).load(path)
+    assert back.summary() == pressure_path.summary()
+    np.testing.assert_array_equal(back.r, pressure_path.r)
+    assert back.limit_points == pressure_path.limit_points and back.termination == "bound"
+
+
+def test_to_on_the_wrong_side_is_rejected(tube):
+    with pytest.raises(w.InputError, match="above the path's start"):
+        follow(tube, "volume", to=0.5 * tube.prestretch_volume)
+    with pytest.raises(w.InputError, match="control must be one of"):
+        follow(tube, "temperature")

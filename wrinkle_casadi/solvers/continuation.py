@@ -1,0 +1,235 @@
+r"""Arclength continuation of ``R(y, P(load)) = 0`` with a cubic extrapolation predictor.
+
+The path is ``u(s) = (y(s), load(s))``.  Each step
+
+1. predicts ``u_pred`` by extrapolating the last four converged points with a polynomial
+   in the arclength (linear, then quadratic, for the first steps; the first step follows
+   the tangent from ``J_y dy = -R_load``);
+2. corrects on the hyperplane ``t . W (u - u_last) = ds`` with ``t`` the unit (weighted)
+   direction from ``u_last`` to ``u_pred``: a CasADi rootfinder on the bordered system
+
+       [ R(y, P(load))                 ]        [ J_y      R_load ]
+       [ t . W (u - u_last) - ds       ]  with  [ (W t)^T         ]  as its exact Jacobian,
+
+   built once and called once per step (all step data are parameters);
+3. checks the residual itself, adapts ``ds`` to the corrector's effort (target 4
+   iterations; factor between 0.5 and 2) and halves it on failure down to ``ds_min``.
+
+The weights ``W`` are ``1/n`` on the ``n`` unknowns and ``1/load_scale^2`` on the load,
+so the arclength does not grow with the mesh or with the units of the load.  ``P(load) = base + load * direction`` is affine; everything
+in it is a parameter of the bordered system.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..discretisation.problem import Problem
+
+CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 12, "linear_solver": "csparse", "target_iterations": 4}
+
+
+@dataclass
+class Corrector:
+    """The bordered Newton corrector of one (problem, control, load direction)."""
+
+    solver: ca.Function
+    residual: ca.Function
+    size: int
+    parameter_size: int
+
+    def data(self, base: np.ndarray, direction: np.ndarray, anchor: np.ndarray, tangent: np.ndarray,
+             weights: np.ndarray, ds: float) -> np.ndarray:
+        return np.concatenate([base, direction, anchor, tangent, weights, [ds]])
+
+
+def build_corrector(problem: Problem, control: str, options: dict | None = None) -> Corrector:
+    """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
+    opts = {**CONTINUATION_DEFAULTS, **(options or {})}
+    key = ("corrector", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
+    if key in problem.cache:
+        return problem.cache[key]
+    residual = problem.residual_function(control)
+    jacobian = problem.jacobian_function(control)
+    n = residual.size1_in(0)
+    m = problem.parameter_size
+    y, load = ca.MX.sym("y", n), ca.MX.sym("load")
+    data = ca.MX.sym("data", 2 * m + 3 * (n + 1) + 1)
+    base, direction = data[:m], data[m : 2 * m]
+    offset = 2 * m
+    anchor = data[offset : offset + n + 1]
+    tangent = data[offset + n + 1 : offset + 2 * (n + 1)]
+    weights = data[offset + 2 * (n + 1) : offset + 3 * (n + 1)]
+    ds = data[-1]
+    params = base + load * direction
+    r = residual(y, params)
+    j_y = jacobian(y, params)[0]
+    r_load = ca.jacobian(r, load)
+    inner = ca.Function("bordered_parts", [y, load, data], [r, j_y, r_load])
+    u = ca.MX.sym("u", n + 1)
+    r_u, j_u, r_load_u = inner(u[:n], u[n], data)
+    arc = ca.dot(weights * tangent, u - anchor) - ds
+    g = ca.vertcat(r_u, arc)
+    j = ca.vertcat(ca.horzcat(j_u, r_load_u), (weights * tangent).T)
+    g_fun = ca.Function("bordered_residual", [u, data], [g], ["u", "data"], ["residual"])
+    j_fun = ca.Function("bordered_jacobian", [u, data], [j, g], ["u", "data"], ["jacobian", "residual"])
+    solver = ca.rootfinder(
+        f"corrector_{control.replace('-', '_')}", "newton", g_fun,
+        {"jacobian_function": j_fun, "linear_solver": opts["linear_solver"], "abstol": 0.1 * opts["tolerance"],
+         "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False},
+    )
+    tangent_fun = ca.Function("bordered_jacobian_only", [u, data], [j])
+    corrector = Corrector(solver, g_fun, n, m)
+    corrector.jacobian = tangent_fun  # type: ignore[attr-defined]
+    problem.cache[key] = corrector
+    return corrector
+
+
+def extrapolate(arclengths: list[float], points: list[np.ndarray], s: float) -> np.ndarray:
+    """Lagrange extrapolation through the last (at most four) points, at arclength ``s``."""
+    k = min(4, len(points))
+    ss = arclengths[-k:]
+    us = points[-k:]
+    out = np.zeros_like(us[-1])
+    for i in range(k):
+        weight = 1.0
+        for j in range(k):
+            if j != i:
+                weight *= (s - ss[j]) / (ss[i] - ss[j])
+        out = out + weight * us[i]
+    return out
+
+
+def arclength_weights(n: int, load_scale: float = 1.0) -> np.ndarray:
+    """Weights of the arclength metric: ``1/n`` per unknown, ``1/load_scale^2`` on the load."""
+    return np.concatenate([np.full(n, 1.0 / n), [1.0 / load_scale**2]])
+
+
+def weighted_norm(v: np.ndarray, weights: np.ndarray) -> float:
+    return math.sqrt(float(np.dot(weights * v, v)))
+
+
+def tangent_load_rate(corrector: Corrector, u: np.ndarray, data: np.ndarray) -> float:
+    """``d load / d sigma`` at ``u``: the load component of ``J_b^-1 e_last``.
+
+    ``sigma`` is the distance along the hyperplane normal in ``data``; the rate changes
+    sign at a limit point of the load.
+    """
+    j = corrector.jacobian(u, data)  # type: ignore[attr-defined]
+    rhs = np.zeros(corrector.size + 1)
+    rhs[-1] = 1.0
+    v = np.asarray(ca.solve(j, ca.DM(rhs), "csparse")).ravel()
+    return float(v[-1])
+
+
+@dataclass
+class PathPoint:
+    """One converged point of a path: ``u = (y, load)``, its arclength and effort."""
+
+    u: np.ndarray
+    s: float
+    iterations: int
+    ds: float
+    residual_norm: float
+
+    @property
+    def load(self) -> float:
+        return float(self.u[-1])
+
+
+@dataclass
+class Trace:
+    """Raw output of :func:`trace`: the points and why the path ended."""
+
+    points: list[PathPoint]
+    termination: str
+    message: str = ""
+
+
+def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarray,
+                        tolerance: float) -> tuple[np.ndarray | None, int, float]:
+    """One corrector solve; ``(u, iterations, residual norm)`` or ``(None, ...)`` on failure."""
+    try:
+        u = np.asarray(corrector.solver(guess, data)).ravel()
+    except RuntimeError:
+        return None, 0, float("nan")
+    iterations = int(corrector.solver.stats().get("iter_count", 0))
+    g = np.asarray(corrector.residual(u, data)).ravel()
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(u))):
+        return None, iterations, float("nan")
+    norm = float(np.max(np.abs(g)))
+    return (u if norm <= tolerance else None), iterations, norm
+
+
+def first_tangent(problem: Problem, control: str, u: np.ndarray, base: np.ndarray, direction: np.ndarray,
+                  weights: np.ndarray, sign: float) -> np.ndarray:
+    """Unit tangent at a converged point: ``J_y dy = -R_load``, ``d load = sign``."""
+    n = u.size - 1
+    y, load = u[:n], u[n]
+    params = base + load * direction
+    j = problem.jacobian_function(control)(y, params)[0]
+    eps = 1e-6 * max(1.0, abs(load))
+    r_plus = np.asarray(problem.residual_function(control)(y, base + (load + eps) * direction)).ravel()
+    r_minus = np.asarray(problem.residual_function(control)(y, base + (load - eps) * direction)).ravel()
+    r_load = (r_plus - r_minus) / (2 * eps)
+    dy = np.asarray(ca.solve(j, ca.DM(-r_load), "csparse")).ravel()
+    t = np.concatenate([dy, [1.0]]) * sign
+    return t / weighted_norm(t, weights)
+
+
+def trace(problem: Problem, control: str, start: np.ndarray, start_load: float, base: np.ndarray,
+          direction: np.ndarray, *, ds: float = 0.05, ds_min: float = 1e-7, ds_max: float = 1.0,
+          max_steps: int = 200, increasing: bool = True, options: dict | None = None,
+          history: list[PathPoint] | None = None, monitor=None, load_scale: float = 1.0) -> Trace:
+    """Follow the path from a converged ``start`` (unknowns) at ``start_load``.
+
+    ``monitor(point)`` is called at each accepted point and may return a termination
+    reason (a string) to stop.  ``history`` (earlier points, oldest first, ending with the
+    start) lets a restarted path use the same predictor as the original.
+    A ``KeyboardInterrupt`` ends the path with reason ``interrupted``, keeping all points.
+    """
+    opts = {**CONTINUATION_DEFAULTS, **(options or {})}
+    corrector = build_corrector(problem, control, opts)
+    n = corrector.size
+    weights = arclength_weights(n, load_scale)
+    u0 = np.concatenate([np.asarray(start, dtype=float), [start_load]])
+    points = list(history) if history else [PathPoint(u0, 0.0, 0, ds, 0.0)]
+    sign = 1.0 if increasing else -1.0
+    termination, message = "max steps", ""
+    steps = 0
+    try:
+        while steps < max_steps:
+            last = points[-1]
+            if len(points) == 1:
+                t = first_tangent(problem, control, last.u, base, direction, weights, sign)
+                u_pred = last.u + ds * t
+            else:
+                u_pred = extrapolate([p.s for p in points], [p.u for p in points], last.s + ds)
+                step = u_pred - last.u
+                t = step / weighted_norm(step, weights)
+            data = corrector.data(base, direction, last.u, t, weights, ds)
+            u, iterations, norm = solve_on_hyperplane(corrector, u_pred, data, opts["tolerance"])
+            if u is None:
+                ds *= 0.5
+                if ds < ds_min:
+                    termination = "step too small"
+                    message = f"corrector failed (residual {norm:.2e}) with ds below {ds_min:g}"
+                    break
+                continue
+            true_ds = weighted_norm(u - last.u, weights)
+            point = PathPoint(u, last.s + true_ds, iterations, ds, norm)
+            points.append(point)
+            steps += 1
+            reason = monitor(point) if monitor else None
+            if reason:
+                termination = reason
+                break
+            factor = min(2.0, max(0.5, opts["target_iterations"] / max(iterations, 1)))
+            ds = min(ds_max, ds * factor)
+    except KeyboardInterrupt:
+        termination, message = "interrupted", "interrupted by the user"
+    return Trace(points, termination, message)
