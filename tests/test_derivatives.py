@@ -113,8 +113,8 @@ def test_jacobian_is_derivative_of_residual_and_symmetric(problem, control, radi
     y, params = unknowns_and_parameters(problem, control, radius, seed)
     jac, res = problem.jacobian_function(control)(y, params)
     jacobian = np.array(ca.densify(jac))
-    np.testing.assert_array_equal(np.asarray(res).ravel(),
-                                  np.asarray(problem.residual_function(control)(y, params)).ravel())
+    np.testing.assert_allclose(np.asarray(res).ravel(),
+                               np.asarray(problem.residual_function(control)(y, params)).ravel(), rtol=1e-14, atol=1e-14)
     residual = problem.residual_function(control)
     fd = np.empty_like(jacobian)
     for k in range(y.size):

@@ -270,15 +270,11 @@ def test_convergence_points_cross_every_boundary():
     assert np.sum((np.abs(s2) < 1e-2) & (l1 > 1.1)) > 100
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "package bug: the smooth hoop weight smooth_step(l1-1)*smooth_step(-s2) double counts "
-    "(1 - weight_tense); on s2 = 0 the blend is 0.75*Wbar instead of Wbar, so the max error is "
-    "O(1) for every width (observed order 0; a consistent blend gives order 2.00)"))
 @pytest.mark.parametrize("alpha", [0.0, 0.1, 1.0])
 def test_smooth_switch_converges_at_second_order(alpha):
     # W_R is C1 and the step is exact outside |indicator| < width, so a consistent blend
     # differs from W_R by (W - Wbar) = O(s^2) = O(width^2) inside the band: order 2.
-    # Measured (scratch copy with a consistent blend): orders 2.004, 2.002.  Threshold 1.8.
+    # Measured: orders 2.004, 2.002.  Threshold 1.8.
     widths = (1e-2, 5e-3, 2.5e-3)
     errors = [_max_smooth_error(w, alpha) for w in widths]
     orders = [np.log2(errors[k] / errors[k + 1]) for k in range(len(errors) - 1)]
@@ -286,8 +282,6 @@ def test_smooth_switch_converges_at_second_order(alpha):
     assert errors[-1] < 1e-4 * (1 + alpha)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "package bug: on the tense-hoop boundary smooth W_R = 0.75*Wbar (see the convergence test)"))
 def test_smooth_energy_on_tense_hoop_boundary_is_close_to_exact():
     l1, width, alpha = 4.0, 1e-3, 0.1
     value, _, _ = evaluate(SMOOTH, l1, l1**-0.5, alpha, width)
@@ -341,10 +335,19 @@ def test_exact_switching_finite_at_degenerate_stretches(state):
     assert np.isfinite(value) and np.all(np.isfinite(gradient)) and np.all(np.isfinite(hessian))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "package bug: with a zero stretch the smooth 'positive' guard sets s1 = s2 = 0, so "
-    "weight_tense = 0.25 > 0 and the tense branch is evaluated at the raw zero stretch: W_R = inf"))
 @pytest.mark.parametrize("state", [(0.0, 0.5), (0.5, 0.0), (2.0, 0.0), (0.0, 2.0)])
 def test_smooth_switching_finite_at_zero_stretch(state):
     value, gradient, hessian = evaluate(SMOOTH, *state, 0.1, 1e-2)
     assert np.isfinite(value) and np.all(np.isfinite(gradient)) and np.all(np.isfinite(hessian))
+
+
+@pytest.mark.parametrize("state", [(0.5, 1e-200), (1e-200, 0.5), (2.0, 1e-160), (0.5, 1e-300)])
+def test_smooth_switching_finite_at_extremely_small_stretch(state):
+    assert _exact_finite(state)
+    _, gradient, hessian = evaluate(SMOOTH, *state, 0.1, 1e-2)
+    assert np.all(np.isfinite(gradient)) and np.all(np.isfinite(hessian))
+
+
+def _exact_finite(state) -> bool:
+    value, gradient, hessian = evaluate(EXACT, *state, 0.1)
+    return bool(np.isfinite(value) and np.all(np.isfinite(gradient)) and np.all(np.isfinite(hessian)))

@@ -72,8 +72,16 @@ def prestretched_state(case: Case, problem: Problem) -> PrestretchedState:
     def at(t: float) -> np.ndarray:
         return pre.parameters(top_position=length * (1 + t * (case.delta - 1)))
 
+    def stretched(t: float, x: np.ndarray) -> np.ndarray:
+        """First guess: the undeformed tube stretched uniformly to the step's length."""
+        stretch = 1 + t * (case.delta - 1)
+        guess = undeformed.copy()
+        guess[0::2] = stretch**-0.5
+        guess[1::2] *= stretch
+        return guess[pre.free]
+
     try:
-        x, _ = step_to(pre, "pressure", undeformed[pre.free], at)
+        x, _ = step_to(pre, "pressure", undeformed[pre.free], at, first_guess=stretched)
     except ConvergenceError as exc:
         raise ConvergenceError(f"standard pre-stretch to delta = {case.delta:g} failed: {exc}") from exc
     nodes = np.asarray(pre.energy(x, at(1.0))[5]).ravel()

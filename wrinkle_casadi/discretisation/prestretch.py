@@ -91,10 +91,37 @@ def uniform_tension_stretches(problem: Problem) -> tuple[np.ndarray, float]:
     return solution[:n], float(solution[n])
 
 
+def natural_stretches(problem: Problem, thickness: np.ndarray, tau: float, guess: np.ndarray) -> np.ndarray:
+    """Solve ``h Wbar'(l) = tau`` for ``l`` at each given thickness (one Newton solve)."""
+    material = problem.case.material
+    stretch = ca.SX.sym("l", thickness.size)
+    params = ca.DM(material.parameter_values())
+    wbar = uniaxial_energy(material, stretch, *[params[i] for i in range(params.numel())])
+    equations = ca.DM(thickness) * ca.gradient(ca.sum1(wbar), stretch) - tau
+    solver = ca.rootfinder("natural_stretch", "newton", ca.Function("natural", [stretch], [equations]),
+                           {"abstol": 1e-13, "max_iter": 100, "error_on_fail": False})
+    out = np.asarray(solver(guess)).ravel()
+    if not solver.stats()["success"] or np.any(out < 1):
+        raise ConvergenceError(f"natural stretch of the pre-stretch did not converge (tau = {tau:g})")
+    return out
+
+
 def relaxed_prestretch(problem: Problem) -> PrestretchedState:
-    """The uniform-tension straight cylinder of radius ``min lambda1^-1/2``."""
+    """The uniform-tension straight cylinder of radius ``Af = min_Z lambda1(Z)^-1/2``.
+
+    ``Af`` is the natural width of the most stretched section of the continuous
+    membrane: the minimum over the element midpoints and the nodes (for the linear law the
+    thinnest section is the end ``Z = 0``, which is a node), so that ``Af`` converges at
+    second order with the mesh.  Every element is then hoop-wrinkled or on the tense
+    boundary, and the cylinder is an exact discrete equilibrium at zero load.
+    """
     stretches, tau = uniform_tension_stretches(problem)
     radius = float(np.max(stretches) ** -0.5)
+    if problem.case.delta > 1:
+        case = problem.case
+        nodal_thickness = np.asarray(case.thickness(problem.grid / case.aspect), dtype=float)
+        guess = np.interp(problem.grid, problem.midpoints, stretches)
+        radius = min(radius, float(np.max(natural_stretches(problem, nodal_thickness, tau, guess)) ** -0.5))
     z = np.concatenate([[0.0], np.cumsum(stretches * problem.element_lengths)])
     z[-1] = problem.case.delta * problem.case.aspect  # exact top position
     nodes = np.empty(2 * z.size)

@@ -20,11 +20,14 @@ Switching between the rows is assembled symbolically, either
 
 * ``exact``: nested ``if_else`` on the conditions (conditions written without roots,
   ``l2^2 l1 >= 1`` and ``l1^2 l2 >= 1``), or
-* ``smooth``: every Heaviside function replaced by the quintic smooth step of half-width
-  ``eps`` (stretch units) in the indicators ``s2 = l2 - l1^-1/2``, ``s1 = l1 - l2^-1/2``,
-  ``l1 - 1`` and ``l2 - 1``.  The step is ``C^2`` and exactly 0 or 1 outside
-  ``|s| < eps``, so the energy is exact away from the boundaries and its Hessian is
-  continuous.
+* ``smooth``: ``W_S = H(s2) H(s1) W + (1 - H(s2) H(s1)) [H(l1 - 1) Wbar(l1)
+  + (1 - H(l1 - 1)) H(l2 - 1) Wbar(l2)]`` with ``s2 = l2 - l1^-1/2``,
+  ``s1 = l1 - l2^-1/2`` and ``H`` the quintic smooth step of half-width ``eps``
+  (stretch units).  Outside the tense region ``l1 > 1`` implies hoop and ``l1 <= 1``
+  with ``l2 > 1`` implies meridional, so this reproduces the table as ``eps -> 0``; the
+  step is ``C^2`` and exactly 0 or 1 outside ``|s| < eps``, so the energy is exact away
+  from the boundaries, its Hessian is continuous, and since ``W - Wbar = O(s^2)`` at a
+  boundary the energy error is ``O(eps^2)``.
 
 ``if_else`` evaluates every branch and reverse-mode differentiation multiplies the unused
 branch's derivative by zero, so ``0 * inf`` would leak NaN: every branch is evaluated at
@@ -40,6 +43,9 @@ import casadi as ca
 from .material import Material, uniaxial_energy
 
 from .names import ENERGIES, SWITCHES  # noqa: E402
+
+
+TINY_STRETCH = 1e-8
 
 
 def smooth_step(s: Any, width: Any) -> Any:
@@ -92,13 +98,17 @@ def relaxed_energy(
     if switching == "smooth":
         if width is None:
             raise ValueError("smooth switching needs a width")
-        positive = ca.logic_and(l1 > 0, l2 > 0)
+        # a (nearly) non-positive stretch is far from tense: indicators -1 keep the tense
+        # branch unused, and l^-1/2 is never formed where its derivatives would overflow
+        positive = ca.logic_and(l1 > TINY_STRETCH, l2 > TINY_STRETCH)
         l1p, l2p = _guard(positive, l1), _guard(positive, l2)
-        s2 = l2p - l1p**-0.5
-        s1 = l1p - l2p**-0.5
+        s2 = ca.if_else(positive, l2p - l1p**-0.5, -1)
+        s1 = ca.if_else(positive, l1p - l2p**-0.5, -1)
         weight_tense = smooth_step(s2, width) * smooth_step(s1, width)
-        weight_hoop = smooth_step(l1 - 1, width) * smooth_step(-s2, width)
-        weight_meridional = smooth_step(l2 - 1, width) * smooth_step(-s1, width)
+        # outside the tense region, l1 > 1 implies hoop and l1 <= 1 with l2 > 1 implies
+        # meridional, so one step in l1 - 1 (and one in l2 - 1) picks the wrinkled branch
+        weight_hoop = smooth_step(l1 - 1, width)
+        weight_meridional = smooth_step(l2 - 1, width)
         w_tense = energy(_guard(weight_tense > 0, l1), _guard(weight_tense > 0, l2), *parameters)
         w_hoop = wbar(_guard(weight_hoop > 0, l1))
         w_meridional = wbar(_guard(weight_meridional > 0, l2))

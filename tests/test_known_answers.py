@@ -1,0 +1,440 @@
+"""Checks with known answers (MODEL.md section 11) and the consistency of the solvers.
+
+* Long tubes far from their ends take the homogeneous solution: ``p = W2/(l1 l2)`` and,
+  for closed ends free to slide (``F = 0``), also ``2 W1 = p l2^2`` (Haughton & Ogden
+  1979), whose ``p(l2)`` has a maximum for small ``alpha``.
+* Newton on the residual and Ipopt on the energy find the same equilibrium; the volume
+  controls give back the pressure and the level of the matching load controls.
+* Second-order convergence in ``N``; smooth switching tends to exact switching.
+* Stability beyond the pressure maximum: unstable under pressure control, stable under
+  volume control (axisymmetric stability).
+
+Numbers measured when these tests were written are quoted in the comments.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.model.material import MooneyRivlin
+
+ALPHA = 0.1
+
+
+def stresses(l1, l2, alpha=ALPHA):
+    return MooneyRivlin.stress_derivatives(l1, l2, alpha)
+
+
+def mid_state(result: w.Result) -> tuple[float, float, float]:
+    """(lambda1, lambda2, r) at Z = L/2: the node there and the mean of its two elements."""
+    n = result.nodes["Z"].size - 1
+    assert n % 2 == 0
+    k = n // 2
+    l1 = float(np.mean(result.elements["lambda1"][k - 1 : k + 1]))
+    l2 = float(np.mean(result.elements["lambda2"][k - 1 : k + 1]))
+    return l1, l2, float(result.nodes["r"][k])
+
+
+def unknowns(membrane: w.Membrane, result: w.Result) -> np.ndarray:
+    """Pressure-control unknowns (free nodal values) of a result."""
+    full = np.empty(2 * result.nodes["Z"].size)
+    full[0::2], full[1::2] = result.nodes["r"], result.nodes["z"]
+    return full[membrane.problem.free]
+
+
+def richardson_orders(values) -> np.ndarray:
+    """Observed orders from successive differences on meshes refined by 2."""
+    d = np.abs(np.diff(np.asarray(values, dtype=float)))
+    return np.log2(d[:-1] / d[1:])
+
+
+# ------------------------------------------------------------------ homogeneous closed tube (H&O 1979)
+def closed_tube_state(l2, alpha=ALPHA):
+    """Homogeneous closed tube free to extend, at hoop stretch ``l2 > 1``: ``(l1, p)``.
+
+    Solves ``p = W2/(l1 l2)`` and ``2 W1 = p l2^2``, i.e. ``g(l1) = 2 l1 W1 - l2 W2 = 0``, by
+    bisection on ``[l2^-1/2, 10 l2]`` (``g < 0`` at the left end, where ``W1 = 0``; ``g > 0``
+    at the right end, where ``4 l1^2 (1 + alpha l2^2)`` dominates).
+    """
+    l2 = np.asarray(l2, dtype=float)
+
+    def g(l1):
+        w1, w2 = stresses(l1, l2, alpha)
+        return 2 * l1 * w1 - l2 * w2
+
+    lo, hi = l2**-0.5 * (1 + 1e-12), 10 * l2
+    assert np.all(g(lo) < 0) and np.all(g(hi) > 0)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        negative = g(mid) < 0
+        lo, hi = np.where(negative, mid, lo), np.where(negative, hi, mid)
+    l1 = 0.5 * (lo + hi)
+    _, w2 = stresses(l1, l2, alpha)
+    return l1, w2 / (l1 * l2)
+
+
+def closed_tube_maximum(alpha=ALPHA) -> tuple[float, float]:
+    """(l2, p) at the pressure maximum of the homogeneous closed tube (golden section)."""
+    a, b = 1.05, 3.0
+    ratio = (np.sqrt(5) - 1) / 2
+    for _ in range(100):
+        c, d = b - ratio * (b - a), a + ratio * (b - a)
+        if closed_tube_state(c, alpha)[1] > closed_tube_state(d, alpha)[1]:
+            b = d
+        else:
+            a = c
+    l2 = 0.5 * (a + b)
+    return l2, float(closed_tube_state(l2, alpha)[1])
+
+
+def test_homogeneous_closed_tube_curve_has_a_maximum_for_small_alpha():
+    l2 = np.linspace(1.01, 4.0, 300)
+    l1, p = closed_tube_state(l2)
+    w1, w2 = stresses(l1, l2)
+    assert np.allclose(p, w2 / (l1 * l2), rtol=1e-12)
+    assert np.allclose(2 * w1, p * l2**2, rtol=1e-9)
+    peak = int(np.argmax(p))
+    assert 0 < peak < l2.size - 1
+    assert np.all(np.diff(p[: peak + 1]) > 0) and p[-1] < 0.9 * p[peak]
+    l2_max, p_max = closed_tube_maximum()
+    # measured: l2 = 1.7081, p = 1.75657, with l1 = 1.1935 there
+    assert 1.6 < l2_max < 1.9 and p_max == pytest.approx(p[peak], rel=1e-4)
+    # neo-Hookean has the classical maximum too, at a lower pressure (measured 1.49974 at l2 = 1.577)
+    assert closed_tube_maximum(0.0)[1] < p_max
+
+
+@pytest.fixture(scope="module")
+def closed_tube():
+    """Closed tube free to extend (sliding top, F = 0), delta = 1, L = 40, N = 160."""
+    return w.Membrane(w.Case(aspect=40, delta=1.0, nodes=161, end="axial-force", axial_force=0.0))
+
+
+@pytest.mark.parametrize("pressure", [0.6, 1.2, 1.5])
+def test_long_closed_tube_takes_the_haughton_ogden_state(closed_tube, pressure):
+    """Mid-tube state: both homogeneous relations to 1e-6 (measured <= 4e-13).
+
+    The discrete equations hold exactly for a uniform cylinder (frustum volumes and the
+    midpoint hoop stretch are exact there), so the only error is the end effect, which decays
+    exponentially over the 20 radii to the middle, and the Newton tolerance 1e-10.
+    """
+    result = closed_tube.solve(w.Load("pressure", pressure))
+    l1, l2, r = mid_state(result)
+    w1, w2 = stresses(l1, l2)
+    assert w2 / (l1 * l2) == pytest.approx(pressure, rel=1e-6)
+    assert 2 * w1 == pytest.approx(pressure * l2**2, rel=1e-6)
+    assert l2 == pytest.approx(r, abs=1e-8)
+    # the state lies on the analytic curve p(l2)
+    l1_curve, p_curve = closed_tube_state(l2)
+    assert p_curve == pytest.approx(pressure, rel=1e-6)
+    assert l1 == pytest.approx(float(l1_curve), rel=1e-6)
+    # the tube got longer and is straight in the middle
+    k = result.nodes["Z"].size // 2
+    assert abs(result.nodes["r"][k + 1] - result.nodes["r"][k - 1]) < 1e-8
+    assert result.top_position > 40.0 and result.axial_force == 0.0
+    assert result.stability["negative_eigenvalues"] == 0
+
+
+def test_long_closed_tube_limit_pressure_is_the_homogeneous_maximum(closed_tube):
+    """Volume control up to the maximum: the finite tube's peak pressure is the H&O maximum.
+
+    Measured: peak 1.75698 at V/Vpre = 3.2 (steps of 0.05) against the homogeneous maximum
+    1.75657 (+2.3e-4: the end disks of radius 1 stiffen the finite tube a little; the
+    peak is sampled, not located).  Past V/Vpre ~ 3.265 Newton load stepping stalls: the
+    smallest eigenvalue of the bordered Jacobian goes to 0 there (the volume-controlled path
+    of a long tube snaps back as the bulge localises), so the samples stop at 3.25.
+    """
+    _, p_max = closed_tube_maximum()
+    ratios = np.arange(2.8, 3.251, 0.05)
+    pressures = np.array([closed_tube.solve(w.Load("volume-ratio", v)).pressure for v in ratios])
+    peak = int(np.argmax(pressures))
+    assert 0 < peak < ratios.size - 1  # a genuine interior maximum in V
+    assert pressures[peak] == pytest.approx(p_max, rel=1e-3)
+
+
+@pytest.mark.parametrize("pressure", [0.5, 1.0, 1.5])
+def test_long_clamped_tube_homogeneous_middle(pressure):
+    """Clamped tube (L = 40, delta = 1.2): p = W2/(l1 l2) at the middle, l1 close to delta.
+
+    Measured relative error of p: 2e-14, 9e-13, 3e-10 (tolerance 1e-6: the uniform cylinder
+    solves the discrete equations exactly; end effects are exponentially small 20 radii in).
+    lambda1 differs from delta by -6.0e-4, -8.7e-4, +2.0e-3: the end regions, curved, use up
+    (or give) some of the fixed length delta L; that is an O(1/L) effect, hence 5e-3.
+    """
+    membrane = w.Membrane(w.Case(aspect=40, delta=1.2, nodes=161))
+    result = membrane.solve(w.Load("pressure", pressure))
+    l1, l2, r = mid_state(result)
+    _, w2 = stresses(l1, l2)
+    assert w2 / (l1 * l2) == pytest.approx(pressure, rel=1e-6)
+    assert l2 == pytest.approx(r, abs=1e-8)
+    assert l1 == pytest.approx(1.2, abs=5e-3)
+    k = result.nodes["Z"].size // 2
+    assert abs(result.nodes["r"][k + 1] - result.nodes["r"][k - 1]) < 1e-8
+    assert result.stability["negative_eigenvalues"] == 0
+
+
+# ------------------------------------------------------------------ Newton and Ipopt
+def _cases():
+    m05 = w.LinearThickness(0.5)
+    fluid = dict(delta=1.5, thickness=m05, fluid_density=0.2)
+    return {
+        "gas-pressure-uniform": (w.Case(nodes=41, delta=1.2), w.Load("pressure", 0.5)),
+        "gas-pressure-M0.5": (w.Case(nodes=41, delta=1.2, thickness=m05), w.Load("pressure", 0.5)),
+        "gas-volume-M0.5": (w.Case(nodes=41, delta=1.2, thickness=m05), w.Load("volume-ratio", 1.8)),
+        "gas-pressure-sliding": (w.Case(nodes=41, delta=1.2, thickness=m05, end="axial-force"),
+                                 w.Load("pressure", 0.4)),
+        "fluid-level-M0.5": (w.Case(nodes=41, **fluid), w.Load("fluid-level", 6.0)),
+        "fluid-volume-M0.5": (w.Case(nodes=41, **fluid), w.Load("fluid-volume-ratio", 0.8)),
+    }
+
+
+CASES = _cases()
+
+
+@pytest.fixture(scope="module")
+def newton_and_ipopt():
+    out = {}
+    for name, (case, load) in CASES.items():
+        membrane = w.Membrane(case)
+        out[name] = (membrane.solve(load), membrane.solve(load, solver="ipopt"))
+    return out
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_newton_and_ipopt_find_the_same_equilibrium(newton_and_ipopt, name):
+    """Measured agreement: <= 4e-14 in node positions, <= 4e-14 in pressure, 2e-13 in level."""
+    newton, ipopt = newton_and_ipopt[name]
+    assert newton.solver == "newton" and ipopt.solver == "ipopt"
+    assert np.max(np.abs(newton.nodes["r"] - ipopt.nodes["r"])) < 1e-8
+    assert np.max(np.abs(newton.nodes["z"] - ipopt.nodes["z"])) < 1e-8
+    assert newton.pressure == pytest.approx(ipopt.pressure, abs=1e-8)
+    if newton.fluid_level is not None:
+        assert newton.fluid_level == pytest.approx(ipopt.fluid_level, abs=1e-8)
+    assert newton.volume == pytest.approx(ipopt.volume, abs=1e-8)
+    assert newton.residual_norm < 1e-9 and ipopt.residual_norm < 1e-8
+    assert [b["kind"] for b in newton.wrinkled] == [b["kind"] for b in ipopt.wrinkled]
+    # the load did deform the membrane
+    assert np.max(np.abs(newton.nodes["r"] - newton.nodes["r"][0])) > 1e-2
+
+
+def test_some_compared_case_is_wrinkled(newton_and_ipopt):
+    wrinkled = [name for name, (newton, _) in newton_and_ipopt.items() if newton.wrinkled]
+    assert "fluid-level-M0.5" in wrinkled  # a hoop band from Z/L = 0.45 to the top
+    band = newton_and_ipopt["fluid-level-M0.5"][0].wrinkled[0]
+    assert band["kind"] == "hoop" and 0.3 < band["start"] < 0.6 and band["end"] == 1.0
+
+
+# ------------------------------------------------------------------ volume controls
+@pytest.mark.parametrize("solver", ["newton", "ipopt"])
+@pytest.mark.parametrize("m_value", [1.0, 0.5])
+def test_volume_control_multiplier_is_the_pressure(solver, m_value):
+    membrane = w.Membrane(w.Case(nodes=41, delta=1.2, thickness=w.LinearThickness(m_value)))
+    for pressure in (0.3, 1.0):
+        by_pressure = membrane.solve(w.Load("pressure", pressure), solver=solver)
+        by_volume = membrane.solve(w.Load("volume-ratio", by_pressure.volume_ratio), solver=solver)
+        assert by_volume.pressure == pytest.approx(pressure, abs=1e-9)
+        assert by_volume.volume_ratio == pytest.approx(by_pressure.volume_ratio, abs=1e-12)
+        assert np.max(np.abs(by_volume.nodes["r"] - by_pressure.nodes["r"])) < 1e-8
+        assert by_volume.stability["control"] == "volume"
+
+
+@pytest.mark.parametrize("solver", ["newton", "ipopt"])
+def test_fluid_volume_control_gives_back_the_level(solver):
+    case = w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
+    membrane = w.Membrane(case)
+    for level in (3.0, 6.0, 9.0):  # top at z = 12; past ~9.7 the level barely rises with the fluid volume (Vf/Vpre = 6.8 at 9.7), Newton stalls at 9.8
+        by_level = membrane.solve(w.Load("fluid-level", level), solver=solver)
+        by_volume = membrane.solve(w.Load("fluid-volume-ratio", by_level.fluid_volume_ratio), solver=solver)
+        assert by_volume.fluid_level == pytest.approx(level, abs=1e-9)
+        assert by_volume.fluid_volume == pytest.approx(by_level.fluid_volume, abs=1e-10)
+        assert np.max(np.abs(by_volume.nodes["r"] - by_level.nodes["r"])) < 1e-8
+
+
+# ------------------------------------------------------------------ second-order convergence
+CONVERGENCE_NODES = (41, 81, 161, 321)
+
+
+def _series(case_of, load, nodes=CONVERGENCE_NODES):
+    volumes, radii, results = [], [], []
+    for n in nodes:
+        result = w.Membrane(case_of(n)).solve(load)
+        volumes.append(result.volume)
+        radii.append(mid_state(result)[2])  # node at Z = L/2 on every mesh
+        results.append(result)
+    return np.array(volumes), np.array(radii), results
+
+
+CLEAN_CONVERGENCE = {
+    # measured Richardson orders over 41-81-161-321 nodes: volume / r(L/2)
+    "gas-uniform": (lambda n: w.Case(nodes=n, delta=1.2), w.Load("pressure", 0.5)),  # 1.99 2.00 / 1.85 1.96
+    "gas-M1.5-standard-prestretch": (  # 2.006 2.002 / 2.03 2.01
+        lambda n: w.Case(nodes=n, delta=1.2, thickness=w.LinearThickness(1.5), prestretch="standard"),
+        w.Load("pressure", 0.3)),
+    "fluid-uniform": (  # 2.06 2.01 / 1.97 1.91 (the surface crosses elements)
+        lambda n: w.Case(nodes=n, delta=1.2, fluid_density=0.2), w.Load("fluid-level", 5.0)),
+}
+
+
+@pytest.mark.parametrize("name", list(CLEAN_CONVERGENCE))
+def test_second_order_convergence_in_n(name):
+    case_of, load = CLEAN_CONVERGENCE[name]
+    volumes, radii, results = _series(case_of, load)
+    assert all(not r.wrinkled for r in results)  # smooth solutions: no state boundary inside
+    for label, values in (("volume", volumes), ("r(L/2)", radii)):
+        orders = richardson_orders(values)
+        assert np.all((orders > 1.8) & (orders < 2.3)), f"{name} {label}: {values}, orders {orders}"
+
+
+def test_convergence_with_a_wrinkled_band():
+    """Fluid, M = 1.5, delta = 1.5, standard pre-stretch, level 4: a hoop band Z/L ~ 0.457-0.885.
+
+    Measured (41, 81, 161, 321 against 641 nodes): errors of the volume 1.56e-3, 5.63e-4,
+    1.60e-4, 2.84e-5 (mean order 1.93, local orders 1.47, 1.82, 2.49: not monotone, the
+    energy's second derivatives jump inside the element that holds a band edge, and where
+    that edge sits in its element changes with N); errors of r(L/2) 6.9e-5, 1.1e-5, 6.0e-6,
+    1.2e-6 (mean 1.95). Band start errors 1.2e-4, 1.3e-3, 3.6e-4, 1.4e-4 and end errors
+    7.4e-4, 4.6e-4, 5.7e-5, 5.9e-5 (in Z/L; 0.02 to 0.4 of an element, no clean order).
+    Asserted: the mean order over the three refinements is at least 1.7 and every band edge is
+    within one element length of the finest mesh's.
+    """
+    def case_of(n):
+        return w.Case(nodes=n, delta=1.5, thickness=w.LinearThickness(1.5), prestretch="standard",
+                      fluid_density=0.2)
+
+    nodes = CONVERGENCE_NODES + (641,)
+    volumes, radii, results = _series(case_of, w.Load("fluid-level", 4.0), nodes)
+    bands = [[b for b in r.wrinkled if b["end"] - b["start"] > 0.1] for r in results]
+    assert all(len(b) == 1 and b[0]["kind"] == "hoop" for b in bands)
+    for label, values in (("volume", volumes), ("r(L/2)", radii)):
+        errors = np.abs(values[:-1] - values[-1])
+        mean_order = np.log2(errors[0] / errors[-2]) / 2  # 41 -> 161, both well above the finest's error
+        overall = np.log2(errors[0] / errors[-1]) / 3
+        assert mean_order > 1.4 and overall > 1.7, f"{label}: errors {errors}"
+    finest = bands[-1][0]
+    for n, band in zip(nodes[:-1], bands[:-1]):
+        element = 1.0 / (n - 1)
+        assert abs(band[0]["start"] - finest["start"]) < element
+        assert abs(band[0]["end"] - finest["end"]) < element
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "package bug: the relaxed pre-stretch radius Af is taken at the thinnest element MIDPOINT, "
+    "O(dZ) off the continuum min_Z lambda1^-1/2, so with a thickness gradient at the thin end the "
+    "whole solution converges at first order (measured volume orders 1.00, 0.87, 1.01; r(L/2) "
+    "0.93, 1.00, 0.99 for M = 0.5, delta = 1.2, p = 0.3)"))
+def test_second_order_convergence_nonuniform_relaxed_prestretch():
+    volumes, radii, _ = _series(lambda n: w.Case(nodes=n, delta=1.2, thickness=w.LinearThickness(0.5)),
+                                w.Load("pressure", 0.3))
+    for values in (volumes, radii):
+        orders = richardson_orders(values)
+        assert np.all(orders > 1.5), f"{values}, orders {orders}"
+
+
+# ------------------------------------------------------------------ smooth switching
+@pytest.mark.xfail(strict=True, reason=(
+    "package bug: the smooth blend is not a partition of unity: on the tense-hoop boundary "
+    "(s2 = 0, l1 > 1 + eps) W_smooth = 0.75 Wbar for every eps (the hoop weight multiplies "
+    "smooth_step(-s2) into the (1 - weight_tense) factor again), an O(1) energy well of width "
+    "eps whose hoop stiffness is O(-1/eps); Newton stalls and Ipopt lands on states that do "
+    "not approach the exact ones (e.g. uniform delta 1.2 p 0.5, 81 nodes: |dV| = 3.67, 3.72, "
+    "3.73, 3.73 for eps = 0.02 .. 0.0025)"))
+def test_smooth_switching_tends_to_exact_switching():
+    kwargs = dict(nodes=81, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
+    load = w.Load("fluid-level", 6.0)
+    exact = w.Membrane(w.Case(**kwargs)).solve(load)
+    assert exact.wrinkled
+    widths = (0.02, 0.01, 0.005, 0.0025)
+    dv, dr = [], []
+    for width in widths:
+        smooth = w.Membrane(w.Case(switching="smooth", smooth_width=width, **kwargs)).solve(load)
+        dv.append(abs(smooth.volume - exact.volume))
+        dr.append(abs(mid_state(smooth)[2] - mid_state(exact)[2]))
+    for label, diffs in (("volume", dv), ("r(L/2)", dr)):
+        diffs = np.array(diffs)
+        assert diffs[-1] < 0.25 * diffs[0], f"{label}: {diffs}"  # at least first order overall
+        assert diffs[-1] < 1e-3 * (exact.volume if label == "volume" else 1.0)
+
+
+# ------------------------------------------------------------------ delta = 1
+@pytest.mark.parametrize("end", ["fixed", "axial-force"])
+def test_delta_one_starts_at_the_slack_corner(end):
+    """delta = 1: the undeformed cylinder, l1 = l2 = 1, the corner of all four states."""
+    membrane = w.Membrane(w.Case(nodes=41, delta=1.0, end=end,
+                                 axial_force=0.0 if end == "axial-force" else None))
+    nodes = membrane.prestretch.nodes
+    assert np.allclose(nodes[0::2], 1.0) and np.allclose(nodes[1::2], membrane.problem.grid)
+    assert membrane.prestretch.tension == 0.0 and membrane.axial_force == 0.0
+    at_rest = membrane.result("pressure", membrane.start("pressure"), membrane.parameters(pressure=0.0))
+    assert at_rest.residual_norm == 0.0 and np.all(at_rest.elements["state"] == 0)
+    # ties count as tense: the corner keeps the stiffness of W (positive definite Hessian)
+    assert at_rest.stability["negative_eigenvalues"] == 0
+    for pressure in (0.1, 0.5):
+        newton = membrane.solve(w.Load("pressure", pressure))
+        ipopt = membrane.solve(w.Load("pressure", pressure), solver="ipopt")
+        assert newton.residual_norm < 1e-9 and ipopt.residual_norm < 1e-8
+        assert np.max(np.abs(newton.nodes["r"] - ipopt.nodes["r"])) < 1e-8
+        assert np.max(np.abs(newton.nodes["z"] - ipopt.nodes["z"])) < 1e-8
+        assert newton.volume_ratio > 1.0 and newton.max_radius > 1.0
+
+
+# ------------------------------------------------------------------ stability past the limit point
+@pytest.fixture(scope="module")
+def clamped_volume_path():
+    """Clamped tube L = 20, delta = 1.2, uniform, 81 nodes, solved at V/Vpre = 1.5 .. 4."""
+    membrane = w.Membrane(w.Case(aspect=20, delta=1.2, nodes=81))
+    ratios = np.round(np.arange(1.5, 4.001, 0.25), 6)
+    results = [membrane.solve(w.Load("volume-ratio", v)) for v in ratios]
+    return membrane, ratios, results
+
+
+def test_pressure_maximum_of_the_clamped_tube(clamped_volume_path):
+    """Measured: p rises to 1.73149 at V/Vpre = 3.25 and falls to 1.68943 at 4 (81 nodes; 161
+    nodes agree to 1e-4); a parabola through the top three points gives p_max = 1.7334 at
+    V/Vpre = 3.35.  The homogeneous clamped tube has no maximum (W2/(l1 l2) at l1 = 1.2 rises
+    to 1.907), so the limit point comes from the bulge forming in the middle."""
+    _, ratios, results = clamped_volume_path
+    p = np.array([r.pressure for r in results])
+    peak = int(np.argmax(p))
+    assert 0 < peak < p.size - 1
+    assert np.all(np.diff(p[: peak + 1]) > 0) and np.all(np.diff(p[peak:]) < 0)
+    coeffs = np.polyfit(ratios[peak - 1 : peak + 2], p[peak - 1 : peak + 2], 2)
+    p_max = np.polyval(coeffs, -coeffs[1] / (2 * coeffs[0]))
+    assert 1.70 < p_max < 1.76
+    # below the homogeneous asymptote 2 (1 + alpha delta^2) / delta
+    assert p_max < 2 * (1 + ALPHA * 1.2**2) / 1.2
+    # the bulge: the largest radius is at the middle, growing fast past the peak
+    radii = np.array([r.max_radius for r in results])
+    assert all(r.max_radius == pytest.approx(mid_state(r)[2], abs=1e-12) for r in results)
+    assert np.min(np.diff(radii[peak:])) > np.max(np.diff(radii[: peak - 1]))
+
+
+def test_stability_past_the_limit_point(clamped_volume_path):
+    """Under volume control the whole path is (axisymmetrically) stable; under pressure
+    control the states past the maximum (dp/dV < 0) have exactly one negative eigenvalue.
+
+    This is Haynsworth's inertia relation for the bordered Hessian: n(H) = n(H on V' = 0) + 1
+    exactly when dV/dp = V'^T H^-1 V' < 0, and along the equilibrium path dV/dp has the
+    sign of dp/dV.  Measured: volume-control counts all 0; pressure-control counts 0 up to
+    V/Vpre = 3.25, 1 from 3.5 on.
+    """
+    membrane, ratios, results = clamped_volume_path
+    p = np.array([r.pressure for r in results])
+    volume_counts = [r.stability["negative_eigenvalues"] for r in results]
+    pressure_counts = [membrane.negative_eigenvalues("pressure", unknowns(membrane, r),
+                                                     membrane.parameters(pressure=r.pressure))
+                       for r in results]
+    assert volume_counts == [0] * len(results)
+    for i in range(1, len(results) - 1):
+        rising = p[i - 1] < p[i] < p[i + 1]
+        falling = p[i - 1] > p[i] > p[i + 1]
+        if rising:
+            assert pressure_counts[i] == 0, (ratios[i], pressure_counts)
+        if falling:
+            assert pressure_counts[i] == 1, (ratios[i], pressure_counts)
+    assert pressure_counts[-1] == 1 and pressure_counts[0] == 0
+    # a pressure-controlled solve at a pressure on the falling branch lands on the rising one
+    falling_state = results[-1]
+    direct = membrane.solve(w.Load("pressure", falling_state.pressure))
+    assert direct.volume_ratio < ratios[int(np.argmax(p))]
+    assert direct.stability["negative_eigenvalues"] == 0
