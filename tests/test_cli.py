@@ -151,3 +151,27 @@ def test_console_script_runs_as_installed(tmp_path):
     debug = subprocess.run([*command, "solve", "--delta", "0.5", "--pressure", "1", "--debug"],
                            capture_output=True, text=True)
     assert debug.returncode != 0 and "Traceback" in debug.stderr
+
+
+def test_dimensional_input_and_output(capsys):
+    out = run_json(capsys, "--radius-mm", "10", "--length-mm", "80", "--thickness-mm", "0.1", "--c1-mpa", "0.05",
+                   "--c2-mpa", "0.005", "--density-kg-m3", "1000", "--M", "0.5", "--delta", "1.5",
+                   "--fluid-level", "6", "--nodes", "41")
+    assert out["case"]["aspect"] == 8.0 and out["case"]["material"]["alpha"] == pytest.approx(0.1)
+    assert out["case"]["fluid_density"] == pytest.approx(1000 * 9.81 * 0.01**2 / (5e4 * 1e-4))
+    dim = out["dimensional"]
+    assert dim["fluid_level_mm"] == pytest.approx(60.0)
+    assert dim["bottom_pressure_kpa"] == pytest.approx(1000 * 9.81 * 0.06 / 1e3)  # rho g h, water 60 mm deep
+    assert dim["volume_ml"] == pytest.approx(out["volume"] * 1.0)  # A0^3 = 1 ml
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--radius-mm", "10", "--pressure", "1"], "missing: length_mm, thickness_mm, c1_mpa"),
+    (["--radius-mm", "10", "--length-mm", "80", "--thickness-mm", "0.1", "--c1-mpa", "0.05", "--alpha", "0.2",
+      "--pressure", "1"], "either alpha or the dimensional"),
+    (["--radius-mm", "-10", "--length-mm", "80", "--thickness-mm", "0.1", "--c1-mpa", "0.05", "--pressure", "1"],
+     "radius_mm must be positive"),
+])
+def test_bad_dimensional_input(argv, message, capsys):
+    assert main(["solve", *argv]) == 2
+    assert message in capsys.readouterr().err

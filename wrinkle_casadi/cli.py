@@ -14,7 +14,17 @@ import sys
 from typing import Any, Sequence
 
 from . import __version__
-from .config import CASE_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key, read_case_file
+from .config import (
+    CASE_KEYS,
+    DIMENSION_KEYS,
+    LOAD_KEYS,
+    build_case,
+    build_dimensions,
+    build_load,
+    check_keys,
+    normalise_key,
+    read_case_file,
+)
 from .errors import ConvergenceError, InputError, WrinkleError
 
 PROG = "wrinkle-casadi"
@@ -53,6 +63,14 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--end", choices=("fixed", "axial-force"), help="top end fixed or free under a dead axial force")
     g.add_argument("--axial-force", type=float, help="dead axial force (default: the pre-stretch force; 0 = closed free end)")
     g.add_argument("--fluid-density", type=float, help="fluid weight rho g A0^2/(C1 H0) > 0, for fluid loads")
+    d = parser.add_argument_group("dimensional input (sets aspect, alpha and fluid-density; results also in kPa, mm, ml)")
+    d.add_argument("--radius-mm", type=float, help="undeformed radius A0 [mm]")
+    d.add_argument("--length-mm", type=float, help="undeformed length L0 [mm]")
+    d.add_argument("--thickness-mm", type=float, help="mean undeformed thickness H0 [mm]")
+    d.add_argument("--c1-mpa", type=float, help="Mooney-Rivlin C1 [MPa]")
+    d.add_argument("--c2-mpa", type=float, help="Mooney-Rivlin C2 [MPa] (default 0)")
+    d.add_argument("--density-kg-m3", type=float, help="fluid density [kg/m^3]")
+    d.add_argument("--gravity-m-s2", type=float, help="gravitational acceleration [m/s^2] (default 9.81)")
     loads = parser.add_argument_group("load (exactly one)")
     loads.add_argument("--pressure", type=float, help="gas pressure P A0/(C1 H0)")
     loads.add_argument("--volume-ratio", type=float, help="gas volume over the pre-stretched volume")
@@ -83,7 +101,7 @@ def merged_options(args: argparse.Namespace) -> dict[str, Any]:
     options: dict[str, Any] = {}
     if args.case:
         options.update(read_case_file(args.case))
-    for key in CASE_KEYS + LOAD_KEYS + ("solver",):
+    for key in CASE_KEYS + DIMENSION_KEYS + LOAD_KEYS + ("solver",):
         value = getattr(args, key, None)
         if value is not None:
             options[key] = value
@@ -130,9 +148,21 @@ def _text_summary(result: Any) -> str:
     return "\n".join(lines)
 
 
+def _dimensional_summary(d: dict[str, Any]) -> str:
+    lines = [f"pressure       {d['pressure_kpa']:.6g} kPa (bottom {d['bottom_pressure_kpa']:.6g} kPa)",
+             f"volume         {d['volume_ml']:.6g} ml"]
+    if d["fluid_level_mm"] is not None:
+        lines.append(f"fluid          level {d['fluid_level_mm']:.6g} mm, volume {d['fluid_volume_ml']:.6g} ml")
+    lines.append(f"top position   {d['top_position_mm']:.6g} mm   max radius {d['max_radius_mm']:.6g} mm")
+    lines.append("wrinkled       " + (", ".join(f"{w['kind']} [{w['start']:.4g}, {w['end']:.4g}] mm (undeformed Z)"
+                                                for w in d["wrinkled_mm"]) or "none"))
+    return "\n".join(lines)
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
     options = merged_options(args)
     case, notes = build_case(options)
+    dimensions = build_dimensions(options)
     load = build_load(options)
     load.check_against(case)
     solver = options.get("solver", "newton")
@@ -152,9 +182,15 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
         plot_profile(result, args.plot)
     if args.json:
-        print(json.dumps(result.summary(profile=args.profile), indent=1))
+        summary = result.summary(profile=args.profile)
+        if dimensions is not None:
+            summary["dimensional"] = result.dimensional(dimensions)
+            summary["dimensions"] = dimensions.to_dict()
+        print(json.dumps(summary, indent=1))
     else:
         print(_text_summary(result))
+        if dimensions is not None:
+            print(_dimensional_summary(result.dimensional(dimensions)))
         for path in (args.out, args.plot):
             if path:
                 print(f"wrote          {path}")

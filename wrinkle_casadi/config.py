@@ -12,7 +12,7 @@ import difflib
 import tomllib
 from typing import Any
 
-from .case import Case, Load
+from .case import Case, Dimensions, Load
 from .errors import InputError
 from .model.material import MooneyRivlin
 from .model.thickness import LinearThickness, UniformThickness, read_thickness_csv
@@ -20,8 +20,10 @@ from .model.thickness import LinearThickness, UniformThickness, read_thickness_c
 CASE_KEYS = ("aspect", "alpha", "delta", "M", "thickness_file", "nodes", "energy", "switch", "smooth_width",
              "prestretch", "end", "axial_force", "fluid_density")
 LOAD_KEYS = ("pressure", "volume_ratio", "fluid_level", "fluid_volume_ratio")
+DIMENSION_KEYS = ("radius_mm", "length_mm", "thickness_mm", "c1_mpa", "c2_mpa", "density_kg_m3", "gravity_m_s2")
+REQUIRED_DIMENSIONS = ("radius_mm", "length_mm", "thickness_mm", "c1_mpa")
 RUN_KEYS = ("solver",)
-KNOWN_KEYS = CASE_KEYS + LOAD_KEYS + RUN_KEYS
+KNOWN_KEYS = CASE_KEYS + DIMENSION_KEYS + LOAD_KEYS + RUN_KEYS
 
 
 def normalise_key(key: str) -> str:
@@ -62,9 +64,36 @@ def _number(options: dict[str, Any], key: str) -> Any:
     return value
 
 
+def build_dimensions(options: dict[str, Any]) -> Dimensions | None:
+    """:class:`Dimensions` from the ``*_mm``, ``*_mpa``, density and gravity options, if any."""
+    given = {k: options[k] for k in DIMENSION_KEYS if options.get(k) is not None}
+    if not given:
+        return None
+    missing = [k for k in REQUIRED_DIMENSIONS if k not in given]
+    if missing:
+        raise InputError(f"dimensional input needs {', '.join(REQUIRED_DIMENSIONS)}; missing: {', '.join(missing)}")
+    for key in given:
+        _number(given, key)
+    for own, derived in (("aspect", "length_mm / radius_mm"), ("alpha", "c2_mpa / c1_mpa"),
+                         ("fluid_density", "density_kg_m3")):
+        if options.get(own) is not None and (own != "fluid_density" or "density_kg_m3" in given):
+            raise InputError(f"give either {own} or the dimensional {derived}, not both")
+    return Dimensions(**given)
+
+
 def build_case(options: dict[str, Any]) -> tuple[Case, list[str]]:
-    """A :class:`Case` from merged options; also returns notes for the user."""
+    """A :class:`Case` from merged options; also returns notes for the user.
+
+    Dimensional options (``radius_mm``, ``length_mm``, ``thickness_mm``, ``c1_mpa``,
+    ``c2_mpa``, ``density_kg_m3``, ``gravity_m_s2``) set ``aspect``, ``alpha`` and
+    ``fluid_density`` through :class:`Dimensions`.
+    """
     notes: list[str] = []
+    dimensions = build_dimensions(options)
+    if dimensions is not None:
+        options = {**options, "aspect": dimensions.aspect, "alpha": dimensions.alpha}
+        if dimensions.fluid_density is not None:
+            options["fluid_density"] = dimensions.fluid_density
     for key in ("aspect", "alpha", "delta", "M", "smooth_width", "axial_force", "fluid_density"):
         if options.get(key) is not None:
             _number(options, key)

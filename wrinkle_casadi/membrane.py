@@ -60,10 +60,34 @@ def top_force(problem: Problem, nodes: np.ndarray, parameters: np.ndarray) -> fl
 
 
 def prestretched_state(case: Case, problem: Problem) -> PrestretchedState:
-    """Stage 1 of MODEL section 6, followed by the zero-load equilibrium of the case energy."""
-    relaxed = relaxed_prestretch(problem)
+    """Stage 1 of MODEL section 6, then the zero-load equilibrium of the case's energy.
+
+    The construction (uniform tension for ``relaxed``, the standard energy with free end
+    radii for ``standard``) fixes the disks; if the case's own energy differs from the
+    one the construction is an equilibrium of, the state is re-equilibrated at zero load
+    with those disks.
+    """
     if case.prestretch == "relaxed":
-        return relaxed
+        state = relaxed_prestretch(problem)
+        constructed_with = "relaxed"
+    else:
+        state = standard_prestretch(case, problem)
+        constructed_with = "standard"
+    if case.energy == constructed_with:
+        return state
+    nodes = state.nodes.copy()
+    params = problem.parameters(bottom_radius=nodes[0], top_radius=nodes[-2])
+    fixed = Problem(case, Layout("inflation", False))
+    try:
+        x, _ = step_to(fixed, "pressure", nodes[fixed.free], lambda t: params, first_step=1.0)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"zero-load equilibrium after the {case.prestretch} pre-stretch failed: {exc}") from exc
+    nodes[fixed.free] = x
+    return PrestretchedState(nodes, top_force(problem, nodes, params), state.tension, case.prestretch)
+
+
+def standard_prestretch(case: Case, problem: Problem) -> PrestretchedState:
+    """Standard energy, free end radii, ``z_N = delta L``: Newton steps in ``delta``."""
     pre = Problem(case, Layout("prestretch", False), energy="standard")
     undeformed = np.empty(2 * problem.grid.size)
     undeformed[0::2], undeformed[1::2] = 1.0, problem.grid
@@ -86,10 +110,6 @@ def prestretched_state(case: Case, problem: Problem) -> PrestretchedState:
         raise ConvergenceError(f"standard pre-stretch to delta = {case.delta:g} failed: {exc}") from exc
     nodes = np.asarray(pre.energy(x, at(1.0))[5]).ravel()
     params = problem.parameters(bottom_radius=nodes[0], top_radius=nodes[-2])
-    if case.energy != "standard":  # re-equilibrate with the relaxed energy, same disks
-        fixed = Problem(case, Layout("inflation", False))
-        xin, _, _ = newton_solve(fixed, "pressure", nodes[fixed.free], params)
-        nodes[fixed.free] = xin
     return PrestretchedState(nodes, top_force(problem, nodes, params), None, "standard")
 
 
@@ -227,7 +247,7 @@ class Membrane:
         potential, internal, volume, _, fluid_volume, nodes_v, l1, l2 = (np.asarray(o).ravel() for o in out)
         r, z = nodes_v[0::2], nodes_v[1::2]
         w, w1, w2 = (np.asarray(o).ravel() for o in problem.stress_function(l1[None, :], l2[None, :], effective))
-        h = problem.thickness
+        h = problem.parameter(effective, "thickness")
         elements = {
             "Z": problem.midpoints.copy(), "lambda1": l1, "lambda2": l2, "thickness": h.copy(),
             "T1": h * w1 / l2, "T2": h * w2 / l1, "sigma1": l1 * w1, "sigma2": l2 * w2,

@@ -30,7 +30,7 @@ from .newton import residual_norm
 # Ipopt stops with a tiny search direction when the tolerance is below what the
 # floating-point energy can resolve; the equilibrium residual checked below decides.
 ACCEPTED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Search_Direction_Becomes_Too_Small")
-IPOPT_DEFAULTS = {"tolerance": 1e-8, "ipopt.tol": 1e-13, "ipopt.max_iter": 300}
+IPOPT_DEFAULTS = {"tolerance": 1e-9, "ipopt.tol": 1e-13, "ipopt.max_iter": 300}
 
 
 def nlp_solver(problem: Problem, control: str, options: dict | None = None) -> ca.Function:
