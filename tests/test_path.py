@@ -106,3 +106,52 @@ def test_to_on_the_wrong_side_is_rejected(tube):
         follow(tube, "volume", to=0.5 * tube.prestretch_volume)
     with pytest.raises(w.InputError, match="control must be one of"):
         follow(tube, "temperature")
+
+
+# ---------------------------------------------------------------------- command line
+def test_cli_path_json_and_files(tmp_path, capsys):
+    import json
+
+    from wrinkle_casadi.cli import main
+    from wrinkle_casadi.results.branch import Branch
+
+    out, png = tmp_path / "b.npz", tmp_path / "b.png"
+    assert main(["path", "--aspect", "20", "--delta", "1.2", "--nodes", "41", "--max-volume-ratio", "4",
+                 "--out", str(out), "--plot", str(png), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert {"termination", "steps", "limit_points", "bifurcation_points", "events", "points", "timing"} <= set(summary)
+    assert summary["termination"] == "bound" and len(summary["limit_points"]) == 1
+    assert {"build_s", "path_s", "steps", "newton_iterations"} <= set(summary["timing"])
+    point = summary["points"][-1]
+    assert {"pressure", "volume_ratio", "fluid_level", "wrinkled", "negative_eigenvalues"} <= set(point)
+    assert point["negative_eigenvalues"] == 1  # past the pressure maximum under pressure control
+    assert Branch.load(str(out)).summary()["limit_points"] == summary["limit_points"]
+    assert png.stat().st_size > 10_000
+
+
+def test_cli_path_to_in_volume_ratio(capsys):
+    import json
+
+    from wrinkle_casadi.cli import main
+
+    assert main(["path", "--delta", "1.2", "--nodes", "21", "--control", "volume", "--to", "2", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["termination"] == "reached target"
+    assert summary["points"][-1]["volume_ratio"] == pytest.approx(2.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--pressure", "1"], "path takes --control and --to"),
+    (["--ds", "0"], "--ds must be positive"),
+    (["--max-steps", "0"], "max-steps must be an integer >= 1"),
+    (["--control", "volume", "--to", "0.5"], "above the path's start"),
+    (["--control", "fluid-level"], "needs a positive fluid_density"),
+    (["--max-radius", "-1"], "--max-radius must be positive"),
+    (["--to", "nan"], "--to must be finite"),
+])
+def test_cli_path_bad_input(argv, message, capsys):
+    from wrinkle_casadi.cli import main
+
+    assert main(["path", "--nodes", "11", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import os
 import sys
 from typing import Any, Sequence
@@ -37,12 +38,17 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(message)
 
 
-def _integer(name: str):
+def _integer(name: str, minimum: int = 5):
+    allowed = "an integer >= 5 (at least 4 elements)" if minimum == 5 else f"an integer >= {minimum}"
+
     def parse(text: str) -> int:
         try:
-            return int(text)
+            value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be an integer >= 5 (at least 4 elements), got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {text!r}")
+        return value
     parse.__name__ = name
     return parse
 
@@ -92,6 +98,23 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--profile", action="store_true", help="with --json: add the node and element fields")
+    run.add_argument("--debug", action="store_true", help="show tracebacks")
+    path = sub.add_parser("path", help="follow an equilibrium path by arclength continuation",
+                          description="Trace the equilibrium path from the pre-stretched state.")
+    _add_case_options(path)
+    run = path.add_argument_group("path")
+    run.add_argument("--control", choices=("pressure", "volume", "fluid-level", "fluid-volume"), default=None,
+                     help="continuation parameter (default pressure, or fluid-level with --fluid-density)")
+    run.add_argument("--to", type=float, help="end when the control reaches this value (pressure, V/Vpre, "
+                     "fluid level or Vf/Vpre)")
+    run.add_argument("--max-volume-ratio", type=float, help="end when V/Vpre reaches this bound")
+    run.add_argument("--max-radius", type=float, help="end when the largest radius reaches this bound")
+    run.add_argument("--max-steps", type=_integer("max-steps", 1), default=200, help="most steps (default 200)")
+    run.add_argument("--ds", type=float, default=0.05, help="first arclength step (default 0.05)")
+    run.add_argument("--out", metavar="FILE.npz", help="write the branch (.npz with JSON metadata)")
+    run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    run.add_argument("--plot", metavar="FILE.png", help="write the path and the wrinkled bands along it")
+    run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     return parser
 
@@ -197,6 +220,80 @@ def cmd_solve(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_path(args: argparse.Namespace) -> int:
+    options = merged_options(args)
+    given = [k for k in LOAD_KEYS if options.get(k) is not None]
+    if given:
+        raise InputError(f"path takes --control and --to, not a load ({', '.join(given)})")
+    case, notes = build_case(options)
+    control = args.control or ("fluid-level" if case.fluid_density is not None else "pressure")
+    for name in ("ds", "max_volume_ratio", "max_radius", "to"):
+        value = getattr(args, name)
+        if value is not None and not math.isfinite(value):
+            raise InputError(f"--{name.replace('_', '-')} must be finite, got {value!r}")
+    if args.ds <= 0:
+        raise InputError(f"--ds must be positive, got {args.ds!r}")
+    for name in ("max_volume_ratio", "max_radius"):
+        value = getattr(args, name)
+        if value is not None and value <= 0:
+            raise InputError(f"--{name.replace('_', '-')} must be positive, got {value!r}")
+    _check_writable(args.out, args.force, "--out")
+    _check_writable(args.plot, True, "--plot")
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
+    from .membrane import Membrane
+    from .path import follow
+
+    membrane = Membrane(case)
+    to = args.to
+    if to is not None and control in ("volume", "fluid-volume"):
+        to = to * membrane.prestretch_volume
+    progress = _progress_bar(args.max_steps) if sys.stderr.isatty() and not args.json else None
+    branch = follow(membrane, control, to=to, max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius,
+                    max_steps=args.max_steps, ds=args.ds, progress=progress)
+    if progress:
+        print(file=sys.stderr)
+    if args.out:
+        branch.save(args.out, overwrite=True)
+    if args.plot:
+        from .plotting import plot_path
+
+        plot_path(branch, args.plot)
+    if args.json:
+        print(json.dumps(branch.summary(), indent=1))
+    else:
+        print(_path_summary(branch))
+        for path in (args.out, args.plot):
+            if path:
+                print(f"wrote          {path}")
+    return 0
+
+
+def _progress_bar(total: int):
+    def show(step: int, point: dict) -> None:
+        width = 30
+        done = int(width * min(step, total) / total)
+        print(f"\r[{'#' * done}{'.' * (width - done)}] step {step}  p = {point['pressure']:.5g}  "
+              f"V/Vpre = {point['volume_ratio']:.5g}", end="", file=sys.stderr, flush=True)
+    return show
+
+
+def _path_summary(branch: Any) -> str:
+    a = branch.arrays
+    lines = [f"termination    {branch.termination}" + (f" ({branch.message})" if branch.message else ""),
+             f"steps          {len(branch) - 1}   Newton iterations {branch.timing['newton_iterations']}"
+             f"   {branch.timing['path_s']:.3g} s",
+             f"end            p = {a['pressure'][-1]:.6g}, V/Vpre = {a['volume_ratio'][-1]:.6g}"]
+    for lp in branch.limit_points:
+        level = "" if lp["fluid_level"] is None else f", zw = {lp['fluid_level']:.10g}"
+        lines.append(f"limit point    {lp['kind']}: p = {lp['pressure']:.10g}, V/Vpre = {lp['volume_ratio']:.6g}{level}")
+    for bp in branch.bifurcation_points:
+        lines.append(f"bifurcation    near p = {bp['pressure']:.6g}, V/Vpre = {bp['volume_ratio']:.6g}")
+    for ev in branch.events:
+        lines.append(f"event          band {ev['event']} between loads {ev['load'][0]:.6g} and {ev['load'][1]:.6g}")
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
@@ -207,7 +304,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        return {"solve": cmd_solve}[args.command](args)
+        return {"solve": cmd_solve, "path": cmd_path}[args.command](args)
     except ConvergenceError as exc:
         if debug:
             raise

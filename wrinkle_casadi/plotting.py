@@ -82,3 +82,58 @@ def plot_profile(result: Result, path: str, title: str | None = None) -> str:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def plot_path(branch, path: str, title: str | None = None) -> str:
+    """Equilibrium path (limit and bifurcation points marked) and the wrinkled extent along it."""
+    a = branch.arrays
+    volume = a["volume_ratio"]
+    fluid = branch.control.startswith("fluid")
+    load_y = a["fluid_level"] if fluid else a["pressure"]
+    ylabel = r"fluid level $z_w/A_0$" if fluid else r"pressure $p A_0/(C_1 H_0)$"
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.8))
+    stable = a["negative_eigenvalues"] == 0
+    ax.plot(volume, load_y, "-", color="0.6", lw=1, zorder=1)
+    ax.plot(volume[stable], load_y[stable], "o", ms=3, color="tab:blue", label="axisymmetrically stable")
+    ax.plot(volume[~stable], load_y[~stable], "o", ms=3, mfc="none", color="tab:red", label="unstable")
+    for k, limit in enumerate(branch.limit_points):
+        y = limit["fluid_level"] if fluid else limit["pressure"]
+        ax.plot(limit["volume_ratio"], y, "k^", ms=9, label="limit point" if k == 0 else None)
+    for k, bif in enumerate(branch.bifurcation_points):
+        y = bif.get("fluid_level") if fluid else bif["pressure"]
+        if y is not None:
+            ax.plot(bif["volume_ratio"], y, "ks", ms=8, mfc="none", label="bifurcation point" if k == 0 else None)
+    ax.set_xlabel(r"volume ratio $V/V_{pre}$")
+    ax.set_ylabel(ylabel)
+    ax.set_title(f"equilibrium path ({branch.control} control)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    colours = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}
+    seen: set[str] = set()
+    bands_along = branch.wrinkled
+    for k, bands in enumerate(bands_along):
+        for i, band in enumerate(bands):
+            colour = colours[band["kind"]]
+            label = None if band["kind"] in seen else f"{band['kind']}-wrinkled"
+            seen.add(band["kind"])
+            bx.plot([volume[k]] * 2, [band["start"], band["end"]], color=colour, lw=1, alpha=0.6, label=label)
+            if k + 1 < len(bands_along) and i < len(bands_along[k + 1]) and bands_along[k + 1][i]["kind"] == band["kind"]:
+                nxt = bands_along[k + 1][i]
+                bx.fill([volume[k], volume[k + 1], volume[k + 1], volume[k]],
+                        [band["start"], nxt["start"], nxt["end"], band["end"]], color=colour, alpha=0.35, lw=0)
+    bx.set_ylim(0, 1)
+    bx.set_xlabel(r"volume ratio $V/V_{pre}$")
+    bx.set_ylabel(r"wrinkled part, undeformed position $Z/L$")
+    bx.set_title("wrinkled bands along the path", fontsize=10)
+    bx.grid(alpha=0.3)
+    if seen:
+        bx.legend(fontsize=8)
+    case = branch.case
+    thickness = case["thickness"]
+    shape = f"M = {thickness['M']:g}" if thickness.get("kind") == "linear" else f"thickness {thickness.get('kind')}"
+    fig.suptitle(title or f"L = {case['aspect']:g}, {shape}, $\\delta$ = {case['delta']:g}, end {case['end']}; "
+                 f"{len(branch) - 1} steps, {branch.termination}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
