@@ -203,7 +203,7 @@ def newton_and_ipopt():
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_newton_and_ipopt_find_the_same_equilibrium(newton_and_ipopt, name):
-    """Measured agreement: <= 4e-14 in node positions, <= 4e-14 in pressure, 2e-13 in level."""
+    """Measured agreement: <= 1.5e-13 in node positions, <= 4e-14 in pressure, 9e-13 in level."""
     newton, ipopt = newton_and_ipopt[name]
     assert newton.solver == "newton" and ipopt.solver == "ipopt"
     assert np.max(np.abs(newton.nodes["r"] - ipopt.nodes["r"])) < 1e-8
@@ -289,13 +289,16 @@ def test_second_order_convergence_in_n(name):
 def test_convergence_with_a_wrinkled_band():
     """Fluid, M = 1.5, delta = 1.5, standard pre-stretch, level 4: a hoop band Z/L ~ 0.457-0.885.
 
-    Measured (41, 81, 161, 321 against 641 nodes): errors of the volume 1.56e-3, 5.63e-4,
+    Measured (41, 81, 161, 321 against 641 nodes): errors of the volume 1.56e-3, 5.64e-4,
     1.60e-4, 2.84e-5 (mean order 1.93, local orders 1.47, 1.82, 2.49: not monotone, the
     energy's second derivatives jump inside the element that holds a band edge, and where
     that edge sits in its element changes with N); errors of r(L/2) 6.9e-5, 1.1e-5, 6.0e-6,
-    1.2e-6 (mean 1.95). Band start errors 1.2e-4, 1.3e-3, 3.6e-4, 1.4e-4 and end errors
-    7.4e-4, 4.6e-4, 5.7e-5, 5.9e-5 (in Z/L; 0.02 to 0.4 of an element, no clean order).
-    Asserted: the mean order over the three refinements is at least 1.7 and every band edge is
+    1.2e-6 (mean 1.97, local 2.65, 0.88, 2.37).  Band start errors 1.3e-3, 1.4e-4, 3.6e-4,
+    1.4e-4 and end errors 9.7e-4, 6.9e-4, 1.7e-4, 5.9e-5 (in Z/L; up to 0.05 of an element
+    length at 41 nodes, no clean order: mean 1.10 and 1.35).  On 641 nodes the first element
+    is hoop-wrinkled as well (a band 0 - 0.0012), hence the filter on the band length.
+    Asserted: the mean order over the three refinements is at least 1.7 (over the first two at
+    least 1.4) and every band edge is
     within one element length of the finest mesh's.
     """
     def case_of(n):
@@ -318,42 +321,85 @@ def test_convergence_with_a_wrinkled_band():
         assert abs(band[0]["end"] - finest["end"]) < element
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "package bug: the relaxed pre-stretch radius Af is taken at the thinnest element MIDPOINT, "
-    "O(dZ) off the continuum min_Z lambda1^-1/2, so with a thickness gradient at the thin end the "
-    "whole solution converges at first order (measured volume orders 1.00, 0.87, 1.01; r(L/2) "
-    "0.93, 1.00, 0.99 for M = 0.5, delta = 1.2, p = 0.3)"))
-def test_second_order_convergence_nonuniform_relaxed_prestretch():
-    volumes, radii, _ = _series(lambda n: w.Case(nodes=n, delta=1.2, thickness=w.LinearThickness(0.5)),
-                                w.Load("pressure", 0.3))
-    for values in (volumes, radii):
-        orders = richardson_orders(values)
-        assert np.all(orders > 1.5), f"{values}, orders {orders}"
+def test_convergence_nonuniform_relaxed_prestretch_with_a_band():
+    """Gas, M = 0.5, delta = 1.2, p = 0.3, fixed ends: a hoop band from Z/L ~ 0.933 to the top.
+
+    Measured against 641 nodes (41, 81, 161, 321): volume errors 2.42e-3, 4.36e-4, 1.24e-4,
+    2.22e-5 (local orders 2.47, 1.82, 2.48; Richardson 2.67, 1.62, 2.20); r(L/2) errors
+    7.0e-7, 1.3e-7, 4.0e-8, 7.1e-9 (2.44, 1.71, 2.48); band start 0.92935, 0.93248, 0.93290,
+    0.93320 against 0.93326 (local 2.33, 1.10, 2.58).  The local orders scatter because the
+    band edge moves through the grid; the mean order over 41 -> 161 is 2.14 (volume), 2.07
+    (r) and 1.71 (band start).  (Before the package took Af at the thin end node, this case
+    converged at first order: orders 1.00, 0.87, 1.01.)
+    """
+    nodes = CONVERGENCE_NODES + (641,)
+    volumes, radii, results = _series(lambda n: w.Case(nodes=n, delta=1.2, thickness=w.LinearThickness(0.5)),
+                                      w.Load("pressure", 0.3), nodes)
+    for label, values in (("volume", volumes), ("r(L/2)", radii)):
+        errors = np.abs(values[:-1] - values[-1])
+        mean_order = np.log2(errors[0] / errors[2]) / 2
+        overall = np.log2(errors[0] / errors[3]) / 3
+        assert 1.8 < mean_order < 2.3 and overall > 1.8, f"{label}: errors {errors}"
+    starts = np.array([r.wrinkled[0]["start"] for r in results])
+    assert all(r.wrinkled[0]["kind"] == "hoop" and r.wrinkled[0]["end"] == 1.0 for r in results)
+    errors = np.abs(starts[:-1] - starts[-1])
+    assert np.all(errors < 1.0 / (np.array(nodes[:-1]) - 1))  # within one element
+    assert errors[-1] < errors[0] / 8  # converging, at least first order on average
 
 
 # ------------------------------------------------------------------ smooth switching
-@pytest.mark.xfail(strict=True, reason=(
-    "package bug: the smooth blend is not a partition of unity: on the tense-hoop boundary "
-    "(s2 = 0, l1 > 1 + eps) W_smooth = 0.75 Wbar for every eps (the hoop weight multiplies "
-    "smooth_step(-s2) into the (1 - weight_tense) factor again), an O(1) energy well of width "
-    "eps whose hoop stiffness is O(-1/eps); Newton stalls and Ipopt lands on states that do "
-    "not approach the exact ones (e.g. uniform delta 1.2 p 0.5, 81 nodes: |dV| = 3.67, 3.72, "
-    "3.73, 3.73 for eps = 0.02 .. 0.0025)"))
-def test_smooth_switching_tends_to_exact_switching():
-    kwargs = dict(nodes=81, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
-    load = w.Load("fluid-level", 6.0)
+SMOOTH_WIDTHS = (0.02, 0.01, 0.005, 0.0025)
+SMOOTH_CASES = {
+    "fluid-M0.5-81": (dict(nodes=81, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2),
+                      w.Load("fluid-level", 6.0)),
+    "fluid-M0.5-161": (dict(nodes=161, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2),
+                       w.Load("fluid-level", 6.0)),
+    "gas-M0.5-81": (dict(nodes=81, delta=1.2, thickness=w.LinearThickness(0.5)), w.Load("pressure", 0.3)),
+}
+
+
+def _indicator_distance(result: w.Result) -> float:
+    """Smallest distance of any element to a switching surface, in the smooth step's units."""
+    l1, l2 = result.elements["lambda1"], result.elements["lambda2"]
+    return float(np.min(np.abs(np.concatenate([l2 - l1**-0.5, l1 - l2**-0.5, l1 - 1, l2 - 1]))))
+
+
+@pytest.mark.parametrize("name", list(SMOOTH_CASES))
+def test_smooth_switching_tends_to_exact_switching(name):
+    """Differences smooth - exact at eps = 0.02, 0.01, 0.005, 0.0025 (all cases hoop-banded).
+
+    Measured |dV|: fluid 81 nodes 8.3e-4, 4.4e-4, 3.8e-4, 3.7e-4; fluid 161 2.9e-4, 3.5e-5,
+    1.2e-4, 1.1e-4; gas 81 8.3e-4, 6.9e-5, 1.7e-4, 4.8e-6.  max|dr|: fluid 81 1.3e-4, 4.2e-5,
+    2.1e-5, 2.0e-5; fluid 161 8.1e-5, 1.4e-5, 6.7e-6, 6.1e-6; gas 81 1.6e-4, 3.0e-5, 3.8e-5,
+    1.1e-6.  On a fixed mesh the difference comes only from the few elements whose indicator
+    lies within eps of a switching surface, so it is not a power of eps (it drops to exactly
+    0 once no element is that close): no rate is asserted, only that the 0.0025 difference is
+    well below the 0.02 one, and that the smooth solution is the exact one when eps is below
+    every element's distance to a switching surface.  (On 321 and 641 nodes, where the band
+    holds 4 to 60 elements, |dV| still scatters: e.g. 2.6e-4, 1.6e-5, 1.0e-5, 1.2e-5.)
+    """
+    kwargs, load = SMOOTH_CASES[name]
     exact = w.Membrane(w.Case(**kwargs)).solve(load)
     assert exact.wrinkled
-    widths = (0.02, 0.01, 0.005, 0.0025)
-    dv, dr = [], []
-    for width in widths:
+    dv, dr_max, dr_mid = [], [], []
+    for width in SMOOTH_WIDTHS:
         smooth = w.Membrane(w.Case(switching="smooth", smooth_width=width, **kwargs)).solve(load)
+        assert smooth.residual_norm < 1e-9
         dv.append(abs(smooth.volume - exact.volume))
-        dr.append(abs(mid_state(smooth)[2] - mid_state(exact)[2]))
-    for label, diffs in (("volume", dv), ("r(L/2)", dr)):
-        diffs = np.array(diffs)
-        assert diffs[-1] < 0.25 * diffs[0], f"{label}: {diffs}"  # at least first order overall
-        assert diffs[-1] < 1e-3 * (exact.volume if label == "volume" else 1.0)
+        dr_max.append(np.max(np.abs(smooth.nodes["r"] - exact.nodes["r"])))
+        dr_mid.append(abs(mid_state(smooth)[2] - mid_state(exact)[2]))
+    dv, dr_max, dr_mid = map(np.array, (dv, dr_max, dr_mid))
+    assert dv[-1] < 0.5 * dv[0], f"volume differences {dv}"
+    assert dr_max[-1] < 0.25 * dr_max[0], f"max radius differences {dr_max}"
+    assert dr_mid[-1] < dr_mid[0], f"r(L/2) differences {dr_mid}"
+    assert np.all(dv < 1e-4 * exact.volume) and np.all(dr_max < 1e-3)
+    # below every element's distance to a switching surface the two energies coincide near
+    # the exact solution, which is then the smooth one too
+    width = 0.5 * _indicator_distance(exact)
+    assert width > 1e-5
+    smooth = w.Membrane(w.Case(switching="smooth", smooth_width=width, **kwargs)).solve(load)
+    assert np.max(np.abs(smooth.nodes["r"] - exact.nodes["r"])) < 1e-9
+    assert smooth.volume == pytest.approx(exact.volume, abs=1e-9)
 
 
 # ------------------------------------------------------------------ delta = 1
@@ -390,7 +436,7 @@ def clamped_volume_path():
 
 def test_pressure_maximum_of_the_clamped_tube(clamped_volume_path):
     """Measured: p rises to 1.73149 at V/Vpre = 3.25 and falls to 1.68943 at 4 (81 nodes; 161
-    nodes agree to 1e-4); a parabola through the top three points gives p_max = 1.7334 at
+    nodes agree to 1e-4); a parabola through the top three points gives p_max = 1.7332 at
     V/Vpre = 3.35.  The homogeneous clamped tube has no maximum (W2/(l1 l2) at l1 = 1.2 rises
     to 1.907), so the limit point comes from the bulge forming in the middle."""
     _, ratios, results = clamped_volume_path

@@ -157,7 +157,7 @@ def test_relaxed_prestretch_default_axial_force_is_two_pi_tau(m_value):
     sliding = w.Membrane(case.replace(end="axial-force"))
     tau = fixed.prestretch.tension
     h = fixed.problem.thickness
-    # tau from the thickest section alone, independent of the package's solve
+    # tau from the first element alone, independent of the package's solve
     l1 = zero_load_result(fixed).elements["lambda1"]
     assert tau == pytest.approx(h[0] * MooneyRivlin.uniaxial_force(l1[0], ALPHA), rel=1e-10)
     assert sliding.axial_force == pytest.approx(2 * np.pi * tau, rel=1e-12)

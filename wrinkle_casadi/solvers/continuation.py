@@ -13,7 +13,9 @@ The path is ``u(s) = (y(s), load(s))``.  Each step
 
    built once and called once per step (all step data are parameters);
 3. checks the residual itself, adapts ``ds`` to the corrector's effort (target 4
-   iterations; factor between 0.5 and 2) and halves it on failure down to ``ds_min``.
+   iterations; factor between 0.5 and 2) and halves it on failure down to ``ds_min``;
+   a NaN or infinity in the residual or Jacobian ends the path at once
+   (``non-finite residual``), keeping every converged point.
 
 The weights ``W`` are ``1/n`` on the ``n`` unknowns and ``1/load_scale^2`` on the load,
 so the arclength does not grow with the mesh or with the units of the load.  ``P(load) = base + load * direction`` is affine; everything
@@ -29,8 +31,43 @@ import casadi as ca
 import numpy as np
 
 from ..discretisation.problem import Problem
+from ..results.stability import count_negative_eigenvalues
 
 CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 12, "linear_solver": "csparse", "target_iterations": 4}
+
+
+class ResidualSystem:
+    """Any residual ``R(y, parameters)`` (a CasADi Function) as a continuation system.
+
+    The continuation needs only ``residual_function``, ``jacobian_function`` (exact,
+    sparse; ``casadi.jacobian`` unless given), ``parameter_size`` and a ``cache``; a
+    :class:`~wrinkle_casadi.discretisation.problem.Problem` provides the same.
+
+    >>> import casadi as ca
+    >>> y, p = ca.MX.sym("y", 1), ca.MX.sym("p", 1)
+    >>> system = ResidualSystem(ca.Function("fold", [y, p], [y**2 + p - 1]))
+    >>> system.size, system.parameter_size
+    (1, 1)
+    """
+
+    def __init__(self, residual: ca.Function, jacobian: ca.Function | None = None):
+        if residual.n_in() != 2 or residual.n_out() != 1:
+            raise ValueError("residual must be a Function (y, parameters) -> residual")
+        self.size = residual.size1_in(0)
+        self.parameter_size = residual.size1_in(1)
+        if jacobian is None:
+            y = ca.MX.sym("y", self.size)
+            params = ca.MX.sym("parameters", self.parameter_size)
+            r = residual(y, params)
+            jacobian = ca.Function("jacobian", [y, params], [ca.jacobian(r, y), r])
+        self._residual, self._jacobian = residual, jacobian
+        self.cache: dict = {}
+
+    def residual_function(self, control: str | None = None) -> ca.Function:
+        return self._residual
+
+    def jacobian_function(self, control: str | None = None) -> ca.Function:
+        return self._jacobian
 
 
 @dataclass
@@ -47,7 +84,7 @@ class Corrector:
         return np.concatenate([base, direction, anchor, tangent, weights, [ds]])
 
 
-def build_corrector(problem: Problem, control: str, options: dict | None = None) -> Corrector:
+def build_corrector(problem: Problem | ResidualSystem, control: str, options: dict | None = None) -> Corrector:
     """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
     opts = {**CONTINUATION_DEFAULTS, **(options or {})}
     key = ("corrector", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
@@ -80,7 +117,8 @@ def build_corrector(problem: Problem, control: str, options: dict | None = None)
     solver = ca.rootfinder(
         f"corrector_{control.replace('-', '_')}", "newton", g_fun,
         {"jacobian_function": j_fun, "linear_solver": opts["linear_solver"], "abstol": 0.1 * opts["tolerance"],
-         "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False},
+         "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False,
+         "show_eval_warnings": False},
     )
     tangent_fun = ca.Function("bordered_jacobian_only", [u, data], [j])
     corrector = Corrector(solver, g_fun, n, m)
@@ -153,6 +191,9 @@ class Trace:
 def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarray,
                         tolerance: float) -> tuple[np.ndarray | None, int, float]:
     """One corrector solve; ``(u, iterations, residual norm)`` or ``(None, ...)`` on failure."""
+    g0 = np.asarray(corrector.residual(guess, data)).ravel()
+    if not np.all(np.isfinite(g0)):  # caught before Newton steps from a non-finite residual
+        return None, 0, float("nan")
     try:
         u = np.asarray(corrector.solver(guess, data)).ravel()
     except RuntimeError:
@@ -165,7 +206,7 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
     return (u if norm <= tolerance else None), iterations, norm
 
 
-def first_tangent(problem: Problem, control: str, u: np.ndarray, base: np.ndarray, direction: np.ndarray,
+def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray, base: np.ndarray, direction: np.ndarray,
                   weights: np.ndarray, sign: float) -> np.ndarray:
     """Unit tangent at a converged point: ``J_y dy = -R_load``, ``d load = sign``."""
     n = u.size - 1
@@ -181,7 +222,7 @@ def first_tangent(problem: Problem, control: str, u: np.ndarray, base: np.ndarra
     return t / weighted_norm(t, weights)
 
 
-def trace(problem: Problem, control: str, start: np.ndarray, start_load: float, base: np.ndarray,
+def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, start_load: float, base: np.ndarray,
           direction: np.ndarray, *, ds: float = 0.05, ds_min: float = 1e-7, ds_max: float = 1.0,
           max_steps: int = 200, increasing: bool = True, options: dict | None = None,
           history: list[PathPoint] | None = None, monitor=None, load_scale: float = 1.0) -> Trace:
@@ -214,6 +255,10 @@ def trace(problem: Problem, control: str, start: np.ndarray, start_load: float, 
             data = corrector.data(base, direction, last.u, t, weights, ds)
             u, iterations, norm = solve_on_hyperplane(corrector, u_pred, data, opts["tolerance"])
             if u is None:
+                if not np.isfinite(norm):  # caught at once: a NaN is never a trial to retry
+                    termination = "non-finite residual"
+                    message = f"NaN or infinity in the residual or Jacobian near load {u_pred[-1]:.6g}"
+                    break
                 ds *= 0.5
                 if ds < ds_min:
                     termination = "step too small"
@@ -233,3 +278,101 @@ def trace(problem: Problem, control: str, start: np.ndarray, start_load: float, 
     except KeyboardInterrupt:
         termination, message = "interrupted", "interrupted by the user"
     return Trace(points, termination, message)
+
+
+def next_step(point: PathPoint, options: dict | None = None, ds_max: float = 1.0) -> float:
+    """The step length the path takes after ``point`` (used to restart a path)."""
+    opts = {**CONTINUATION_DEFAULTS, **(options or {})}
+    factor = min(2.0, max(0.5, opts["target_iterations"] / max(point.iterations, 1)))
+    return min(ds_max, point.ds * factor)
+
+
+def negative_count(problem: Problem | ResidualSystem, control: str, u: np.ndarray, base: np.ndarray,
+                   direction: np.ndarray) -> int:
+    """Negative eigenvalues of the (symmetric) Jacobian ``J_y`` at ``u``."""
+    j = problem.jacobian_function(control)(u[:-1], base + u[-1] * direction)[0]
+    rows, cols = j.sparsity().get_triplet()
+    return count_negative_eigenvalues(j.size1(), np.array(rows), np.array(cols), np.array(j.nonzeros()))
+
+
+class ChordSearch:
+    """Points on the hyperplane through ``a`` normal to the chord ``a -> b`` (for locating)."""
+
+    def __init__(self, problem, control: str, a: PathPoint, b: PathPoint, base: np.ndarray, direction: np.ndarray,
+                 weights: np.ndarray, tolerance: float = 1e-10):
+        self.corrector = build_corrector(problem, control)
+        self.a, self.base, self.direction, self.weights, self.tolerance = a, base, direction, weights, tolerance
+        chord = b.u - a.u
+        self.length = weighted_norm(chord, weights)
+        self.t = chord / self.length
+        self.last = a.u
+
+    def point(self, sigma: float) -> tuple[np.ndarray | None, np.ndarray]:
+        data = self.corrector.data(self.base, self.direction, self.a.u, self.t, self.weights, sigma)
+        guess = self.last + (sigma - weighted_norm(self.last - self.a.u, self.weights)) * self.t
+        u, _, _ = solve_on_hyperplane(self.corrector, guess, data, self.tolerance)
+        if u is None:  # second try from the straight chord
+            u, _, _ = solve_on_hyperplane(self.corrector, self.a.u + sigma * self.t, data, self.tolerance)
+        if u is not None:
+            self.last = u
+        return u, data
+
+
+def locate_limit(search: ChordSearch) -> np.ndarray | None:
+    """The limit point between ``a`` and ``b``: zero of ``d load / d sigma`` (Illinois)."""
+    def rate(sigma: float) -> tuple[float, np.ndarray] | None:
+        u, data = search.point(sigma)
+        return None if u is None else (tangent_load_rate(search.corrector, u, data), u)
+
+    length = search.length
+    s_lo, s_hi = 1e-9 * length, length
+    lo, hi = rate(s_lo), rate(s_hi)
+    if lo is None or hi is None or np.sign(lo[0]) == np.sign(hi[0]):
+        return None
+    (f_lo, best), (f_hi, _) = lo, hi
+    for _ in range(60):
+        s = s_hi - f_hi * (s_hi - s_lo) / (f_hi - f_lo)
+        got = rate(s)
+        if got is None:
+            return None
+        f, best = got
+        if f == 0:
+            break
+        if np.sign(f) == np.sign(f_hi):
+            s_hi, f_hi = s, f
+            f_lo *= 0.5
+        else:
+            s_lo, f_lo = s, f
+            f_hi *= 0.5
+        if abs(s_hi - s_lo) < 1e-7 * length:
+            break
+    return best
+
+
+def locate_change(search: ChordSearch, key, load_tolerance: float = 1e-8, max_bisections: int = 60
+                  ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Bisect along the chord for the change of ``key(u)`` between ``a`` and ``b``.
+
+    Returns the bracketing states ``(before, after)``, whose loads differ by at most
+    ``load_tolerance * (1 + |load|)``.
+    """
+    lo_u, hi_u = search.a.u, None
+    s_lo, s_hi = 0.0, search.length
+    hi_u, _ = search.point(s_hi)
+    if hi_u is None:
+        return None
+    k_lo = key(lo_u)
+    if key(hi_u) == k_lo:
+        return None
+    for _ in range(max_bisections):
+        if abs(hi_u[-1] - lo_u[-1]) <= load_tolerance * (1 + abs(hi_u[-1])) and s_hi - s_lo < 1e-6 * search.length:
+            break
+        s = 0.5 * (s_lo + s_hi)
+        u, _ = search.point(s)
+        if u is None:
+            return None
+        if key(u) == k_lo:
+            s_lo, lo_u = s, u
+        else:
+            s_hi, hi_u = s, u
+    return lo_u, hi_u

@@ -1,0 +1,143 @@
+"""The continuation machinery on residuals with known answers, and on the membrane."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.path import follow, ipopt_volume_sequence
+from wrinkle_casadi.solvers.continuation import (
+    ChordSearch,
+    ResidualSystem,
+    arclength_weights,
+    extrapolate,
+    locate_change,
+    locate_limit,
+    negative_count,
+    trace,
+)
+
+
+def system(expression):
+    y, p = ca.MX.sym("y", 2), ca.MX.sym("p", 1)
+    return ResidualSystem(ca.Function("toy", [y, p], [expression(y, p[0])]))
+
+
+BASE, DIRECTION = np.zeros(1), np.ones(1)
+
+
+def test_cubic_extrapolation_is_exact_for_cubics():
+    s = [0.0, 0.3, 0.7, 1.2]
+    points = [np.array([x**3 - 2 * x, 1 + x]) for x in s]
+    assert np.allclose(extrapolate(s, points, 1.5), [1.5**3 - 3.0, 2.5], atol=1e-12)
+    assert np.allclose(extrapolate(s[:2], points[:2], 0.5), points[0] + (points[1] - points[0]) * 0.5 / 0.3)
+
+
+def test_fold_is_passed_and_located():
+    """y0^2 + load - 1 = 0: a fold (maximum of the load) at load = 1, y0 = 0."""
+    toy = system(lambda y, p: ca.vertcat(y[0] ** 2 + p - 1, y[1] - y[0]))
+    raw = trace(toy, "toy", np.array([-1.0, -1.0]), 0.0, BASE, DIRECTION, ds=0.1, max_steps=60,
+                monitor=lambda point: "bound" if point.u[0] > 1.0 else None)
+    assert raw.termination == "bound"
+    loads = np.array([p.load for p in raw.points])
+    k = int(np.argmax(loads))
+    assert 0 < k < len(loads) - 1
+    search = ChordSearch(toy, "toy", raw.points[k - 1], raw.points[k + 1], BASE, DIRECTION, arclength_weights(2))
+    u = locate_limit(search)
+    assert abs(u[-1] - 1.0) < 1e-10 and abs(u[0]) < 1e-5
+
+
+def test_pitchfork_is_detected_by_the_determinant_and_located():
+    """y0 (y0^2 - (load - 1)) = 0: the trivial branch loses stability at load = 1 (no turn)."""
+    toy = system(lambda y, p: ca.vertcat(y[0] ** 3 - (p - 1) * y[0], y[1] - p))
+    raw = trace(toy, "toy", np.array([0.0, 0.0]), 0.0, BASE, DIRECTION, ds=0.1, max_steps=40,
+                monitor=lambda point: "bound" if point.load > 2 else None)
+    negatives = [negative_count(toy, "toy", p.u, BASE, DIRECTION) for p in raw.points]
+    loads = [p.load for p in raw.points]
+    assert np.all(np.diff(loads) > 0)  # the load never turns
+    k = next(i for i in range(1, len(negatives)) if negatives[i] != negatives[i - 1])
+    search = ChordSearch(toy, "toy", raw.points[k - 1], raw.points[k], BASE, DIRECTION, arclength_weights(2))
+    before, after = locate_change(search, lambda u: negative_count(toy, "toy", u, BASE, DIRECTION) % 2)
+    assert before[-1] <= 1.0 <= after[-1] and after[-1] - before[-1] <= 2e-8  # 1e-8 (1 + |load|)
+
+
+def test_nan_in_the_residual_ends_the_path_with_a_reason():
+    """A residual that is NaN past load = 1.5 (1e-300 sqrt(1.5 - load)): all points before are kept."""
+    toy = system(lambda y, p: ca.vertcat(y[0] - p + 1e-300 * ca.sqrt(1.5 - p), y[1] + p))
+    raw = trace(toy, "toy", np.zeros(2), 0.0, BASE, DIRECTION, ds=0.2, max_steps=200)
+    assert raw.termination == "non-finite residual"
+    loads = np.array([p.load for p in raw.points])
+    assert np.all(np.diff(loads) > 0) and 0.5 < loads[-1] < 1.5 and len(loads) > 2
+    assert "NaN or infinity" in raw.message
+    assert all(np.all(np.isfinite(p.u)) for p in raw.points)
+
+
+def test_interrupt_keeps_the_points():
+    toy = system(lambda y, p: ca.vertcat(y[0] - p, y[1] + p))
+    count = []
+
+    def monitor(point):
+        count.append(point)
+        if len(count) == 5:
+            raise KeyboardInterrupt
+        return None
+
+    raw = trace(toy, "toy", np.zeros(2), 0.0, BASE, DIRECTION, ds=0.1, monitor=monitor)
+    assert raw.termination == "interrupted" and len(raw.points) == 6
+
+
+@pytest.fixture(scope="module")
+def filled():
+    return w.Membrane(w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(1.5), fluid_density=0.2))
+
+
+def test_band_events_fire_where_the_band_changes(filled):
+    branch = follow(filled, "fluid-level", max_volume_ratio=3.0)
+    kinds = [e["event"] for e in branch.events]
+    assert kinds[:2] == ["splits", "merges"] and all(e["located"] for e in branch.events)
+    split = branch.events[0]
+    # just below the located level the band is whole, just above it is split
+    below = filled.solve(w.Load("fluid-level", split["load"] - 1e-4))
+    above = filled.solve(w.Load("fluid-level", split["load"] + 1e-4))
+    assert len(below.wrinkled) == 1 and len(above.wrinkled) == 2
+
+
+def test_restart_reproduces_the_original_path(filled):
+    original = follow(filled, "fluid-level", max_steps=12)
+    restarted = follow(filled, "fluid-level", max_steps=6, restart=(original, 6))
+    assert len(restarted) == 4 + 6  # three points of history, the restart point, six steps
+    np.testing.assert_allclose(restarted.arrays["load"][4:], original.arrays["load"][7:], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(restarted.unknowns[4:], original.unknowns[7:], rtol=0, atol=1e-9)
+
+
+def test_restart_from_a_saved_file(filled, tmp_path):
+    from wrinkle_casadi.results.branch import Branch
+
+    original = follow(filled, "fluid-level", max_steps=8)
+    path = original.save(str(tmp_path / "b.npz"))
+    restarted = follow(filled, "fluid-level", max_steps=4, restart=(Branch.load(path), 4))
+    np.testing.assert_allclose(restarted.arrays["load"][4:], original.arrays["load"][5:], atol=1e-10)
+    with pytest.raises(w.InputError, match="restart point"):
+        follow(filled, "fluid-level", restart=(original, 99))
+    with pytest.raises(w.InputError, match="same case and control"):
+        follow(filled, "fluid-volume", restart=(original, 2))
+
+
+def test_ipopt_sequence_matches_the_newton_path():
+    """The paper's two routes through a path: same pressure at the same volume to 1e-7."""
+    membrane = w.Membrane(w.Case(nodes=41, aspect=20, delta=1.2, thickness=w.LinearThickness(0.75)))
+    branch = follow(membrane, "volume", to=4.5 * membrane.prestretch_volume)
+    ratios = branch.volume_ratio[1:]
+    pressures = ipopt_volume_sequence(membrane, ratios)
+    assert np.max(np.abs(pressures - branch.pressure[1:])) < 1e-7
+    assert branch.pressure.max() > branch.pressure[-1]  # the sequence passes the pressure maximum
+
+
+def test_delta_one_path_starts_from_the_undeformed_state():
+    membrane = w.Membrane(w.Case(nodes=31, delta=1.0))
+    branch = follow(membrane, "pressure", to=0.5)
+    assert branch.termination == "reached target"
+    assert np.allclose(branch.r[0], 1.0) and np.allclose(branch.z[0], membrane.problem.grid)
+    assert branch.pressure[-1] == pytest.approx(0.5) and branch.volume_ratio[-1] > 1
