@@ -1,0 +1,196 @@
+"""The result of one equilibrium solve: NumPy arrays and plain numbers, no CasADi.
+
+Saved as one ``.npz`` file holding the arrays and a JSON ``metadata`` string (case, load,
+global quantities, stability, solver statistics, versions).  Loading uses NumPy alone and
+never unpickles.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import warnings
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import ResultFileError
+from .stability import AXISYMMETRIC_NOTE
+
+FORMAT = "wrinkle_casadi.result/1"
+NODE_FIELDS = ("Z", "r", "z")
+ELEMENT_FIELDS = ("Z", "lambda1", "lambda2", "thickness", "T1", "T2", "sigma1", "sigma2", "state")
+
+
+@dataclass(frozen=True)
+class Result:
+    """One equilibrium (dimensionless; see :meth:`dimensional` for units).
+
+    ``nodes`` holds ``Z, r, z`` (and the pre-stretched ``r_prestretch, z_prestretch``) at
+    the ``N + 1`` nodes; ``elements`` holds ``Z`` (midpoint),
+    ``lambda1, lambda2, thickness, T1, T2, sigma1, sigma2`` and ``state`` (0 tense, 1 hoop,
+    2 meridional, 3 slack) at the ``N`` elements.
+    """
+
+    case: dict
+    loading: dict
+    solver: str
+    converged: bool
+    nodes: dict[str, np.ndarray]
+    elements: dict[str, np.ndarray]
+    pressure: float
+    volume: float
+    prestretch_volume: float
+    fluid_level: float | None
+    fluid_volume: float | None
+    energy: float
+    axial_force: float
+    residual_norm: float
+    wrinkled: list[dict]
+    stability: dict
+    solver_stats: dict = field(default_factory=dict)
+    timing: dict = field(default_factory=dict)
+    versions: dict = field(default_factory=dict)
+
+    # ----------------------------------------------------------- derived quantities
+    @property
+    def volume_ratio(self) -> float:
+        return self.volume / self.prestretch_volume
+
+    @property
+    def fluid_volume_ratio(self) -> float | None:
+        return None if self.fluid_volume is None else self.fluid_volume / self.prestretch_volume
+
+    @property
+    def top_position(self) -> float:
+        return float(self.nodes["z"][-1])
+
+    @property
+    def end_radii(self) -> tuple[float, float]:
+        return float(self.nodes["r"][0]), float(self.nodes["r"][-1])
+
+    @property
+    def max_radius(self) -> float:
+        return float(np.max(self.nodes["r"]))
+
+    @property
+    def bottom_pressure(self) -> float:
+        """Gas pressure plus the hydrostatic head at the bottom disk."""
+        head = 0.0
+        if self.fluid_level is not None and self.case.get("fluid_density"):
+            head = self.case["fluid_density"] * max(self.fluid_level, 0.0)
+        return self.pressure + head
+
+    # ----------------------------------------------------------- summaries
+    def summary(self, profile: bool = False) -> dict[str, Any]:
+        """JSON-ready dictionary (the ``--json`` output of the CLI)."""
+        out: dict[str, Any] = {
+            "converged": self.converged,
+            "solver": self.solver,
+            "load": self.loading,
+            "pressure": self.pressure,
+            "bottom_pressure": self.bottom_pressure,
+            "volume": self.volume,
+            "volume_ratio": self.volume_ratio,
+            "prestretch_volume": self.prestretch_volume,
+            "fluid_level": self.fluid_level,
+            "fluid_volume": self.fluid_volume,
+            "fluid_volume_ratio": self.fluid_volume_ratio,
+            "energy": self.energy,
+            "axial_force": self.axial_force,
+            "residual_norm": self.residual_norm,
+            "end_radii": list(self.end_radii),
+            "top_position": self.top_position,
+            "max_radius": self.max_radius,
+            "wrinkled": self.wrinkled,
+            "stability": self.stability,
+            "solver_stats": self.solver_stats,
+            "case": self.case,
+            "timing": self.timing,
+            "versions": self.versions,
+        }
+        if profile:
+            out["nodes"] = {k: v.tolist() for k, v in self.nodes.items()}
+            out["elements"] = {k: v.tolist() for k, v in self.elements.items()}
+        return out
+
+    def dimensional(self, dimensions: Any) -> dict[str, Any]:
+        """Main quantities in units of a :class:`~wrinkle_casadi.case.Dimensions`."""
+        a0 = dimensions.radius_mm
+        length = self.case["aspect"]
+        return {
+            "pressure_kpa": self.pressure * dimensions.pressure_scale_kpa,
+            "bottom_pressure_kpa": self.bottom_pressure * dimensions.pressure_scale_kpa,
+            "volume_ml": self.volume * dimensions.volume_scale_ml,
+            "fluid_volume_ml": None if self.fluid_volume is None else self.fluid_volume * dimensions.volume_scale_ml,
+            "fluid_level_mm": None if self.fluid_level is None else self.fluid_level * a0,
+            "top_position_mm": self.top_position * a0,
+            "max_radius_mm": self.max_radius * a0,
+            "end_radii_mm": [r * a0 for r in self.end_radii],
+            "axial_force_n": self.axial_force * dimensions.force_scale_n,
+            "wrinkled_mm": [{"start": w["start"] * length * a0, "end": w["end"] * length * a0, "kind": w["kind"]}
+                            for w in self.wrinkled],
+        }
+
+    # ----------------------------------------------------------- files
+    def save(self, path: str, overwrite: bool = True) -> str:
+        """Write ``path`` (``.npz``) atomically; returns the path written."""
+        if not path.endswith(".npz"):
+            path = path + ".npz"
+        if os.path.exists(path) and not overwrite:
+            raise ResultFileError(f"{path!r} exists; pass overwrite=True (CLI: --force) to replace it")
+        metadata = {k: v for k, v in self.summary().items()
+                    if k not in ("volume_ratio", "fluid_volume_ratio", "end_radii", "top_position",
+                                 "max_radius", "bottom_pressure")}
+        metadata["format"] = FORMAT
+        arrays = {f"nodes.{k}": v for k, v in self.nodes.items()}
+        arrays.update({f"elements.{k}": v for k, v in self.elements.items()})
+        arrays["metadata"] = np.array(json.dumps(metadata))
+        folder = os.path.dirname(os.path.abspath(path))
+        try:
+            fd, tmp = tempfile.mkstemp(dir=folder, suffix=".npz.tmp")
+        except OSError as exc:
+            raise ResultFileError(f"cannot write to folder {folder!r}: {exc.strerror}") from None
+        try:
+            with os.fdopen(fd, "wb") as handle:
+                np.savez(handle, **arrays)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path: str) -> "Result":
+        """Read a file written by :meth:`save` (NumPy only)."""
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                metadata = json.loads(str(data["metadata"]))
+                nodes = {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith("nodes.")}
+                elements = {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith("elements.")}
+        except FileNotFoundError:
+            raise ResultFileError(f"result file {path!r} does not exist") from None
+        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
+            raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi result ({type(exc).__name__})") from None
+        if metadata.get("format") != FORMAT:
+            raise ResultFileError(f"{path!r} has format {metadata.get('format')!r}, expected {FORMAT!r}")
+        from .. import __version__
+
+        saved = metadata.get("versions", {}).get("wrinkle_casadi")
+        if saved != __version__:
+            warnings.warn(f"{path!r} was written by wrinkle_casadi {saved}, this is {__version__}", stacklevel=2)
+        kwargs = {k: metadata[k] for k in (
+            "case", "solver", "converged", "pressure", "volume", "prestretch_volume", "fluid_level",
+            "fluid_volume", "energy", "axial_force", "residual_norm", "wrinkled", "stability", "solver_stats",
+            "timing", "versions")}
+        return cls(nodes=nodes, elements=elements, loading=metadata["load"], **kwargs)
+
+
+def stability_summary(negative: int, control: str) -> dict:
+    """The ``stability`` entry of a result."""
+    kind = "tangent space of the volume constraint" if control in ("volume", "fluid-volume") else "Hessian"
+    return {"negative_eigenvalues": int(negative), "stable": negative == 0, "control": control,
+            "of": kind, "note": AXISYMMETRIC_NOTE}

@@ -1,0 +1,96 @@
+"""Wrinkled intervals of a solution, located inside elements.
+
+Element states come from :func:`classify` (the same table as the energy).  A boundary between two adjacent elements of different states is placed
+by linear interpolation, between the two element midpoints, of the indicator that
+changes sign across it:
+
+=====================  ===================================
+transition             indicator
+=====================  ===================================
+tense - hoop           ``s2 = lambda2 - lambda1^-1/2``
+tense - meridional     ``s1 = lambda1 - lambda2^-1/2``
+hoop - slack           ``lambda1 - 1``
+meridional - slack     ``lambda2 - 1``
+other                  (midway between the midpoints)
+=====================  ===================================
+
+Intervals are returned in ``Z/L`` with their kind ``hoop``, ``meridional`` or ``slack``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+TENSE, HOOP, MERIDIONAL, SLACK = 0, 1, 2, 3
+STATE_NAMES = ("tense", "hoop", "meridional", "slack")
+
+
+TIE = 1e-9  # relative tolerance of a tie on a state boundary (rounding of l2 = l1^-1/2)
+
+
+def classify(l1: np.ndarray, l2: np.ndarray, tie: float = TIE) -> np.ndarray:
+    """State code per element, the first row of the table that applies.
+
+    Ties count as tense, and so do states within ``tie`` (relative) of the tense region:
+    the uniform pre-stretched cylinder sits exactly on the tense/hoop boundary, where
+    rounding alone would otherwise scatter spurious hoop-wrinkled elements.
+    """
+    l1 = np.asarray(l1, dtype=float)
+    l2 = np.asarray(l2, dtype=float)
+    state = np.full(l1.shape, SLACK, dtype=int)
+    state[(l2 > 1) & (l1 * l1 * l2 < 1)] = MERIDIONAL
+    state[(l1 > 1) & (l2 * l2 * l1 < 1)] = HOOP
+    state[(l2 * l2 * l1 >= 1 - tie) & (l1 * l1 * l2 >= 1 - tie)] = TENSE
+    return state
+
+
+def _indicator(a: int, b: int, l1: np.ndarray, l2: np.ndarray) -> np.ndarray | None:
+    pair = {a, b}
+    if pair == {TENSE, HOOP}:
+        return l2 - l1**-0.5
+    if pair == {TENSE, MERIDIONAL}:
+        return l1 - l2**-0.5
+    if pair == {HOOP, SLACK}:
+        return l1 - 1
+    if pair == {MERIDIONAL, SLACK}:
+        return l2 - 1
+    return None
+
+
+def boundary_position(k: int, state: np.ndarray, midpoints: np.ndarray,
+                      l1: np.ndarray, l2: np.ndarray) -> float:
+    """Position of the state boundary between elements ``k`` and ``k + 1``."""
+    g = _indicator(int(state[k]), int(state[k + 1]), l1[k : k + 2], l2[k : k + 2])
+    za, zb = midpoints[k], midpoints[k + 1]
+    if g is not None and g[0] != g[1] and np.sign(g[0]) != np.sign(g[1]):
+        return float(za + (zb - za) * g[0] / (g[0] - g[1]))
+    return float(0.5 * (za + zb))
+
+
+def wrinkled_intervals(l1: np.ndarray, l2: np.ndarray, grid: np.ndarray) -> list[dict]:
+    """List of ``{start, end, kind}`` (``Z/L``) of the non-tense parts of the membrane.
+
+    ``grid`` are the undeformed node positions ``Z``.
+    """
+    l1 = np.asarray(l1, dtype=float)
+    l2 = np.asarray(l2, dtype=float)
+    grid = np.asarray(grid, dtype=float)
+    length = grid[-1] - grid[0]
+    midpoints = 0.5 * (grid[1:] + grid[:-1])
+    state = classify(l1, l2)
+    intervals: list[dict] = []
+    k = 0
+    n = state.size
+    while k < n:
+        if state[k] == TENSE:
+            k += 1
+            continue
+        first = k
+        while k + 1 < n and state[k + 1] == state[first]:
+            k += 1
+        start = grid[0] if first == 0 else boundary_position(first - 1, state, midpoints, l1, l2)
+        end = grid[-1] if k == n - 1 else boundary_position(k, state, midpoints, l1, l2)
+        intervals.append({"start": float((start - grid[0]) / length), "end": float((end - grid[0]) / length),
+                          "kind": STATE_NAMES[int(state[first])]})
+        k += 1
+    return intervals
