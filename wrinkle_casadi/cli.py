@@ -103,10 +103,11 @@ def build_parser() -> argparse.ArgumentParser:
                           description="Trace the equilibrium path from the pre-stretched state.")
     _add_case_options(path)
     run = path.add_argument_group("path")
-    run.add_argument("--control", choices=("pressure", "volume", "fluid-level", "fluid-volume"), default=None,
-                     help="continuation parameter (default pressure, or fluid-level with --fluid-density)")
+    run.add_argument("--control", choices=("pressure", "volume", "fluid-level", "fluid-volume", "delta", "M", "alpha"),
+                     default=None, help="continuation parameter: a load (default pressure, or fluid-level with "
+                     "--fluid-density), or a case parameter delta, M or alpha at the one load given")
     run.add_argument("--to", type=float, help="end when the control reaches this value (pressure, V/Vpre, "
-                     "fluid level or Vf/Vpre)")
+                     "fluid level, Vf/Vpre, or the case parameter)")
     run.add_argument("--max-volume-ratio", type=float, help="end when V/Vpre reaches this bound")
     run.add_argument("--max-radius", type=float, help="end when the largest radius reaches this bound")
     run.add_argument("--max-steps", type=_integer("max-steps", 1), default=200, help="most steps (default 200)")
@@ -223,8 +224,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
 def cmd_path(args: argparse.Namespace) -> int:
     options = merged_options(args)
     given = [k for k in LOAD_KEYS if options.get(k) is not None]
-    if given:
-        raise InputError(f"path takes --control and --to, not a load ({', '.join(given)})")
+    parametric = args.control in ("delta", "M", "alpha")
+    if given and not parametric:
+        raise InputError(f"a load path takes --control and --to, not a load ({', '.join(given)}); "
+                         "a load is held fixed only with --control delta, M or alpha")
+    load = build_load(options) if parametric else None
     case, notes = build_case(options)
     control = args.control or ("fluid-level" if case.fluid_density is not None else "pressure")
     for name in ("ds", "max_volume_ratio", "max_radius", "to"):
@@ -249,8 +253,14 @@ def cmd_path(args: argparse.Namespace) -> int:
     if to is not None and control in ("volume", "fluid-volume"):
         to = to * membrane.prestretch_volume
     progress = _progress_bar(args.max_steps) if sys.stderr.isatty() and not args.json else None
-    branch = follow(membrane, control, to=to, max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius,
-                    max_steps=args.max_steps, ds=args.ds, progress=progress)
+    bounds = dict(max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius, max_steps=args.max_steps,
+                  ds=args.ds, progress=progress)
+    if parametric:
+        from .parametric import follow_parameter
+
+        branch = follow_parameter(membrane, control, load, to=to, **bounds)
+    else:
+        branch = follow(membrane, control, to=to, **bounds)
     if progress:
         print(file=sys.stderr)
     if args.out:
@@ -286,7 +296,8 @@ def _path_summary(branch: Any) -> str:
              f"end            p = {a['pressure'][-1]:.6g}, V/Vpre = {a['volume_ratio'][-1]:.6g}"]
     for lp in branch.limit_points:
         level = "" if lp["fluid_level"] is None else f", zw = {lp['fluid_level']:.10g}"
-        lines.append(f"limit point    {lp['kind']}: p = {lp['pressure']:.10g}, V/Vpre = {lp['volume_ratio']:.6g}{level}")
+        lines.append(f"limit point    {lp['kind']}: {branch.control} = {lp['load']:.10g}, p = {lp['pressure']:.10g}, "
+                     f"V/Vpre = {lp['volume_ratio']:.6g}{level}")
     for bp in branch.bifurcation_points:
         lines.append(f"bifurcation    near p = {bp['pressure']:.6g}, V/Vpre = {bp['volume_ratio']:.6g}")
     for ev in branch.events:

@@ -181,13 +181,22 @@ class Membrane:
         ``ipopt`` minimises the energy from the pre-stretched state.  Raises
         :class:`ConvergenceError` if no equilibrium with a small residual is found.
         """
+        began = time.perf_counter()
+        control, y, target, solver_stats = self.equilibrium(load, solver, options)
+        solve_seconds = time.perf_counter() - began
+        result = self.result(control, y, target, solver, solver_stats, load)
+        result.timing.update(build_s=self.build_seconds, solve_s=solve_seconds)
+        return result
+
+    def equilibrium(self, load: Load, solver: str = "newton", options: dict | None = None
+                    ) -> tuple[str, np.ndarray, np.ndarray, dict]:
+        """``(control, unknowns, parameters, solver statistics)`` of the equilibrium under ``load``."""
         if not isinstance(load, Load):
             raise InputError(f"load must be a Load, got {type(load).__name__}")
         load.check_against(self.case)
         if solver not in SOLVERS:
             raise InputError(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}")
         control = CONTROL_OF_LOAD[load.kind]
-        began = time.perf_counter()
         start = self.start(control)
         target = self.load_parameters(load)
         if solver == "newton":
@@ -201,18 +210,14 @@ class Membrane:
             except ConvergenceError as exc:
                 hint = " (above the limit pressure? try volume control)" if control == "pressure" else ""
                 raise ConvergenceError(f"no equilibrium at {load.kind} = {load.value:g}{hint}: {exc}") from exc
-            solver_stats = stats.to_dict()
-        else:
-            if control == "fluid-volume":
-                start = self._level_guess(load.value * self.prestretch_volume, start)
-            try:
-                y, solver_stats = ipopt_solve(self.problem, control, start, target, options)
-            except ConvergenceError as exc:
-                raise ConvergenceError(f"no minimum at {load.kind} = {load.value:g}: {exc}") from exc
-        solve_seconds = time.perf_counter() - began
-        result = self.result(control, y, target, solver, solver_stats, load)
-        result.timing.update(build_s=self.build_seconds, solve_s=solve_seconds)
-        return result
+            return control, y, target, stats.to_dict()
+        if control == "fluid-volume":
+            start = self._level_guess(load.value * self.prestretch_volume, start)
+        try:
+            y, solver_stats = ipopt_solve(self.problem, control, start, target, options)
+        except ConvergenceError as exc:
+            raise ConvergenceError(f"no minimum at {load.kind} = {load.value:g}: {exc}") from exc
+        return control, y, target, solver_stats
 
     # ------------------------------------------------------------------ results
     def effective_parameters(self, control: str, y: np.ndarray, parameters: np.ndarray) -> np.ndarray:

@@ -15,6 +15,9 @@ import numpy as np  # noqa: E402
 from .results.result import Result  # noqa: E402
 from .results.wrinkles import HOOP, MERIDIONAL, SLACK  # noqa: E402
 
+PARAMETER_LABELS = {"delta": r"pre-stretch $\delta$", "M": "thickness parameter $M$",
+                    "alpha": r"Mooney-Rivlin ratio $\alpha = C_2/C_1$"}
+
 KIND_STYLE = {HOOP: ("tab:red", "hoop-wrinkled (wrinkles along the meridian)"),
               MERIDIONAL: ("tab:blue", "meridian-wrinkled (wrinkles around the hoop)"),
               SLACK: ("tab:gray", "slack")}
@@ -87,25 +90,38 @@ def plot_profile(result: Result, path: str, title: str | None = None) -> str:
 def plot_path(branch, path: str, title: str | None = None) -> str:
     """Equilibrium path (limit and bifurcation points marked) and the wrinkled extent along it."""
     a = branch.arrays
-    volume = a["volume_ratio"]
-    fluid = branch.control.startswith("fluid")
-    load_y = a["fluid_level"] if fluid else a["pressure"]
-    ylabel = r"fluid level $z_w/A_0$" if fluid else r"pressure $p A_0/(C_1 H_0)$"
+    parametric = branch.control in PARAMETER_LABELS
+    fluid = branch.control.startswith("fluid") or (parametric and branch.fixed_load.get("kind") == "fluid-level")
+    if parametric:  # the case parameter across, the volume ratio up
+        volume, load_y = a["load"], a["volume_ratio"]
+        xlabel, ylabel = PARAMETER_LABELS[branch.control], r"volume ratio $V/V_{pre}$"
+
+        def xy(point: dict) -> tuple[float, float]:
+            return point["load"], point["volume_ratio"]
+    else:
+        volume = a["volume_ratio"]
+        load_y = a["fluid_level"] if fluid else a["pressure"]
+        xlabel = r"volume ratio $V/V_{pre}$"
+        ylabel = r"fluid level $z_w/A_0$" if fluid else r"pressure $p A_0/(C_1 H_0)$"
+
+        def xy(point: dict) -> tuple[float, float]:
+            return point["volume_ratio"], point["fluid_level"] if fluid else point["pressure"]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.8))
     stable = a["negative_eigenvalues"] == 0
     ax.plot(volume, load_y, "-", color="0.6", lw=1, zorder=1)
     ax.plot(volume[stable], load_y[stable], "o", ms=3, color="tab:blue", label="axisymmetrically stable")
     ax.plot(volume[~stable], load_y[~stable], "o", ms=3, mfc="none", color="tab:red", label="unstable")
     for k, limit in enumerate(branch.limit_points):
-        y = limit["fluid_level"] if fluid else limit["pressure"]
-        ax.plot(limit["volume_ratio"], y, "k^", ms=9, label="limit point" if k == 0 else None)
+        ax.plot(*xy(limit), "k^", ms=9, label="limit point" if k == 0 else None)
     for k, bif in enumerate(branch.bifurcation_points):
-        y = bif.get("fluid_level") if fluid else bif["pressure"]
-        if y is not None:
-            ax.plot(bif["volume_ratio"], y, "ks", ms=8, mfc="none", label="bifurcation point" if k == 0 else None)
-    ax.set_xlabel(r"volume ratio $V/V_{pre}$")
+        if None not in xy(bif):
+            ax.plot(*xy(bif), "ks", ms=8, mfc="none", label="bifurcation point" if k == 0 else None)
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.set_title(f"equilibrium path ({branch.control} control)", fontsize=10)
+    held = ""
+    if parametric:
+        held = f" at {branch.fixed_load['kind']} = {branch.fixed_load['value']:g}"
+    ax.set_title(f"equilibrium path ({branch.control} control{held})", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     colours = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}
@@ -122,7 +138,7 @@ def plot_path(branch, path: str, title: str | None = None) -> str:
                 bx.fill([volume[k], volume[k + 1], volume[k + 1], volume[k]],
                         [band["start"], nxt["start"], nxt["end"], band["end"]], color=colour, alpha=0.35, lw=0)
     bx.set_ylim(0, 1)
-    bx.set_xlabel(r"volume ratio $V/V_{pre}$")
+    bx.set_xlabel(xlabel)
     bx.set_ylabel(r"wrinkled part, undeformed position $Z/L$")
     bx.set_title("wrinkled bands along the path", fontsize=10)
     bx.grid(alpha=0.3)
@@ -131,7 +147,10 @@ def plot_path(branch, path: str, title: str | None = None) -> str:
     case = branch.case
     thickness = case["thickness"]
     shape = f"M = {thickness['M']:g}" if thickness.get("kind") == "linear" else f"thickness {thickness.get('kind')}"
-    fig.suptitle(title or f"L = {case['aspect']:g}, {shape}, $\\delta$ = {case['delta']:g}, end {case['end']}; "
+    if branch.control == "M":
+        shape = "M varied"
+    stretch = "$\\delta$ varied" if branch.control == "delta" else f"$\\delta$ = {case['delta']:g}"
+    fig.suptitle(title or f"L = {case['aspect']:g}, {shape}, {stretch}, end {case['end']}; "
                  f"{len(branch) - 1} steps, {branch.termination}", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)

@@ -36,6 +36,7 @@ class Branch:
     timing: dict = field(default_factory=dict)
     prestretch_volume: float = 1.0
     versions: dict = field(default_factory=dict)
+    fixed_load: dict = field(default_factory=dict)  # the load held fixed when a case parameter is continued
 
     def __len__(self) -> int:
         return int(self.arrays["load"].size)
@@ -69,7 +70,7 @@ class Branch:
                 "steps": len(self) - 1, "limit_points": self.limit_points,
                 "bifurcation_points": self.bifurcation_points, "events": self.events, "points": points,
                 "timing": self.timing, "case": self.case, "prestretch_volume": self.prestretch_volume,
-                "versions": self.versions}
+                "versions": self.versions, "fixed_load": self.fixed_load}
 
     def save(self, path: str, overwrite: bool = True) -> str:
         if not path.endswith(".npz"):
@@ -110,4 +111,4 @@ class Branch:
                    message=meta.get("message", ""), arrays=arrays, wrinkled=meta["wrinkled"],
                    limit_points=meta["limit_points"], bifurcation_points=meta["bifurcation_points"],
                    events=meta["events"], timing=meta["timing"], prestretch_volume=meta["prestretch_volume"],
-                   versions=meta.get("versions", {}))
+                   versions=meta.get("versions", {}), fixed_load=meta.get("fixed_load", {}))

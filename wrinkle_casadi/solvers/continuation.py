@@ -376,3 +376,21 @@ def locate_change(search: ChordSearch, key, load_tolerance: float = 1e-8, max_bi
         else:
             s_hi, hi_u = s, u
     return lo_u, hi_u
+
+
+def solve_at(system: Problem | ResidualSystem, control: str, guess: np.ndarray, parameters: np.ndarray,
+             tolerance: float = 1e-10) -> np.ndarray | None:
+    """Newton at fixed parameters from ``guess`` (cached rootfinder); ``None`` if it fails."""
+    key = ("fixed-parameter newton", control, tolerance)
+    if key not in system.cache:
+        system.cache[key] = ca.rootfinder(
+            f"newton_fixed_{control.replace('-', '_')}", "newton", system.residual_function(control),
+            {"jacobian_function": system.jacobian_function(control), "linear_solver": "csparse",
+             "abstol": 0.1 * tolerance, "abstolStep": 1e-16, "max_iter": 30, "error_on_fail": False,
+             "show_eval_warnings": False})
+    try:
+        y = np.asarray(system.cache[key](guess, parameters)).ravel()
+    except RuntimeError:
+        return None
+    r = np.asarray(system.residual_function(control)(y, parameters)).ravel()
+    return y if np.all(np.isfinite(r)) and np.max(np.abs(r)) <= tolerance else None

@@ -1,0 +1,216 @@
+r"""Continuation in a case parameter (``delta``, ``M`` or ``alpha``) at a fixed load.
+
+Each value of the parameter is a different experiment: the membrane is pre-stretched by
+``delta`` (uniform tension, MODEL section 6), glued to disks of radius ``Af``, and
+loaded.  So the pre-stretch is part of the continued system: besides the membrane's
+unknowns ``y``, the element stretches ``l_e`` of the pre-stretch and the stretch ``l_A``
+of the thinnest end are unknowns, with the equations
+
+    h_e Wbar'(l_e) = h_{e+1} Wbar'(l_{e+1})      (uniform tension, e = 1..N-1)
+    h_thin Wbar'(l_A) = h_1 Wbar'(l_1)           (the thinnest end, h_thin = min(M, 2 - M))
+    sum_e l_e dZ_e = delta L
+
+and the disks at ``Af = l_A^-1/2``, the top at ``delta L``, the thickness
+``h = M + 2 (1 - M) Z/L``.  The fixed load is a pressure, a fluid level, or a volume ratio
+``V*/Vpre`` with ``Vpre = pi Af^2 delta L`` following the parameter.
+
+Writing the tension as a chain (not with ``tau`` as an unknown) leaves a single dense
+row, so the exact Jacobian is cheap to colour.  Only the ``relaxed`` pre-stretch of a
+uniform or linear thickness with a Mooney-Rivlin material is supported.
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from .case import Load
+from .discretisation.prestretch import uniform_tension_stretches
+from .errors import InputError
+from .membrane import CONTROL_OF_LOAD, Membrane, versions
+from .model.material import MooneyRivlin, uniaxial_energy
+from .model.thickness import LinearThickness, UniformThickness
+from .results.branch import Branch
+from .results.wrinkles import wrinkled_intervals
+from .solvers.continuation import (
+    ChordSearch,
+    PathPoint,
+    ResidualSystem,
+    arclength_weights,
+    locate_limit,
+    solve_at,
+    trace,
+)
+
+CASE_PARAMETERS = ("delta", "M", "alpha")
+RANGES = {"delta": (1.0, np.inf), "M": (0.0, 2.0), "alpha": (0.0, np.inf)}
+
+
+class ParametricSystem:
+    """The membrane at a fixed load with ``q = (delta, M, alpha)`` as parameters."""
+
+    def __init__(self, membrane: Membrane, load: Load):
+        case = membrane.case
+        if case.prestretch != "relaxed":
+            raise InputError(f"continuation in a case parameter needs prestretch 'relaxed', got {case.prestretch!r}")
+        if not isinstance(case.thickness, (UniformThickness, LinearThickness)):
+            raise InputError(f"continuation in a case parameter needs a uniform or linear thickness, got "
+                             f"{case.thickness.kind!r}")
+        if not isinstance(case.material, MooneyRivlin):
+            raise InputError("continuation in a case parameter needs the Mooney-Rivlin material")
+        if load.kind == "fluid-volume-ratio":
+            raise InputError("continuation in a case parameter takes a pressure, volume-ratio or fluid-level load")
+        load.check_against(case)
+        self.membrane, self.load = membrane, load
+        self.control = CONTROL_OF_LOAD[load.kind]
+        problem = membrane.problem
+        n_y = problem.residual_function(self.control).size1_in(0)
+        n_e = problem.elements
+        self.sizes = (n_y, n_e)
+        unknowns = ca.MX.sym("Y", n_y + n_e + 1)
+        q = ca.MX.sym("q", 3)
+        delta, m, alpha = q[0], q[1], q[2]
+        y = unknowns[:n_y]
+        stretches = unknowns[n_y : n_y + n_e]
+        end_stretch = unknowns[-1]
+        s_mid = ca.DM(problem.midpoints / case.aspect)
+        thickness = m + 2 * (1 - m) * s_mid
+        thin = ca.fmin(m, 2 - m)
+        l, a = ca.SX.sym("l"), ca.SX.sym("alpha")
+        force = ca.Function("uniaxial_force", [l, a], [ca.gradient(uniaxial_energy(case.material, l, a), l)])
+        tension = thickness * force.map(n_e)(stretches.T, alpha).T
+        equations = ca.vertcat(
+            tension[:-1] - tension[1:],
+            thin * force(end_stretch, alpha) - tension[0],
+            (ca.dot(stretches, ca.DM(problem.element_lengths)) - delta * case.aspect) / case.aspect,
+        )
+        radius = end_stretch**-0.5
+        prestretch_volume = np.pi * radius**2 * delta * case.aspect
+        lay = problem.parameter_layout
+        entries = [ca.MX(v) for v in membrane.parameters()]
+        for name, value in (("bottom_radius", radius), ("top_radius", radius), ("top_position", delta * case.aspect),
+                            ("alpha", alpha)):
+            entries[lay[name].start] = value
+        for k in range(n_e):
+            entries[lay["thickness"].start + k] = thickness[k]
+        if self.control == "pressure":
+            entries[lay["pressure"].start] = ca.MX(load.value)
+        elif self.control == "fluid-level":
+            entries[lay["level"].start] = ca.MX(load.value)
+        else:
+            entries[lay["volume"].start] = load.value * prestretch_volume
+        full = ca.vertcat(*entries)
+        residual = problem.residual_function(self.control)(y, full)
+        self.system = ResidualSystem(ca.Function("parametric_residual", [unknowns, q], [ca.vertcat(residual, equations)]))
+        self.full_parameters = ca.Function("full_parameters", [unknowns, q], [full, prestretch_volume])
+
+    def start(self) -> tuple[np.ndarray, np.ndarray]:
+        """Unknowns and ``q`` at the membrane's own case (one solve at the load)."""
+        membrane, case = self.membrane, self.membrane.case
+        _, y, _, _ = membrane.equilibrium(self.load)
+        stretches, _ = uniform_tension_stretches(membrane.problem)
+        end_stretch = membrane.prestretch.bottom_radius ** -2
+        m = case.thickness.M if isinstance(case.thickness, LinearThickness) else 1.0
+        return np.concatenate([y, stretches, [end_stretch]]), np.array([case.delta, m, case.material.alpha])
+
+
+def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: float | None = None,
+                     max_steps: int = 200, ds: float = 0.05, max_volume_ratio: float | None = None,
+                     max_radius: float | None = None, options: dict | None = None, progress=None) -> Branch:
+    """Trace equilibria at a fixed ``load`` as ``parameter`` (delta, M or alpha) varies.
+
+    Starts at the membrane's own value and goes towards ``to`` (increasing if ``to`` is
+    not given).  Ends as :func:`~wrinkle_casadi.path.follow` does, and with ``bound``
+    when the parameter leaves its range (``delta >= 1``, ``0 < M < 2``, ``alpha >= 0``).
+    """
+    if parameter not in CASE_PARAMETERS:
+        raise InputError(f"case parameter must be one of {', '.join(CASE_PARAMETERS)}, got {parameter!r}")
+    began = time.perf_counter()
+    para = ParametricSystem(membrane, load)
+    u0, q0 = para.start()
+    index = CASE_PARAMETERS.index(parameter)
+    start_value = float(q0[index])
+    if to is not None and to == start_value:
+        raise InputError(f"--to must differ from the start value {start_value:g} of {parameter}")
+    low, high = RANGES[parameter]
+    if to is not None and not low <= to <= high:
+        raise InputError(f"--to for {parameter} must lie in [{low:g}, {high:g}], got {to:g}")
+    increasing = to is None or to > start_value
+    base, direction = q0.copy(), np.zeros(3)
+    base[index], direction[index] = 0.0, 1.0
+    problem = membrane.problem
+    n_y, _ = para.sizes
+
+    def quantities(u: np.ndarray) -> dict:
+        full, vpre = para.full_parameters(u[:-1], base + u[-1] * direction)
+        full = np.asarray(full).ravel()
+        y = u[:n_y]
+        effective = membrane.effective_parameters(para.control, y, full)
+        out = problem.energy(y[: problem.size], effective)
+        nodes = np.asarray(out[5]).ravel()
+        l1, l2 = np.asarray(out[6]).ravel(), np.asarray(out[7]).ravel()
+        return {"load": float(u[-1]), "pressure": problem.parameter(effective, "pressure"),
+                "volume_ratio": float(out[2]) / float(vpre),
+                "fluid_level": problem.parameter(effective, "level") if membrane.case.fluid_density else np.nan,
+                "top_position": float(nodes[-1]), "max_radius": float(np.max(nodes[0::2])),
+                "r": nodes[0::2], "z": nodes[1::2], "wrinkled": wrinkled_intervals(l1, l2, problem.grid),
+                "negative_eigenvalues": membrane.negative_eigenvalues(para.control, y, full)}
+
+    collected = [quantities(np.append(u0, start_value))]
+    accepted = [PathPoint(np.append(u0, start_value), 0.0, 0, ds, 0.0)]
+
+    def monitor(point: PathPoint) -> str | None:
+        value = point.load
+        previous = accepted[-1]
+        if not low < value < high and not (parameter != "M" and value == low):
+            return "bound"
+        accepted.append(point)
+        if to is not None and (value - to) * (1 if increasing else -1) >= 0:
+            w = (to - previous.load) / (value - previous.load)
+            guess = (previous.u + w * (point.u - previous.u))[:-1]
+            exact = solve_at(para.system, parameter, guess, base + to * direction)
+            if exact is not None:
+                accepted[-1] = PathPoint(np.append(exact, to), point.s, point.iterations, point.ds, 0.0)
+            collected.append(quantities(accepted[-1].u))
+            return "reached target"
+        q = quantities(point.u)
+        collected.append(q)
+        if progress:
+            progress(len(collected) - 1, q)
+        if max_volume_ratio is not None and q["volume_ratio"] >= max_volume_ratio:
+            return "bound"
+        if max_radius is not None and q["max_radius"] >= max_radius:
+            return "bound"
+        return None
+
+    raw = trace(para.system, parameter, u0, start_value, base, direction, ds=ds, max_steps=max_steps,
+                increasing=increasing, options=options, monitor=monitor)
+    points = accepted
+    weights = arclength_weights(u0.size)
+    loads = np.array([p.load for p in points])
+    limit_points = []
+    for k in range(1, len(points) - 1):
+        if (loads[k] - loads[k - 1]) * (loads[k + 1] - loads[k]) < 0:
+            u = locate_limit(ChordSearch(para.system, parameter, points[k - 1], points[k + 1], base, direction,
+                                         weights))
+            if u is not None:
+                q = quantities(u)
+                limit_points.append({"load": q["load"], parameter: q["load"], "pressure": q["pressure"],
+                                     "volume_ratio": q["volume_ratio"],
+                                     "fluid_level": None if np.isnan(q["fluid_level"]) else q["fluid_level"],
+                                     "kind": "maximum" if loads[k] > loads[k - 1] else "minimum"})
+    arrays = {"load": loads, "arclength": np.array([p.s for p in points]),
+              "iterations": np.array([p.iterations for p in points]), "step": np.array([p.ds for p in points]),
+              "residual_norm": np.array([p.residual_norm for p in points]),
+              "unknowns": np.array([p.u[:-1] for p in points])}
+    for name in ("pressure", "volume_ratio", "fluid_level", "top_position", "max_radius", "r", "z",
+                 "negative_eigenvalues"):
+        arrays[name] = np.array([q[name] for q in collected])
+    termination = raw.termination
+    return Branch(case=membrane.case.to_dict(), control=parameter, termination=termination, message=raw.message,
+                  arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
+                  timing={"build_s": membrane.build_seconds, "path_s": time.perf_counter() - began,
+                          "steps": len(points) - 1, "newton_iterations": int(sum(p.iterations for p in points))},
+                  prestretch_volume=membrane.prestretch_volume, versions=versions(), fixed_load=load.to_dict())
