@@ -155,3 +155,41 @@ def test_cli_path_bad_input(argv, message, capsys):
     assert main(["path", "--nodes", "11", *argv]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_closed_tube_path_follows_the_homogeneous_solution():
+    """Closed ends free to slide (F = 0, delta = 1): mid-tube states on the path satisfy both
+    p = W2/(l1 l2) and 2 W1 = p l2^2 (Haughton and Ogden 1979) on the way to the limit point."""
+    from wrinkle_casadi.model.material import MooneyRivlin
+
+    membrane = w.Membrane(w.Case(nodes=81, aspect=30, delta=1.0, end="axial-force", axial_force=0.0))
+    branch = follow(membrane, "pressure", max_volume_ratio=4.0)
+    assert branch.limit_points, "the closed tube has a pressure maximum"
+    limit_volume = branch.limit_points[0]["volume_ratio"]
+    checked = 0
+    for k in range(1, len(branch)):
+        if branch.volume_ratio[k] >= 0.85 * limit_volume:  # near the limit the bulge starts to localise
+            break
+        r, z = branch.r[k], branch.z[k]
+        mid = len(r) // 2
+        l1 = np.hypot(r[mid + 1] - r[mid], z[mid + 1] - z[mid]) / (30 / 80)
+        l2 = 0.5 * (r[mid] + r[mid + 1])
+        w1, w2 = MooneyRivlin.stress_derivatives(l1, l2, 0.1)
+        p = branch.pressure[k]
+        assert p == pytest.approx(w2 / (l1 * l2), rel=1e-6)
+        assert 2 * w1 == pytest.approx(p * l2**2, rel=1e-6)
+        checked += 1
+    assert checked >= 5
+    # the limit of the finite tube lies just above the homogeneous maximum p = 1.75657 (alpha = 0.1)
+    assert 1.7565 < branch.limit_points[0]["pressure"] < 1.760
+
+
+def test_interrupting_a_path_keeps_and_saves_the_points(tube, tmp_path):
+    def interrupt(step, point):
+        if step == 4:
+            raise KeyboardInterrupt
+
+    branch = follow(tube, "pressure", max_volume_ratio=4.0, progress=interrupt)
+    assert branch.termination == "interrupted" and len(branch) == 5
+    back = type(branch).load(branch.save(str(tmp_path / "partial.npz")))
+    assert back.termination == "interrupted" and len(back) == 5
