@@ -168,7 +168,9 @@ def test_closed_tube_path_follows_the_homogeneous_solution():
     limit_volume = branch.limit_points[0]["volume_ratio"]
     checked = 0
     for k in range(1, len(branch)):
-        if branch.volume_ratio[k] >= 0.85 * limit_volume:  # near the limit the bulge starts to localise
+        # the end effects decay ever more slowly towards the limit (the mode turns long-wave):
+        # measured mid-tube deviation 7e-8 at V/Vpre 2.2, 5e-6 at 2.6, 6e-4 at 3.1 (limit 3.14)
+        if branch.volume_ratio[k] >= 0.75 * limit_volume:
             break
         r, z = branch.r[k], branch.z[k]
         mid = len(r) // 2
