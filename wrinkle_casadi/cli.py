@@ -117,6 +117,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", metavar="FILE.png", help="write the path and the wrinkled bands along it")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
+    study = sub.add_parser("study", help="run one of the paper's studies (or all)",
+                           description="Recompute a study of MODEL section 10: data, figures and numbers.")
+    study.add_argument("name", help="study name or 'all' (see --list)", nargs="?")
+    study.add_argument("--outdir", default="results/studies", help="output folder (a subfolder per study)")
+    study.add_argument("--nodes", type=_integer("nodes"), help="mesh nodes (fewer for a quick run)")
+    study.add_argument("--list", action="store_true", help="list the studies and their questions")
+    study.add_argument("--debug", action="store_true", help="show tracebacks")
     return parser
 
 
@@ -279,6 +286,27 @@ def cmd_path(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_study(args: argparse.Namespace) -> int:
+    from . import studies
+
+    if args.list or args.name is None:
+        for name in studies.NAMES:
+            print(f"{name:22s} {studies.load(name).QUESTION}")
+        return 0 if args.list else 2
+    names = studies.NAMES if args.name == "all" else (args.name,)
+    modules = [studies.load(name) for name in names]
+    _check_writable(os.path.join(args.outdir, "x"), True, "--outdir")
+    for module in modules:
+        argv = ["--outdir", os.path.join(args.outdir, module.NAME)]
+        if args.nodes is not None:
+            argv += ["--nodes", str(args.nodes)]
+        summary = module.main(argv)
+        print(f"{module.NAME}: wrote {os.path.join(args.outdir, module.NAME)}")
+        for key, value in summary.get("claims", {}).items():
+            print(f"  {key}: {value}")
+    return 0
+
+
 def _progress_bar(total: int):
     def show(step: int, point: dict) -> None:
         width = 30
@@ -315,7 +343,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        return {"solve": cmd_solve, "path": cmd_path}[args.command](args)
+        return {"solve": cmd_solve, "path": cmd_path, "study": cmd_study}[args.command](args)
     except ConvergenceError as exc:
         if debug:
             raise

@@ -1,0 +1,24 @@
+"""The paper's studies (MODEL section 10), one module a question.
+
+Each module has ``NAME``, ``QUESTION`` (one line) and ``main(argv=None) -> dict``:
+it parses ``--outdir`` and ``--nodes`` (a coarse mesh for a quick run), computes, saves
+its data (``.npz``/CSV) and figures (PNG) under the output folder, and returns the numbers
+behind its claims (also written as ``<name>.json``).  Modules use only the public API.
+Run one with ``wrinkle-casadi study NAME --outdir DIR`` or ``python scripts/NAME.py``.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+NAMES = ("prestretch", "medium", "thickness", "end_conditions", "relaxed_vs_standard", "softening",
+         "routes", "mesh_convergence", "dimensional")
+
+
+def load(name: str):
+    """The study module called ``name`` (see :data:`NAMES`)."""
+    if name not in NAMES:
+        from ..errors import InputError
+
+        raise InputError(f"study must be one of {', '.join(NAMES)} or all, got {name!r}")
+    return importlib.import_module(f".{name}", __name__)
