@@ -139,11 +139,17 @@ def _triplets(problem: Problem, control: str) -> tuple[np.ndarray, np.ndarray, i
 def test_jacobian_sparsity_is_banded(problem, control):
     rows, cols, n = _triplets(problem, control)
     assert n == problem.size
-    assert int(np.max(np.abs(rows - cols))) == 3
-    # exactly the element coupling: two unknowns interact iff their nodes share an element
+    # the pattern is the full band of half-width 3 (LAPACK band storage)
+    assert set(zip(rows.tolist(), cols.tolist())) == {(a, b) for a in range(n) for b in range(n) if abs(a - b) <= 3}
+    # it holds the element coupling (two unknowns interact iff their nodes share an element),
+    # and the band entries outside the coupling are exact zeros
     node = problem.free // 2
-    expected = {(a, b) for a in range(n) for b in range(n) if abs(node[a] - node[b]) <= 1}
-    assert set(zip(rows.tolist(), cols.tolist())) == expected
+    coupled = {(a, b) for a in range(n) for b in range(n) if abs(node[a] - node[b]) <= 1}
+    jac = problem.jacobian_function(control)(*unknowns_and_parameters(problem, control, 1.05, 3))[0]
+    dense = np.array(ca.densify(jac))
+    for a, b in zip(rows.tolist(), cols.tolist()):
+        if (a, b) not in coupled:
+            assert dense[a, b] == 0.0
 
 
 @pytest.mark.parametrize("control", ["volume", "fluid-volume"])
@@ -225,3 +231,29 @@ def test_fluid_level_residual_continuous_as_surface_crosses_a_node(problem):
         values.append(np.asarray(residual(y, p)).ravel())
     assert np.max(np.abs(values[2] - values[0])) <= 1e-7
     assert np.max(np.abs(values[1] - values[0])) <= 1e-7
+
+
+@pytest.mark.parametrize("end", ["fixed", "axial-force"])
+@pytest.mark.parametrize("control", CONTROLS)
+def test_kernel_assembly_equals_casadi_hessian(control, end):
+    """Residual and Jacobian assembled from element and node kernels against casadi.hessian of L."""
+    case = wrinkle_casadi.Case(nodes=21, delta=1.5, thickness=wrinkle_casadi.LinearThickness(0.5),
+                               fluid_density=0.2, end=end, axial_force=2.0)
+    problem = Problem(case)
+    for radius, seed in STATES:
+        y, params = unknowns_and_parameters(problem, control, radius, seed)  # z_N is free for axial-force
+        reference_residual, reference_jacobian = problem.reference_functions(control)
+        jac, res = problem.jacobian_function(control)(y, params)
+        ref_jac, ref_res = reference_jacobian(y, params)
+        scale = float(np.max(np.abs(np.array(ca.densify(ref_jac)))))
+        assert np.max(np.abs(np.array(res) - np.array(ref_res))) < 1e-12 * scale
+        assert np.max(np.abs(np.array(ca.densify(jac - ref_jac)))) < 1e-12 * scale
+        band, border, corner, res_band = problem.band_function(control)(y, params)
+        band, dense = np.array(band), np.array(ca.densify(jac))
+        n = problem.size
+        for d in range(-3, 4):  # band storage: band[3 + d, j] = J[j + d, j]
+            for j in range(max(0, -d), min(n, n - d)):
+                assert band[3 + d, j] == dense[j + d, j]
+        if control in ("volume", "fluid-volume"):
+            np.testing.assert_array_equal(np.array(border).ravel(), dense[:n, n])
+            assert float(corner) == dense[n, n]

@@ -412,7 +412,8 @@ def test_delta_one_starts_at_the_slack_corner(end):
     assert np.allclose(nodes[0::2], 1.0) and np.allclose(nodes[1::2], membrane.problem.grid)
     assert membrane.prestretch.tension == 0.0 and membrane.axial_force == 0.0
     at_rest = membrane.result("pressure", membrane.start("pressure"), membrane.parameters(pressure=0.0))
-    assert at_rest.residual_norm == 0.0 and np.all(at_rest.elements["state"] == 0)
+    # the undeformed state is an equilibrium to rounding (element lengths L/N against the grid)
+    assert at_rest.residual_norm < 1e-12 and np.all(at_rest.elements["state"] == 0)
     # ties count as tense: the corner keeps the stiffness of W (positive definite Hessian)
     assert at_rest.stability["negative_eigenvalues"] == 0
     for pressure in (0.1, 0.5):

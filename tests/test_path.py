@@ -195,3 +195,12 @@ def test_interrupting_a_path_keeps_and_saves_the_points(tube, tmp_path):
     assert branch.termination == "interrupted" and len(branch) == 5
     back = type(branch).load(branch.save(str(tmp_path / "partial.npz")))
     assert back.termination == "interrupted" and len(back) == 5
+
+
+def test_cli_text_summary_lists_band_events(capsys):
+    from wrinkle_casadi.cli import main
+
+    assert main(["path", "--M", "1.5", "--delta", "1.5", "--fluid-density", "0.2", "--nodes", "41",
+                 "--max-volume-ratio", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "band splits (hoop -> hoop, hoop) at fluid-level = " in out

@@ -329,7 +329,9 @@ def _path_summary(branch: Any) -> str:
     for bp in branch.bifurcation_points:
         lines.append(f"bifurcation    near p = {bp['pressure']:.6g}, V/Vpre = {bp['volume_ratio']:.6g}")
     for ev in branch.events:
-        lines.append(f"event          band {ev['event']} between loads {ev['load'][0]:.6g} and {ev['load'][1]:.6g}")
+        where = "at" if ev.get("located") else "near"
+        lines.append(f"event          band {ev['event']} ({', '.join(ev['from']) or 'none'} -> "
+                     f"{', '.join(ev['to']) or 'none'}) {where} {branch.control} = {ev['load']:.8g}")
     return "\n".join(lines)
 
 

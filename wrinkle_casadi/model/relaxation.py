@@ -2,7 +2,8 @@ r"""Tension-field relaxation of the membrane energy (Pipkin 1986, Steigmann 1990
 
 The sign of the hoop Cauchy stress is the sign of ``l2^4 l1^2 - 1`` for every isotropic
 incompressible material, so the state of the membrane is read off the stretches alone.
-The first row that applies wins (ties on a boundary count as tense):
+The first row that applies wins (ties on a boundary count as tense, to a relative
+rounding tolerance ``TIE = 1e-12``):
 
 ========  ==================================  ==============
 state     condition                           energy ``W_R``
@@ -46,6 +47,7 @@ from .names import ENERGIES, SWITCHES  # noqa: E402
 
 
 TINY_STRETCH = 1e-8
+TIE = 1e-12  # relative tolerance of a tie on the tense boundary (rounding level)
 
 
 def smooth_step(s: Any, width: Any) -> Any:
@@ -88,7 +90,10 @@ def relaxed_energy(
         return uniaxial_energy(material, stretch, *parameters)
 
     if switching == "exact":
-        tense = ca.logic_and(l2 * l2 * l1 >= 1, l1 * l1 * l2 >= 1)
+        # ties count as tense, up to rounding: the undeformed state l1 = l2 = 1 and the
+        # uniform pre-stretch (on the tense/hoop boundary) must not fall into a
+        # stiffness-free branch because lambda1 came out as 1 - 1e-16
+        tense = ca.logic_and(l2 * l2 * l1 >= 1 - TIE, l1 * l1 * l2 >= 1 - TIE)
         hoop = ca.logic_and(l1 > 1, l2 * l2 * l1 < 1)
         meridional = ca.logic_and(l2 > 1, l1 * l1 * l2 < 1)
         w_tense = energy(_guard(tense, l1), _guard(tense, l2), *parameters)
