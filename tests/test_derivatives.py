@@ -257,3 +257,26 @@ def test_kernel_assembly_equals_casadi_hessian(control, end):
         if control in ("volume", "fluid-volume"):
             np.testing.assert_array_equal(np.array(border).ravel(), dense[:n, n])
             assert float(corner) == dense[n, n]
+
+
+@pytest.mark.parametrize("end", ["fixed", "axial-force"])
+@pytest.mark.parametrize("control", CONTROLS)
+def test_load_derivative_equals_forward_mode(control, end):
+    """The closed-form dR/d(load) against CasADi forward mode, for every load entry."""
+    case = wrinkle_casadi.Case(nodes=21, delta=1.5, thickness=wrinkle_casadi.LinearThickness(0.5),
+                               fluid_density=0.2, end=end, axial_force=2.0)
+    problem = Problem(case)
+    y, params = unknowns_and_parameters(problem, control, 0.8, 1)
+    residual = problem.residual_function(control)
+    ys, ps, ds = ca.MX.sym("y", y.size), ca.MX.sym("p", params.size), ca.MX.sym("d", params.size)
+    forward = ca.Function("forward", [ys, ps, ds], [ca.jtimes(residual(ys, ps), ps, ds)])
+    for name in ("pressure", "level", "force", "volume", "fluid_volume"):
+        direction = np.zeros(params.size)
+        direction[problem.parameter_layout[name]] = 1.0
+        ours = np.array(problem.load_derivative_function(control)(y, params, direction)).ravel()
+        reference = np.array(forward(y, params, direction)).ravel()
+        np.testing.assert_allclose(ours, reference, rtol=0, atol=1e-12 * max(1.0, np.max(np.abs(reference))))
+    with pytest.raises(ValueError, match="moves"):
+        direction = np.zeros(params.size)
+        direction[problem.parameter_layout["width"]] = 1.0
+        problem.check_direction(direction)

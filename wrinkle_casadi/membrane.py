@@ -120,14 +120,16 @@ class Membrane:
     ----------
     case : Case
         The membrane.
+    compiled : bool
+        Solve with compiled C kernels (cached on disk; needs a C compiler).
     """
 
-    def __init__(self, case: Case):
+    def __init__(self, case: Case, compiled: bool = False):
         if not isinstance(case, Case):
             raise InputError(f"Membrane needs a Case, got {type(case).__name__}")
         began = time.perf_counter()
         self.case = case
-        self.problem = Problem(case)
+        self.problem = Problem(case, compiled=compiled)
         self.prestretch = prestretched_state(case, self.problem)
         force = 0.0
         if case.end == "axial-force":

@@ -61,6 +61,11 @@ class ResidualSystem:
             r = residual(y, params)
             jacobian = ca.Function("jacobian", [y, params], [ca.jacobian(r, y), r])
         self._residual, self._jacobian = residual, jacobian
+        params = ca.MX.sym("parameters", self.parameter_size)
+        direction = ca.MX.sym("direction", self.parameter_size)
+        y = ca.MX.sym("y", self.size)
+        self._load_derivative = ca.Function("load_derivative", [y, params, direction],
+                                            [ca.jtimes(residual(y, params), params, direction)])
         self.cache: dict = {}
 
     def residual_function(self, control: str | None = None) -> ca.Function:
@@ -68,6 +73,9 @@ class ResidualSystem:
 
     def jacobian_function(self, control: str | None = None) -> ca.Function:
         return self._jacobian
+
+    def load_derivative_function(self, control: str | None = None) -> ca.Function:
+        return self._load_derivative
 
 
 @dataclass
@@ -94,7 +102,7 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     jacobian = problem.jacobian_function(control)
     n = residual.size1_in(0)
     m = problem.parameter_size
-    y, load = ca.MX.sym("y", n), ca.MX.sym("load")
+    u = ca.MX.sym("u", n + 1)
     data = ca.MX.sym("data", 2 * m + 3 * (n + 1) + 1)
     base, direction = data[:m], data[m : 2 * m]
     offset = 2 * m
@@ -102,16 +110,14 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     tangent = data[offset + n + 1 : offset + 2 * (n + 1)]
     weights = data[offset + 2 * (n + 1) : offset + 3 * (n + 1)]
     ds = data[-1]
+    y, load = u[:n], u[n]
     params = base + load * direction
-    r = residual(y, params)
-    j_y = jacobian(y, params)[0]
-    r_load = ca.jacobian(r, load)
-    inner = ca.Function("bordered_parts", [y, load, data], [r, j_y, r_load])
-    u = ca.MX.sym("u", n + 1)
-    r_u, j_u, r_load_u = inner(u[:n], u[n], data)
+    # each piece from its own function, so that the residual alone stays cheap
     arc = ca.dot(weights * tangent, u - anchor) - ds
-    g = ca.vertcat(r_u, arc)
-    j = ca.vertcat(ca.horzcat(j_u, r_load_u), (weights * tangent).T)
+    g = ca.vertcat(residual(y, params), arc)
+    j_y = jacobian(y, params)[0]
+    r_load = problem.load_derivative_function(control)(y, params, direction)
+    j = ca.vertcat(ca.horzcat(j_y, r_load), (weights * tangent).T)
     g_fun = ca.Function("bordered_residual", [u, data], [g], ["u", "data"], ["residual"])
     j_fun = ca.Function("bordered_jacobian", [u, data], [j, g], ["u", "data"], ["jacobian", "residual"])
     solver = ca.rootfinder(
@@ -213,10 +219,7 @@ def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray
     y, load = u[:n], u[n]
     params = base + load * direction
     j = problem.jacobian_function(control)(y, params)[0]
-    eps = 1e-6 * max(1.0, abs(load))
-    r_plus = np.asarray(problem.residual_function(control)(y, base + (load + eps) * direction)).ravel()
-    r_minus = np.asarray(problem.residual_function(control)(y, base + (load - eps) * direction)).ravel()
-    r_load = (r_plus - r_minus) / (2 * eps)
+    r_load = np.asarray(problem.load_derivative_function(control)(y, params, direction)).ravel()
     dy = np.asarray(ca.solve(j, ca.DM(-r_load), "csparse")).ravel()
     t = np.concatenate([dy, [1.0]]) * sign
     return t / weighted_norm(t, weights)
@@ -234,6 +237,8 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
     A ``KeyboardInterrupt`` ends the path with reason ``interrupted``, keeping all points.
     """
     opts = {**CONTINUATION_DEFAULTS, **(options or {})}
+    if hasattr(problem, "check_direction"):
+        problem.check_direction(direction)
     corrector = build_corrector(problem, control, opts)
     n = corrector.size
     weights = arclength_weights(n, load_scale)

@@ -1,0 +1,80 @@
+"""Compile CasADi functions to a shared library, cached on disk, and load them back.
+
+The cache key is the SHA-256 of the serialised functions and the compiler command, so
+a library is rebuilt only when the functions change.  Libraries are written to a
+temporary name and renamed into place, so concurrent processes never load a partial
+file.  The cache folder is ``$WRINKLE_CASADI_CACHE`` or ``~/.cache/wrinkle_casadi``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+
+import casadi as ca
+
+from ..errors import WrinkleError
+
+COMPILE_FLAGS = ("-O2", "-shared", "-fPIC")
+
+
+class CompilerError(WrinkleError, RuntimeError):
+    """No C compiler, or the compiler failed."""
+
+
+def compiler() -> str:
+    """The C compiler on ``PATH`` (``$CC``, ``gcc`` or ``cc``)."""
+    for candidate in (os.environ.get("CC"), "gcc", "cc"):
+        if candidate and shutil.which(candidate):
+            return candidate
+    raise CompilerError("no C compiler found (tried $CC, gcc, cc): install gcc, or solve without compiled kernels")
+
+
+def cache_folder() -> str:
+    folder = os.environ.get("WRINKLE_CASADI_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "wrinkle_casadi")
+    os.makedirs(folder, exist_ok=True)
+    return folder
+
+
+def generate(functions: list[ca.Function], folder: str, name: str = "wrinkle") -> str:
+    """Write ``name.c`` and ``name.h`` for ``functions`` into ``folder``; returns the C path."""
+    generator = ca.CodeGenerator(f"{name}.c", {"with_header": True})
+    for function in functions:
+        generator.add(function)
+    generator.generate(os.path.join(folder, ""))
+    return os.path.join(folder, f"{name}.c")
+
+
+def build(source: str, library: str) -> None:
+    """Compile ``source`` to the shared library ``library`` (atomically)."""
+    cc = compiler()
+    folder = os.path.dirname(os.path.abspath(library))
+    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".so.tmp")
+    os.close(fd)
+    try:
+        run = subprocess.run([cc, *COMPILE_FLAGS, source, "-o", tmp, "-lm"], capture_output=True, text=True)
+        if run.returncode != 0:
+            raise CompilerError(f"{cc} failed on {os.path.basename(source)}: {run.stderr.strip().splitlines()[-1:]}")
+        os.replace(tmp, library)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def compiled(functions: list[ca.Function]) -> dict[str, ca.Function]:
+    """The functions compiled (cached) and loaded with ``casadi.external``, by name."""
+    digest = hashlib.sha256()
+    for function in functions:
+        digest.update(function.serialize().encode())
+    digest.update(" ".join((compiler(), *COMPILE_FLAGS)).encode())
+    key = digest.hexdigest()[:24]
+    folder = cache_folder()
+    library = os.path.join(folder, f"wrinkle_{key}.so")
+    if not os.path.exists(library):
+        with tempfile.TemporaryDirectory(dir=folder) as work:
+            source = generate(functions, work, f"wrinkle_{key}")
+            build(source, library)
+    return {f.name(): ca.external(f.name(), library) for f in functions}
