@@ -93,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_case_options(solve)
     run = solve.add_argument_group("run")
     run.add_argument("--solver", choices=("newton", "ipopt"), help="Newton load stepping (default) or Ipopt minimisation")
+    run.add_argument("--compiled", action="store_true", help="Newton with compiled C kernels (cached; needs gcc)")
     run.add_argument("--out", metavar="FILE.npz", help="write the result (.npz with JSON metadata)")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
@@ -112,10 +113,23 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--max-radius", type=float, help="end when the largest radius reaches this bound")
     run.add_argument("--max-steps", type=_integer("max-steps", 1), default=200, help="most steps (default 200)")
     run.add_argument("--ds", type=float, default=0.05, help="first arclength step (default 0.05)")
+    run.add_argument("--compiled", action="store_true", help="compiled C kernels (cached; needs gcc)")
     run.add_argument("--out", metavar="FILE.npz", help="write the branch (.npz with JSON metadata)")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--plot", metavar="FILE.png", help="write the path and the wrinkled bands along it")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
+    run.add_argument("--debug", action="store_true", help="show tracebacks")
+    codegen = sub.add_parser("codegen", help="export C code of the residual, its Jacobian and the energy",
+                             description="Generate C code (CasADi) of one control's residual, banded Jacobian "
+                             "and energy, with a manifest and a small check program.")
+    _add_case_options(codegen)
+    run = codegen.add_argument_group("export")
+    run.add_argument("--control", choices=("pressure", "volume", "fluid-level", "fluid-volume"), default="pressure",
+                     help="which residual to export (default pressure)")
+    run.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    run.add_argument("--compile", action="store_true", help="build a shared library and check it against "
+                     "the in-memory functions, and build and run the check program")
+    run.add_argument("--json", action="store_true", help="print the manifest summary as JSON")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     study = sub.add_parser("study", help="run one of the paper's studies (or all)",
                            description="Recompute a study of MODEL section 10: data, figures and numbers.")
@@ -203,9 +217,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
     _check_writable(args.plot, True, "--plot")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
-    from .membrane import solve
+    from .membrane import Membrane
 
-    result = solve(case, load, solver)
+    result = Membrane(case, compiled=args.compiled).solve(load, solver)
     if args.out:
         result.save(args.out, overwrite=True)
     if args.plot:
@@ -255,7 +269,7 @@ def cmd_path(args: argparse.Namespace) -> int:
     from .membrane import Membrane
     from .path import follow
 
-    membrane = Membrane(case)
+    membrane = Membrane(case, compiled=args.compiled)
     to = args.to
     if to is not None and control in ("volume", "fluid-volume"):
         to = to * membrane.prestretch_volume
@@ -283,6 +297,37 @@ def cmd_path(args: argparse.Namespace) -> int:
         for path in (args.out, args.plot):
             if path:
                 print(f"wrote          {path}")
+    return 0
+
+
+def cmd_codegen(args: argparse.Namespace) -> int:
+    options = merged_options(args)
+    given = [k for k in LOAD_KEYS if options.get(k) is not None]
+    if given:
+        raise InputError(f"codegen takes --control, not a load ({', '.join(given)})")
+    case, notes = build_case(options)
+    _check_writable(os.path.join(args.out, "manifest.json"), True, "--out")
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
+    from .codegen import export
+    from .membrane import Membrane
+
+    manifest = export(Membrane(case), args.control, args.out, compile=args.compile)
+    summary = {k: manifest[k] for k in ("control", "build", "c_bytes")}
+    summary["functions"] = [f["name"] for f in manifest["functions"]]
+    summary["reference_residual_norm_inf"] = manifest["reference"]["residual_norm_inf"]
+    for key in ("compiled_check", "check_program_output"):
+        if key in manifest:
+            summary[key] = manifest[key]
+    if args.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        print(f"wrote          {args.out}/wrinkle.c ({manifest['c_bytes']} bytes), wrinkle.h, manifest.json, main.c")
+        print(f"functions      {', '.join(summary['functions'])}")
+        print(f"check program  {manifest['build']}  (prints {summary['reference_residual_norm_inf']:.17g})")
+        if "compiled_check" in manifest:
+            print(f"compiled       max relative difference {manifest['compiled_check']['max_relative_difference']:.2e}; "
+                  f"check program printed {manifest['check_program_output']:.17g}")
     return 0
 
 
@@ -345,7 +390,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        return {"solve": cmd_solve, "path": cmd_path, "study": cmd_study}[args.command](args)
+        commands = {"solve": cmd_solve, "path": cmd_path, "codegen": cmd_codegen, "study": cmd_study}
+        return commands[args.command](args)
     except ConvergenceError as exc:
         if debug:
             raise

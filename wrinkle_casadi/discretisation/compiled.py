@@ -41,7 +41,7 @@ def cache_folder() -> str:
 
 def generate(functions: list[ca.Function], folder: str, name: str = "wrinkle") -> str:
     """Write ``name.c`` and ``name.h`` for ``functions`` into ``folder``; returns the C path."""
-    generator = ca.CodeGenerator(f"{name}.c", {"with_header": True})
+    generator = ca.CodeGenerator(f"{name}.c", {"with_header": True, "verbose": False})
     for function in functions:
         generator.add(function)
     generator.generate(os.path.join(folder, ""))

@@ -517,9 +517,10 @@ class Problem:
         potential = internal - pressure * volume - density * fluid_work - force * q[2 * n_el + 1]
         name = control.replace("-", "_")
         io = ["y", "parameters"]
-        self.cache[("export energy", control)] = ca.Function(
-            f"energy_{name}", [y, params], [potential, internal, volume, fluid_volume], io,
-            ["potential", "internal", "volume", "fluid_volume"])
+        if not hessian:  # the energy needs no second derivatives
+            self.cache[("export energy", control)] = ca.Function(
+                f"energy_{name}", [y, params], [potential, internal, volume, fluid_volume], io,
+                ["potential", "internal", "volume", "fluid_volume"])
         band = ca.densify(band)
         residual_function = ca.Function(f"residual_{name}", [y, params], [residual], io, ["residual"])
         # d residual / d parameters along a direction on the load entries, in closed form:
