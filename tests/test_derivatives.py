@@ -280,3 +280,19 @@ def test_load_derivative_equals_forward_mode(control, end):
         direction = np.zeros(params.size)
         direction[problem.parameter_layout["width"]] = 1.0
         problem.check_direction(direction)
+
+
+@pytest.mark.parametrize("radius, seed", STATES)
+def test_hand_written_numpy_residual_equals_the_symbolic_one(radius, seed):
+    """An independent NumPy implementation of the gas residual (clamped ends)."""
+    from wrinkle_casadi.numpy_model import gas_residual
+
+    case = wrinkle_casadi.Case(nodes=21, delta=1.5, thickness=wrinkle_casadi.LinearThickness(0.5))
+    problem = Problem(case)
+    y, params = unknowns_and_parameters(problem, "pressure", radius, seed)
+    ours = np.asarray(problem.residual_function("pressure")(y, params)).ravel()
+    hand = gas_residual(y, 0.3, grid=problem.grid, thickness=problem.thickness, alpha=0.1,
+                        bottom_radius=problem.parameter(params, "bottom_radius"),
+                        top_radius=problem.parameter(params, "top_radius"),
+                        top_position=problem.parameter(params, "top_position"))
+    np.testing.assert_allclose(hand, ours, rtol=0, atol=1e-12 * np.max(np.abs(ours)))

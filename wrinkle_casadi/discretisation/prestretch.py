@@ -58,52 +58,69 @@ class PrestretchedState:
         return float(np.sum(np.pi * np.diff(z) * (r[:-1] ** 2 + r[:-1] * r[1:] + r[1:] ** 2) / 3))
 
 
+def _uniaxial_force(material, parameters) -> ca.Function:
+    """``l -> (Wbar'(l), Wbar''(l))`` for one material (called on NumPy arrays)."""
+    stretch = ca.SX.sym("l")
+    wbar = uniaxial_energy(material, stretch, *parameters)
+    force = ca.gradient(wbar, stretch)
+    return ca.Function("uniaxial_force", [stretch], [force, ca.gradient(force, stretch)])
+
+
+def natural_stretch_for_tension(force: ca.Function, thickness: np.ndarray, tau: float,
+                                guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Solve ``h Wbar'(l) = tau`` element by element (vectorised Newton, ``l >= 1``).
+
+    ``Wbar'`` increases from 0 at ``l = 1``, so each equation has one root ``l >= 1``.
+    Returns the stretches and ``dl/dtau = 1/(h Wbar''(l))``.
+    """
+    stretch = np.maximum(np.asarray(guess, dtype=float), 1.0)
+    for _ in range(100):
+        f, df = (np.asarray(v).ravel() for v in force(stretch[None, :]))
+        step = (thickness * f - tau) / (thickness * df)
+        stretch = np.maximum(stretch - step, 1.0 + 0.5 * (stretch - 1.0))
+        if np.max(np.abs(step)) < 1e-15 * np.max(stretch):
+            break
+    f, df = (np.asarray(v).ravel() for v in force(stretch[None, :]))
+    if np.max(np.abs(thickness * f - tau)) > 1e-12 * max(tau, 1.0):
+        raise ConvergenceError(f"natural stretch of the pre-stretch did not converge (tau = {tau:g})")
+    return stretch, 1.0 / (thickness * df)
+
+
 def uniform_tension_stretches(problem: Problem) -> tuple[np.ndarray, float]:
-    """Solve ``h_e Wbar'(l_e) = tau``, ``sum l_e dZ_e = delta L`` for ``(l_e, tau)``."""
+    """Solve ``h_e Wbar'(l_e) = tau``, ``sum l_e dZ_e = delta L`` for ``(l_e, tau)``.
+
+    A scalar Newton iteration on ``tau`` (``sum l_e(tau) dZ_e`` increases with ``tau``),
+    safeguarded by bisection, with the element stretches solved for each ``tau``.
+    """
     case = problem.case
     n = problem.elements
     target = case.delta * case.aspect
     if case.delta == 1.0:
         return np.ones(n), 0.0
-    material = case.material
-    stretch = ca.SX.sym("l")
-    params = ca.SX.sym("material", len(material.parameter_names))
-    wbar = uniaxial_energy(material, stretch, *[params[i] for i in range(params.numel())])
-    force = ca.Function("uniaxial_force", [stretch, params], [ca.gradient(wbar, stretch)])
-    unknowns = ca.SX.sym("y", n + 1)
-    stretches, tau = unknowns[:n], unknowns[n]
-    h = ca.DM(problem.thickness)
-    mat = ca.DM(material.parameter_values())
-    equations = ca.vertcat(
-        h * force.map(n)(stretches.T, mat).T - tau,
-        (ca.dot(stretches, ca.DM(problem.element_lengths)) - target) / case.aspect,
-    )
-    g = ca.Function("uniform_tension", [unknowns], [equations])
-    solver = ca.rootfinder("uniform_tension_solver", "newton", g,
-                           {"abstol": 1e-13, "max_iter": 100, "error_on_fail": False})
-    guess = np.concatenate([np.full(n, case.delta), [float(np.mean(problem.thickness * np.asarray(force(case.delta, mat)).item()))]])
-    solution = np.asarray(solver(guess)).ravel()
-    residual = float(np.max(np.abs(np.asarray(g(solution)))))
-    if not solver.stats()["success"] or residual > 1e-10 or np.any(solution[:n] < 1):
-        raise ConvergenceError(
-            f"uniform-tension pre-stretch did not converge for delta = {case.delta:g} (residual {residual:.2e})"
-        )
-    return solution[:n], float(solution[n])
+    force = _uniaxial_force(case.material, case.material.parameter_values())
+    h, dz = problem.thickness, problem.element_lengths
+    tau = float(np.mean(h) * np.asarray(force(case.delta)[0]).item())
+    low, high = 0.0, np.inf
+    stretch = np.full(n, case.delta)
+    for _ in range(200):
+        stretch, rate = natural_stretch_for_tension(force, h, tau, stretch)
+        excess = float(np.dot(stretch, dz)) - target
+        if abs(excess) <= 1e-13 * target:
+            return stretch, tau
+        if excess > 0:
+            high = min(high, tau)
+        else:
+            low = max(low, tau)
+        step = tau - excess / float(np.dot(rate, dz))
+        tau = step if low < step < high else (0.5 * (low + high) if np.isfinite(high) else 2 * tau)
+    raise ConvergenceError(f"uniform-tension pre-stretch did not converge for delta = {case.delta:g}")
 
 
 def natural_stretches(problem: Problem, thickness: np.ndarray, tau: float, guess: np.ndarray) -> np.ndarray:
-    """Solve ``h Wbar'(l) = tau`` for ``l`` at each given thickness (one Newton solve)."""
+    """Solve ``h Wbar'(l) = tau`` for ``l`` at each given thickness."""
     material = problem.case.material
-    stretch = ca.SX.sym("l", thickness.size)
-    params = ca.DM(material.parameter_values())
-    wbar = uniaxial_energy(material, stretch, *[params[i] for i in range(params.numel())])
-    equations = ca.DM(thickness) * ca.gradient(ca.sum1(wbar), stretch) - tau
-    solver = ca.rootfinder("natural_stretch", "newton", ca.Function("natural", [stretch], [equations]),
-                           {"abstol": 1e-13, "max_iter": 100, "error_on_fail": False})
-    out = np.asarray(solver(guess)).ravel()
-    if not solver.stats()["success"] or np.any(out < 1):
-        raise ConvergenceError(f"natural stretch of the pre-stretch did not converge (tau = {tau:g})")
-    return out
+    force = _uniaxial_force(material, material.parameter_values())
+    return natural_stretch_for_tension(force, np.asarray(thickness, dtype=float), tau, guess)[0]
 
 
 def relaxed_prestretch(problem: Problem) -> PrestretchedState:

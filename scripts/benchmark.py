@@ -1,0 +1,253 @@
+"""Benchmarks of wrinkle_casadi, written to docs/performance.md.
+
+What is measured (medians of ``--repeats`` runs, on this machine, in one run so that the
+ratios are fair):
+
+1. For N in ``--sizes`` and two cases, the clamped tube (L = 20, delta = 1.2, uniform,
+   alpha = 0.1, gas from the pre-stretched state past the pressure maximum to V/Vpre = 4)
+   and the reference fluid case (L = 8, M = 0.5, delta = 1.5, rho = 0.2, fluid level past
+   its limit point to V/Vpre = 4): the symbolic build, the time per arclength step and the
+   corrector iterations per step (the continuation loop alone, interpreted and compiled),
+   one residual-and-Jacobian evaluation, one sparse linear solve, the size of the
+   generated C and its compile time.
+2. The same gas path (the volume values of our path) by: SciPy ``optimize.root`` (hybr)
+   on a hand-written NumPy residual with a finite-difference Jacobian; a Newton loop with
+   SciPy's ``spsolve`` and the exact sparse Jacobian; Ipopt volume control (a sequence of
+   minimisations); ours interpreted and compiled.  Ratios against ours compiled.
+
+Run: ``python scripts/benchmark.py`` (about 10 minutes), ``--quick`` for a smoke run.
+SciPy is needed for the baselines only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import tempfile
+import time
+
+import casadi as ca
+import numpy as np
+
+import wrinkle_casadi as w
+from wrinkle_casadi.discretisation.compiled import build, generate
+from wrinkle_casadi.numpy_model import gas_residual, gas_volume
+from wrinkle_casadi.path import follow, ipopt_volume_sequence, load_direction, load_scale, path_start
+from wrinkle_casadi.solvers.continuation import trace
+
+
+def median_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        began = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - began)
+    return statistics.median(times)
+
+
+def tube(nodes: int) -> w.Case:
+    return w.Case(nodes=nodes + 1, aspect=20, delta=1.2)
+
+
+def fluid(nodes: int) -> w.Case:
+    return w.Case(nodes=nodes + 1, aspect=8, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
+
+
+def continuation_only(membrane: w.Membrane, control: str, max_ratio: float = 4.0):
+    """The continuation loop with a bound on V/Vpre and nothing else (no post-processing)."""
+    problem = membrane.problem
+    base, direction = load_direction(membrane, control)
+    y0, load0 = path_start(membrane, control)
+    volume = problem.energy
+
+    def monitor(point):
+        v = float(volume(point.u[: problem.size], membrane.effective_parameters(
+            control, point.u[:-1], base + point.load * direction))[2])
+        return "bound" if v >= max_ratio * membrane.prestretch_volume else None
+
+    return trace(problem, control, y0, load0, base, direction, ds=0.05, max_steps=400, monitor=monitor,
+                 load_scale=load_scale(membrane, control))
+
+
+def per_size(make, control: str, n: int, repeats: int) -> dict:
+    row: dict = {"N": n}
+    row["build_s"] = median_time(lambda: w.Membrane(make(n)), repeats)
+    membrane = w.Membrane(make(n))
+    compiled = w.Membrane(make(n), compiled=True)  # first build compiles, later ones load the cache
+    row["build_compiled_s"] = median_time(lambda: w.Membrane(make(n), compiled=True).problem.jacobian_function(control),
+                                          repeats)
+    for label, m in (("interpreted", membrane), ("compiled", compiled)):
+        raw = continuation_only(m, control)
+        steps = len(raw.points) - 1
+        row[f"{label}_steps"] = steps
+        row[f"{label}_iterations_per_step"] = sum(p.iterations for p in raw.points[1:]) / steps
+        row[f"{label}_step_ms"] = 1e3 * median_time(lambda m=m: continuation_only(m, control), repeats) / steps
+        row[f"{label}_termination"] = raw.termination
+    y = membrane.start(control)
+    params = membrane.parameters(pressure=0.5, level=4.0)
+    for label, m in (("interpreted", membrane), ("compiled", compiled)):
+        jac = m.problem.jacobian_function(control)
+        row[f"{label}_eval_ms"] = 1e3 * median_time(lambda jac=jac: [jac(y, params) for _ in range(20)], repeats) / 20
+    j = membrane.problem.jacobian_function(control)(y, params)[0]
+    rhs = ca.DM.ones(j.size1())
+    row["solve_ms"] = 1e3 * median_time(lambda: [ca.solve(j, rhs, "csparse") for _ in range(20)], repeats) / 20
+    with tempfile.TemporaryDirectory() as folder:
+        problem = membrane.problem
+        source = generate([problem.residual_function(control), problem.band_function(control),
+                           problem.export_energy_function(control)], folder)
+        row["c_bytes"] = os.path.getsize(source)
+        row["compile_s"] = median_time(lambda: build(source, os.path.join(folder, "lib.so")), repeats)
+    row["follow_compiled_s"] = median_time(lambda: follow(compiled, control, max_volume_ratio=4.0), repeats)
+    row["follow_with_build_s"] = median_time(
+        lambda: follow(w.Membrane(make(n), compiled=True), control, max_volume_ratio=4.0), repeats)
+    return row
+
+
+def baselines(n: int, repeats: int, fd: bool) -> dict:
+    """The gas path of the clamped tube at the volume values of our path, by five routes."""
+    import scipy.optimize
+    import scipy.sparse
+    import scipy.sparse.linalg
+
+    membrane = w.Membrane(tube(n))
+    compiled = w.Membrane(tube(n), compiled=True)
+    branch = follow(compiled, "volume", to=4.0 * membrane.prestretch_volume)
+    ratios = branch.volume_ratio[1:]
+    problem = membrane.problem
+    geometry = dict(grid=problem.grid, bottom_radius=membrane.prestretch.bottom_radius,
+                    top_radius=membrane.prestretch.top_radius, top_position=membrane.prestretch.top_position)
+    vpre = membrane.prestretch_volume
+
+    def numpy_volume_residual(u: np.ndarray, target: float) -> np.ndarray:
+        x, p = u[:-1], u[-1]
+        r = gas_residual(x, p, thickness=problem.thickness, alpha=0.1, **geometry)
+        return np.append(r, gas_volume(x, **geometry) - target)
+
+    start = membrane.start("volume")
+
+    def scipy_fd():
+        u = start.copy()
+        pressures = []
+        for ratio in ratios:
+            sol = scipy.optimize.root(numpy_volume_residual, u, args=(ratio * vpre,), method="hybr",
+                                      options={"xtol": 1e-12})
+            u = sol.x
+            pressures.append(u[-1])
+        return np.array(pressures)
+
+    jac = problem.jacobian_function("volume")
+    res = problem.residual_function("volume")
+
+    def scipy_exact():
+        u = start.copy()
+        pressures = []
+        for ratio in ratios:
+            params = membrane.parameters(volume=ratio * vpre)
+            for _ in range(30):
+                j, r = jac(u, params)
+                r = np.asarray(r).ravel()
+                if np.max(np.abs(r)) < 1e-10:
+                    break
+                rows, cols = j.sparsity().get_triplet()
+                matrix = scipy.sparse.csc_matrix((np.array(j.nonzeros()), (rows, cols)), shape=(u.size, u.size))
+                u = u - scipy.sparse.linalg.spsolve(matrix, r)
+            pressures.append(u[-1])
+        return np.array(pressures)
+
+    out = {"N": n, "points": int(ratios.size)}
+    timings = {}
+    if fd:
+        timings["SciPy root (hybr), NumPy residual, finite-difference Jacobian"] = median_time(scipy_fd, 1)
+        out["fd_max_pressure_difference"] = float(np.max(np.abs(scipy_fd() - branch.pressure[1:])))
+    timings["SciPy Newton + spsolve, exact sparse Jacobian"] = median_time(scipy_exact, repeats)
+    out["exact_max_pressure_difference"] = float(np.max(np.abs(scipy_exact() - branch.pressure[1:])))
+    timings["Ipopt volume control, sequence of minimisations"] = median_time(
+        lambda: ipopt_volume_sequence(membrane, ratios), repeats)
+    timings["ours, arclength, interpreted"] = median_time(
+        lambda: follow(membrane, "volume", to=4.0 * vpre), repeats)
+    timings["ours, arclength, compiled"] = median_time(lambda: follow(compiled, "volume", to=4.0 * vpre), repeats)
+    out["timings"] = timings
+    return out
+
+
+def machine() -> str:
+    cpu = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[:1]
+    return (f"{cpu}, {os.cpu_count()} cores; Python {platform.python_version()}, CasADi {ca.__version__}, "
+            f"NumPy {np.__version__}; {gcc[0] if gcc else 'no gcc'}")
+
+
+def write_report(path: str, rows: dict, base: list[dict], repeats: int) -> None:
+    lines = ["# Performance", "",
+             f"Written by `scripts/benchmark.py` on {time.strftime('%Y-%m-%d')}. Machine: {machine()}.",
+             f"Times are medians of {repeats} repeats in one run (the machine is shared: compare ratios).", ""]
+    for name, table in rows.items():
+        lines += [f"## {name}", "",
+                  "| N | build s | step ms (interp.) | step ms (compiled) | iters/step | eval ms (interp.) | "
+                  "eval ms (compiled) | solve ms | C bytes | gcc -O2 s | path s (compiled, built) | "
+                  "path s incl. build |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in table:
+            lines.append(
+                f"| {r['N']} | {r['build_s']:.3f} | {r['interpreted_step_ms']:.2f} | {r['compiled_step_ms']:.2f} | "
+                f"{r['compiled_iterations_per_step']:.2f} | {r['interpreted_eval_ms']:.3f} | "
+                f"{r['compiled_eval_ms']:.3f} | {r['solve_ms']:.3f} | {r['c_bytes']} | {r['compile_s']:.2f} | "
+                f"{r['follow_compiled_s']:.3f} | {r['follow_with_build_s']:.3f} |")
+        lines.append("")
+        by_n = {r["N"]: r for r in table}
+        if 400 in by_n and 1600 in by_n:
+            ratio = by_n[1600]["compiled_step_ms"] / by_n[400]["compiled_step_ms"]
+            lines += [f"Per-step cost N = 1600 over N = 400 (compiled): {ratio:.2f}.", ""]
+    for b in base:
+        lines += [f"## The same gas path by five routes (clamped tube, N = {b['N']}, {b['points']} points)", "",
+                  "| route | time s | ratio to ours compiled |", "|---|---|---|"]
+        ours = b["timings"]["ours, arclength, compiled"]
+        for route, t in b["timings"].items():
+            lines.append(f"| {route} | {t:.3f} | {t / ours:.1f} |")
+        lines.append("")
+        if "fd_max_pressure_difference" in b:
+            lines.append(f"Largest pressure difference to our path: finite-difference SciPy "
+                         f"{b['fd_max_pressure_difference']:.1e}, exact-Jacobian SciPy "
+                         f"{b['exact_max_pressure_difference']:.1e}.")
+            lines.append("")
+    lines += ["Step time is the continuation loop alone (predictor, bordered corrector, step control, a volume "
+              "bound); `path s` is the full `follow` with per-point stability, wrinkle bands, limit points and "
+              "events.", ""]
+    with open(path + ".tmp", "w", encoding="utf-8") as handle:
+        handle.write("\n".join(lines))
+    os.replace(path + ".tmp", path)
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[100, 400, 1600, 6400])
+    parser.add_argument("--baseline-sizes", type=int, nargs="+", default=[100, 400])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--out", default=os.path.join("docs", "performance.md"))
+    parser.add_argument("--quick", action="store_true", help="sizes 50 and 100, one repeat")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.sizes, args.baseline_sizes, args.repeats = [50, 100], [50], 1
+    rows = {"Clamped tube, gas (pressure control, past the maximum to V/Vpre = 4)":
+            [per_size(tube, "pressure", n, args.repeats) for n in args.sizes],
+            "Reference fluid case (fluid-level control, past the limit to V/Vpre = 4)":
+            [per_size(fluid, "fluid-level", n, args.repeats) for n in args.sizes]}
+    base = [baselines(n, args.repeats, fd=n <= 400) for n in args.baseline_sizes]
+    write_report(args.out, rows, base, args.repeats)
+    print(open(args.out, encoding="utf-8").read())
+    return {"rows": rows, "baselines": base}
+
+
+if __name__ == "__main__":
+    main()
