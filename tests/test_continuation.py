@@ -96,7 +96,8 @@ def filled():
 def test_band_events_fire_where_the_band_changes(filled):
     branch = follow(filled, "fluid-level", max_volume_ratio=3.0)
     kinds = [e["event"] for e in branch.events]
-    assert kinds[:2] == ["splits", "merges"] and all(e["located"] for e in branch.events)
+    # the whole-length band splits at the fluid surface; later its upper part vanishes
+    assert kinds[:2] == ["splits", "vanishes"] and all(e["located"] for e in branch.events)
     split = branch.events[0]
     # just below the located level the band is whole, just above it is split
     below = filled.solve(w.Load("fluid-level", split["load"] - 1e-4))

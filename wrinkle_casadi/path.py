@@ -37,6 +37,7 @@ from .solvers.continuation import (
     negative_count,
     next_step,
     trace,
+    weighted_norm,
 )
 from .solvers.ipopt import ipopt_solve
 from .solvers.newton import newton_solve
@@ -94,11 +95,24 @@ def _signature(intervals: list[dict]) -> tuple[str, ...]:
     return tuple(w["kind"] for w in intervals)
 
 
-def _event_kind(before: tuple[str, ...], after: tuple[str, ...]) -> str:
+def _overlaps(a: dict, b: dict) -> bool:
+    return a["kind"] == b["kind"] and a["start"] < b["end"] and b["start"] < a["end"]
+
+
+def _event_kind(before: list[dict], after: list[dict]) -> str:
+    """How the wrinkled pattern changed: a band appears, vanishes, splits, merges or changes kind.
+
+    ``splits``: one band before overlaps two after; ``merges``: one band after overlaps
+    two before; otherwise a change of count is ``appears`` or ``vanishes``.
+    """
     if len(after) > len(before):
-        return "splits" if before and set(after) == set(before) else "appears"
+        if any(sum(_overlaps(b, a) for a in after) >= 2 for b in before):
+            return "splits"
+        return "appears"
     if len(after) < len(before):
-        return "merges" if after and set(after) == set(before) else "vanishes"
+        if any(sum(_overlaps(b, a) for b in before) >= 2 for a in after):
+            return "merges"
+        return "vanishes"
     return "changes kind"
 
 
@@ -139,6 +153,13 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         ds = next_step(history[-1]) if k > 0 else float(stored.step[0])
     else:
         y0, load0 = path_start(membrane, control)
+        start_residual = float(np.max(np.abs(np.asarray(problem.residual_function(control)(
+            y0, base + load0 * direction)))))
+        if start_residual > 1e-8:
+            raise ConvergenceError(
+                f"the pre-stretched state is not an equilibrium of this case (residual {start_residual:.2e}); "
+                f"with end 'axial-force' the dead force {membrane.axial_force:g} must equal the pre-stretch force "
+                f"{membrane.prestretch.force:g} for a path to start there: solve at a small load first and restart")
         history = [PathPoint(np.append(y0, load0), 0.0, 0, ds, 0.0)]
     start_load = history[-1].load
     if to is not None and to <= start_load:
@@ -155,7 +176,9 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
             guess = (previous.u + w * (point.u - previous.u))[:-1]
             try:
                 y, _, norm = newton_solve(problem, control, guess, base + to * direction, options)
-                accepted[-1] = PathPoint(np.append(y, to), point.s, point.iterations, point.ds, norm)
+                u = np.append(y, to)  # the target point, at its own arclength from the previous point
+                accepted[-1] = PathPoint(u, previous.s + weighted_norm(u - previous.u, weights), point.iterations,
+                                         point.ds, norm)
             except ConvergenceError:
                 pass  # keep the overshooting point
             collected.append(point_quantities(membrane, control, accepted[-1].u, base, direction))
@@ -185,13 +208,21 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         if (loads[k] - loads[k - 1]) * (loads[k + 1] - loads[k]) < 0:
             turning.update((k, k + 1))
             u = locate_limit(search(k - 1, k + 1))
-            if u is not None:
-                q = point_quantities(membrane, control, u, base, direction)
-                limit_points.append({**_summary_of_point(q), "kind": "maximum" if loads[k] > loads[k - 1] else "minimum",
-                                     "between": [k - 1, k + 1]})
+            located = u is not None
+            q = point_quantities(membrane, control, u if located else points[k].u, base, direction)
+            limit_points.append({**_summary_of_point(q), "kind": "maximum" if loads[k] > loads[k - 1] else "minimum",
+                                 "between": [k - 1, k + 1], "located": located})
     bifurcations = []
     for k in range(1, len(points)):
         if (negatives[k] - negatives[k - 1]) % 2 == 1 and k not in turning:
+            # a step may jump over a fold without a sampled turn: the tangent's load rate
+            # changes sign across a limit point, not across a bifurcation
+            u = locate_limit(search(k - 1, k))
+            if u is not None:
+                q = point_quantities(membrane, control, u, base, direction)
+                kind = "maximum" if u[-1] >= max(loads[k - 1], loads[k]) else "minimum"
+                limit_points.append({**_summary_of_point(q), "kind": kind, "between": [k - 1, k], "located": True})
+                continue
             found = locate_change(search(k - 1, k), lambda u: negative_count(problem, control, u, base, direction) % 2)
             entry = {"between": [k - 1, k], "located": found is not None}
             u = found[1] if found else points[k].u
@@ -207,7 +238,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
             return _signature(point_quantities(membrane, control, u, base, direction)["wrinkled"])
 
         found = locate_change(search(k - 1, k), key)
-        entry = {"event": _event_kind(before, after), "between": [k - 1, k], "from": list(before), "to": list(after),
+        entry = {"event": _event_kind(collected[k - 1]["wrinkled"], collected[k]["wrinkled"]), "between": [k - 1, k], "from": list(before), "to": list(after),
                  "located": found is not None}
         u = found[1] if found else points[k].u
         entry.update(_summary_of_point(point_quantities(membrane, control, u, base, direction)))

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import casadi as ca
@@ -298,6 +299,16 @@ class Problem:
         (:meth:`check_direction`); other parameters are held fixed along a path.
         """
         return self._functions(control)[3]
+
+    @cached_property
+    def radius_indices(self) -> np.ndarray:
+        """Positions of the radii ``r_i`` among the unknowns ``x``."""
+        return np.flatnonzero(self.free % 2 == 0)
+
+    def smallest_radius(self, y: np.ndarray) -> float:
+        """The smallest free nodal radius of the unknowns ``y`` (``inf`` if none is free)."""
+        radii = np.asarray(y)[self.radius_indices]
+        return float(np.min(radii)) if radii.size else float("inf")
 
     def check_direction(self, direction: np.ndarray) -> None:
         """Raise ``ValueError`` if ``direction`` moves a parameter outside ``LOAD_ENTRIES``."""

@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -37,6 +38,11 @@ class Branch:
     prestretch_volume: float = 1.0
     versions: dict = field(default_factory=dict)
     fixed_load: dict = field(default_factory=dict)  # the load held fixed when a case parameter is continued
+
+    @property
+    def loads(self) -> np.ndarray:
+        """The load of every point (``branch.load`` is the file reader, as for results)."""
+        return self.arrays["load"]
 
     def __len__(self) -> int:
         return int(self.arrays["load"].size)
@@ -107,6 +113,14 @@ class Branch:
             raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi branch ({type(exc).__name__})") from None
         if meta.get("format") != FORMAT:
             raise ResultFileError(f"{path!r} has format {meta.get('format')!r}, expected {FORMAT!r}")
+        from .. import __version__
+
+        saved = meta.get("versions", {}).get("wrinkle_casadi")
+        if saved != __version__:
+            warnings.warn(f"{path!r} was written by wrinkle_casadi {saved}, this is {__version__}", stacklevel=2)
+        missing = [k for k in ("load", "unknowns", "r", "z") if k not in arrays]
+        if missing:
+            raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi branch (missing {', '.join(missing)})")
         return cls(case=meta["case"], control=meta["control"], termination=meta["termination"],
                    message=meta.get("message", ""), arrays=arrays, wrinkled=meta["wrinkled"],
                    limit_points=meta["limit_points"], bifurcation_points=meta["bifurcation_points"],

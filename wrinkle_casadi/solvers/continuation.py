@@ -86,6 +86,7 @@ class Corrector:
     residual: ca.Function
     size: int
     parameter_size: int
+    radius_indices: np.ndarray | None = None  # unknowns that must stay positive
 
     def data(self, base: np.ndarray, direction: np.ndarray, anchor: np.ndarray, tangent: np.ndarray,
              weights: np.ndarray, ds: float) -> np.ndarray:
@@ -127,7 +128,7 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
          "show_eval_warnings": False},
     )
     tangent_fun = ca.Function("bordered_jacobian_only", [u, data], [j])
-    corrector = Corrector(solver, g_fun, n, m)
+    corrector = Corrector(solver, g_fun, n, m, getattr(problem, "radius_indices", None))
     corrector.jacobian = tangent_fun  # type: ignore[attr-defined]
     problem.cache[key] = corrector
     return corrector
@@ -209,6 +210,8 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
     if not (np.all(np.isfinite(g)) and np.all(np.isfinite(u))):
         return None, iterations, float("nan")
     norm = float(np.max(np.abs(g)))
+    if norm <= tolerance and corrector.radius_indices is not None and not np.all(u[corrector.radius_indices] > 0):
+        return None, iterations, norm  # crossed the axis: not a membrane, cut the step
     return (u if norm <= tolerance else None), iterations, norm
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
-from .newton import residual_norm
+from .newton import check_physical, residual_norm
 
 # Ipopt stops with a tiny search direction when the tolerance is below what the
 # floating-point energy can resolve; the equilibrium residual checked below decides.
@@ -84,6 +84,9 @@ def ipopt_solve(problem: Problem, control: str, start: np.ndarray, parameters: n
     start = np.asarray(start, dtype=float)
     x0 = start[: n + 1] if control == "fluid-volume" else start[:n]
     bounds = {"lbg": 0.0, "ubg": 0.0} if control in ("volume", "fluid-volume") else {}
+    lower = np.full(x0.size, -np.inf)
+    lower[problem.radius_indices] = 0.0  # the meridian stays off the axis
+    bounds["lbx"] = lower
     began = time.perf_counter()
     try:
         sol = solver(x0=x0, p=parameters, **bounds)
@@ -100,6 +103,7 @@ def ipopt_solve(problem: Problem, control: str, start: np.ndarray, parameters: n
              "return_status": st.get("return_status"), "seconds": seconds}
     if not st.get("success", False) and st.get("return_status") not in ACCEPTED:
         raise ConvergenceError(f"Ipopt did not converge: {st.get('return_status')} after {stats['iterations']} iterations")
+    check_physical(problem, y)
     norm = residual_norm(problem, control, y, parameters)
     if not np.isfinite(norm) or norm > opts["tolerance"]:
         raise ConvergenceError(f"Ipopt's answer has equilibrium residual {norm:.2e} > tolerance {opts['tolerance']:.0e}")

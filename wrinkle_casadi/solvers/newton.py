@@ -82,7 +82,20 @@ def newton_solve(problem: Problem, control: str, start: np.ndarray, parameters: 
     if norm > opts["tolerance"]:
         raise ConvergenceError(f"Newton stopped with residual {norm:.2e} > tolerance {opts['tolerance']:.0e} "
                                f"after {iterations} iterations")
+    check_physical(problem, y)
     return y, iterations, norm
+
+
+def check_physical(problem: Problem, y: np.ndarray) -> None:
+    """Raise :class:`ConvergenceError` if the meridian reaches or crosses the axis (``r <= 0``).
+
+    Such a state can satisfy the equations (the relaxed energy of a slack element is
+    zero) but is not a membrane.
+    """
+    smallest = problem.smallest_radius(y)
+    if not smallest > 0:
+        raise ConvergenceError(f"the solution crosses the axis (smallest radius {smallest:.3g}); "
+                               "it is not a physical state")
 
 
 def step_to(problem: Problem, control: str, start: np.ndarray,
