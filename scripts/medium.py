@@ -1,0 +1,13 @@
+"""Study ``medium``: Gas or fluid at equal volume: where does the wrinkled band sit and how does it change along the filling?
+
+A thin wrapper: the question, the setup and the numerical choices are documented in
+:mod:`wrinkle_casadi.studies.medium` (its module docstring), which does the work.
+Run ``python scripts/medium.py --outdir results/medium`` (add ``--nodes 21`` for a quick run);
+the same as ``wrinkle-casadi study medium --outdir results``.  It writes the data
+(``.npz``/CSV), the numbers behind the claims (``medium.json``) and the figures (PNG).
+"""
+
+from wrinkle_casadi.studies.medium import main
+
+if __name__ == "__main__":
+    main()

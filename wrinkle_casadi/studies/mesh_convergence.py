@@ -1,0 +1,224 @@
+"""Mesh convergence of the reference case: observed orders of pressure, volume and band edges.
+
+Question
+--------
+The discrete potential is a one-point quadrature on a piecewise-linear meridian, so the
+scheme should converge at second order in the element length ``h = L/N`` (MODEL
+section 7).  A wrinkled band puts a kink into the solution: the relaxed energy is only
+``C1``, and its second derivatives jump at a band edge, inside one element.  Which
+quantities keep the second order with a band present, and how well are the edges placed?
+
+Setup
+-----
+The reference case, ``L = 8``, ``M = 0.5``, ``delta = 1.5``, ``alpha = 0.1``, fixed ends,
+every state with a hoop band from its lower edge up to the top disk:
+
+* gas, volume control ``V/Vpre = 2``: the pressure ``p`` (the multiplier) and the
+  band's lower edge;
+* gas, pressure control ``p = 0.5``: the volume ``V`` (in ``A0^3``) and the band's lower
+  edge;
+* fluid of weight ``rho = 0.2``, level control ``zw = 8``: the fluid volume ``Vf`` and
+  the band's lower edge;
+* the pre-stretched volume ``Vpre`` (no solve: the uniform-tension construction).
+
+The upper edge of every band is the top disk, ``Z/L = 1`` exactly on every mesh, so it
+carries no error.
+
+Numerical choices
+-----------------
+* Meshes: the finest (``--nodes``, default 641) is the reference; the compared meshes are
+  its halvings, at most four and none below 11 nodes: 321, 161, 81, 41 by default, and
+  41, 21, 11 with ``--nodes 81``.  With ``--nodes 21`` only the 11-node mesh remains and
+  no order can be formed.  A 641-node solve takes seconds (the whole study about 20 s),
+  a 1281-node one would take a minute.
+* Newton load stepping from the pre-stretched state on every mesh, residual ``<= 1e-10``;
+  the discretisation error at 321 nodes is ``1e-7`` or more, far above it.
+* Observed order: the least-squares slope of ``log e`` against ``log h`` over the compared
+  meshes, beside the local orders ``log2(e_k / e_{k+1})`` and the reference-free
+  Richardson order ``log2(|q1 - q2| / |q2 - q3|)`` of the three finest meshes.  The
+  reference's own error biases the finest local order upwards (if the order is 2, by
+  ``log2(4/3) = 0.4`` at most).
+* Band edges are also given in element lengths (``e N``), the natural unit for a
+  position that the discrete model resolves element by element.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+import wrinkle_casadi as w
+from wrinkle_casadi.studies import common
+
+NAME = "mesh_convergence"
+QUESTION = ("At what observed order do the pressure at fixed volume, the volume at fixed pressure and the band "
+            "edges converge with the mesh for the reference case?")
+
+DELTA, RHO, ASPECT = 1.5, 0.2, 8.0
+VOLUME_RATIO, PRESSURE, LEVEL = 2.0, 0.5, 8.0
+MIN_NODES, MAX_MESHES = 11, 4
+
+QUANTITIES = {
+    "pressure_at_volume": (rf"pressure $p$ at $V/V_{{pre}}$ = {VOLUME_RATIO:g}", "relative"),
+    "volume_at_pressure": (rf"volume $V/A_0^3$ at $p$ = {PRESSURE:g}", "relative"),
+    "fluid_volume_at_level": (rf"fluid volume $V_f/A_0^3$ at $z_w$ = {LEVEL:g}", "relative"),
+    "prestretch_volume": (r"pre-stretched volume $V_{pre}/A_0^3$", "relative"),
+    "band_start_at_volume": (rf"band edge $Z/L$, gas $V/V_{{pre}}$ = {VOLUME_RATIO:g}", "absolute"),
+    "band_start_at_pressure": (rf"band edge $Z/L$, gas $p$ = {PRESSURE:g}", "absolute"),
+    "band_start_at_level": (rf"band edge $Z/L$, fluid $z_w$ = {LEVEL:g}", "absolute"),
+}
+
+
+def meshes(finest: int) -> list[int]:
+    """The finest mesh, then up to four halvings with at least ``MIN_NODES`` nodes (coarse first)."""
+    out = [finest]
+    while len(out) <= MAX_MESHES and (out[-1] - 1) % 2 == 0 and (out[-1] - 1) // 2 + 1 >= MIN_NODES:
+        out.append((out[-1] - 1) // 2 + 1)
+    return sorted(out)
+
+
+def lower_edge(result: w.Result) -> float:
+    """Lower edge (Z/L) of the band that reaches the top disk."""
+    top = [b for b in result.wrinkled if b["end"] >= 1.0 - 1e-12]
+    if not top:
+        return float("nan")
+    return float(top[-1]["start"])
+
+
+def measure(nodes: int) -> dict:
+    began = time.perf_counter()
+    case = w.Case(aspect=ASPECT, thickness=w.LinearThickness(0.5), delta=DELTA, nodes=nodes)
+    gas = w.Membrane(case)
+    by_volume = gas.solve(w.Load("volume-ratio", VOLUME_RATIO))
+    by_pressure = gas.solve(w.Load("pressure", PRESSURE))
+    fluid = w.Membrane(case.replace(fluid_density=RHO)).solve(w.Load("fluid-level", LEVEL))
+    return {"nodes": nodes, "elements": nodes - 1, "h": ASPECT / (nodes - 1),
+            "pressure_at_volume": by_volume.pressure, "volume_at_pressure": by_pressure.volume,
+            "fluid_volume_at_level": fluid.fluid_volume, "prestretch_volume": gas.prestretch_volume,
+            "band_start_at_volume": lower_edge(by_volume), "band_start_at_pressure": lower_edge(by_pressure),
+            "band_start_at_level": lower_edge(fluid),
+            "bands": {"volume": by_volume.wrinkled, "pressure": by_pressure.wrinkled, "level": fluid.wrinkled},
+            "seconds": time.perf_counter() - began}
+
+
+def orders(rows: list[dict], name: str) -> dict:
+    """Errors against the finest mesh, local and fitted orders, Richardson order."""
+    values = np.array([r[name] for r in rows])
+    h = np.array([r["h"] for r in rows])
+    reference = values[-1]
+    errors = np.abs(values[:-1] - reference)
+    scale = abs(reference) if QUANTITIES[name][1] == "relative" else 1.0
+    out = {"values": values.tolist(), "reference": float(reference), "errors": errors.tolist(),
+           "relative_errors": (errors / scale).tolist(), "kind": QUANTITIES[name][1]}
+    positive = errors > 0
+    out["local_orders"] = [float(np.log2(errors[k] / errors[k + 1])) if errors[k] > 0 and errors[k + 1] > 0 else None
+                           for k in range(errors.size - 1)]
+    if positive.sum() >= 2:
+        slope = np.polyfit(np.log(h[:-1][positive]), np.log(errors[positive]), 1)[0]
+        out["fitted_order"] = float(slope)
+    else:
+        out["fitted_order"] = None
+    if values.size >= 3:
+        d1, d2 = abs(values[-3] - values[-2]), abs(values[-2] - values[-1])
+        out["richardson_order"] = float(np.log2(d1 / d2)) if d1 > 0 and d2 > 0 else None
+    else:
+        out["richardson_order"] = None
+    if name.startswith("band"):
+        out["errors_in_elements"] = [float(e * (r["nodes"] - 1)) for e, r in zip(errors, rows[:-1])]
+    return out
+
+
+def fmt(value) -> str:
+    return "n/a" if value is None else f"{value:.2f}"
+
+
+def claims(rows: list[dict], results: dict) -> dict:
+    compared = ", ".join(str(r["nodes"]) for r in rows[:-1])
+    finest = rows[-1]["nodes"]
+    out = {}
+    for name, (label, kind) in QUANTITIES.items():
+        o = results[name]
+        plain = label.replace("$", "").replace("\\", "").replace("{", "").replace("}", "")
+        text = (f"{plain}: errors against {finest} nodes on {compared} nodes "
+                + ", ".join(f"{e:.2e}" for e in (o["relative_errors"] if kind == "relative" else o["errors"]))
+                + (" (relative)" if kind == "relative" else " (in Z/L)")
+                + f"; fitted order {fmt(o['fitted_order'])}, local orders "
+                + ", ".join(fmt(x) for x in o["local_orders"]) + f", Richardson {fmt(o['richardson_order'])}")
+        if "errors_in_elements" in o:
+            text += "; in element lengths " + ", ".join(f"{x:.3f}" for x in o["errors_in_elements"])
+        out[name] = text + "."
+    clean = [n for n in QUANTITIES if results[n]["fitted_order"] is not None and 1.7 <= results[n]["fitted_order"] <= 2.3]
+    scattered = [n for n in QUANTITIES if n not in clean]
+    worst = max(max(results[n].get("errors_in_elements", [0.0])) for n in QUANTITIES)
+    out["summary"] = (f"Fitted orders within 1.7-2.3: {', '.join(clean) if clean else 'none'}; no clean order for "
+                      f"{', '.join(scattered) if scattered else 'none'} (their local orders scatter as the band edge "
+                      f"moves through the grid); every band edge is within {worst:.3f} element lengths of the "
+                      f"{finest}-node edge.")
+    return out
+
+
+def main(argv=None) -> dict:
+    args = common.parse(NAME, QUESTION, argv, nodes=641)
+    began = time.perf_counter()
+    grid = meshes(args.nodes)
+    rows = [measure(n) for n in grid]
+    results = {name: orders(rows, name) for name in QUANTITIES}
+    summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "meshes": grid,
+               "setup": {"aspect": ASPECT, "M": 0.5, "delta": DELTA, "alpha": 0.1, "fluid_density": RHO,
+                         "volume_ratio": VOLUME_RATIO, "pressure": PRESSURE, "level": LEVEL},
+               "rows": [{k: v for k, v in r.items()} for r in rows], "orders": results,
+               "claims": claims(rows, results) if len(grid) >= 2 else {"summary": "one mesh only: no error"}}
+    summary["seconds"] = time.perf_counter() - began
+
+    outdir = args.outdir
+    names = list(QUANTITIES)
+    common.write_csv(os.path.join(outdir, f"{NAME}.csv"), ["nodes", "elements", "h", *names, "seconds"],
+                     ([r["nodes"], r["elements"], r["h"], *(r[n] for n in names), r["seconds"]] for r in rows))
+    np.savez(os.path.join(outdir, NAME + ".npz"), nodes=np.array(grid), h=np.array([r["h"] for r in rows]),
+             **{n: np.array([r[n] for r in rows]) for n in names})
+    common.write_json(os.path.join(outdir, NAME + ".json"), summary)
+    if len(grid) >= 2:
+        plot(rows, results, os.path.join(outdir, f"{NAME}.png"))
+    return summary
+
+
+def plot(rows: list[dict], results: dict, path: str) -> str:
+    h = np.array([r["h"] for r in rows[:-1]])
+    fig, (a, b) = common.figure(1, 2, figsize=(11, 4.8))
+    markers = iter("osD^v<>")
+    for name, (label, kind) in QUANTITIES.items():
+        o = results[name]
+        ax = a if kind == "relative" else b
+        errors = np.array(o["relative_errors"] if kind == "relative" else o["errors"])
+        keep = errors > 0
+        order = o["fitted_order"]
+        ax.loglog(h[keep], errors[keep], marker=next(markers), ms=5, lw=1.2,
+                  label=f"{label} (fitted order {fmt(order)})")
+    for ax in (a, b):
+        lines = [line.get_ydata() for line in ax.get_lines()]
+        top = max(float(np.max(y)) for y in lines) if lines else 1.0
+        guide = top * 0.3 * (h / h[0]) ** 2
+        ax.loglog(h, guide, "k--", lw=1, label="slope 2")
+        if ax is b:
+            ax.loglog(h, top * 1.5 * (h / h[0]), "k:", lw=1, label="slope 1")
+            ax.loglog(h, 0.1 / (ASPECT / h), color="0.6", lw=0.8, ls="-.", label="0.1 element length")
+        ax.set_xticks(h)
+        ax.set_xticklabels([f"{x:.3g}\n(N = {r['nodes'] - 1})" for x, r in zip(h, rows)], fontsize=8)
+        ax.minorticks_off()
+        ax.set_xlabel(r"element length $h = L/N$ (units of $A_0$), N elements")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    a.set_ylabel(f"relative error against {rows[-1]['nodes']} nodes")
+    b.set_ylabel(f"band edge error in $Z/L$ against {rows[-1]['nodes']} nodes")
+    a.set_title("global quantities", fontsize=10)
+    b.set_title("lower band edges (upper edge = top disk, exact)", fontsize=10)
+    fig.suptitle(rf"Mesh convergence, reference case L = {ASPECT:g}, M = 0.5, $\delta$ = {DELTA:g}, "
+                 rf"$\rho$ = {RHO:g}; meshes " + ", ".join(str(r["nodes"]) for r in rows[:-1])
+                 + f" nodes against {rows[-1]['nodes']}", fontsize=10)
+    return common.save_figure(fig, path)
+
+
+if __name__ == "__main__":
+    main()

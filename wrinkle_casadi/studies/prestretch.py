@@ -1,0 +1,243 @@
+r"""Pre-stretch: how the axial pre-stretch ``delta`` moves and removes the pressure maximum.
+
+Question
+--------
+A tube with fixed ends is inflated by gas.  How does the axial pre-stretch ``delta``
+change the equilibrium path ``p(V/Vpre)``, and where are its limit points?  Does a
+thickness that varies along the tube (``M = 0.5``: half the mean thickness at the bottom,
+1.5 times at the top) change the answer?
+
+Setup
+-----
+The reference tube of MODEL section 1 (``L = 8``, Mooney-Rivlin ``alpha = 0.1``, fixed
+ends, relaxed pre-stretch) with uniform thickness and with ``M = 0.5``, pre-stretched by
+``delta`` in {1, 1.2, 1.5, 2, 2.5} (the paths drawn) and, to resolve the limit pressure
+as a function of ``delta``, also by 1.1, 1.4, 1.6 and 1.7.
+
+Each path is traced under *pressure* control by arclength continuation from the
+pre-stretched state (``p = 0``, ``V/Vpre = 1``) until ``V/Vpre >= 25``.  Arclength
+continuation passes the pressure maximum (where ``dp/dV = 0``) and the path then runs on
+with ``p`` falling; the maximum and a later minimum are located as limit points of the
+load (the package bisects on the load rate to ``1e-8``).  Pressure control, rather than
+volume control, is used because it locates the limit points directly and because its
+stability count (negative eigenvalues of the Hessian: 0 before the maximum, 1 after) is
+the one of a gas-inflated experiment with a pressure supply.
+
+Numerical choices
+-----------------
+* Bound ``V/Vpre = 25``: at ``delta = 1.5`` the maximum of the ``M = 0.5`` tube lies at
+  ``V/Vpre = 21.9`` (61 nodes) and the uniform tube's minimum at ``delta = 1`` at 14.4; a
+  bound of 15 would miss the first and put the second at the edge.  Beyond ``V/Vpre ~ 26`` the ``M = 0.5`` paths enter the propagating-bulge
+  plateau (``p ~ 1.354``) and show small mesh-dependent wiggles (extra maxima/minima a few
+  1e-3 apart in ``p``, several at 41 nodes); below 25 there are none.
+* 61 nodes by default (18 paths, some of 200 steps with the limit points and band events
+  located, in under a minute): the limit pressures at 61 and 81 nodes agree to 7e-4
+  relative (81 nodes: 1.9651 uniform, 1.5752 for ``M = 0.5`` at ``delta = 1``), at 41 nodes
+  to 2.5e-3 (1.9659, 1.5789) and at 21 nodes to 1e-2 (1.9686, 1.5883).
+* "No maximum" means none up to the bound ``V/Vpre = 25``; the claim says so.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+import wrinkle_casadi as w
+from wrinkle_casadi.path import follow
+
+from . import common
+
+NAME = "prestretch"
+QUESTION = "How does the axial pre-stretch move (and remove) the pressure maximum of a gas-inflated tube?"
+
+SHOWN = (1.0, 1.2, 1.5, 2.0, 2.5)
+SCAN = (1.0, 1.1, 1.2, 1.4, 1.5, 1.6, 1.7, 2.0, 2.5)
+THICKNESSES = (("uniform", 1.0), ("M = 0.5", 0.5))
+BOUND = 25.0
+
+
+def _case(m: float, delta: float, nodes: int) -> w.Case:
+    thickness = w.UniformThickness() if m == 1.0 else w.LinearThickness(m)
+    return w.Case(aspect=8.0, delta=delta, thickness=thickness, nodes=nodes)
+
+
+def _key(m: float, delta: float) -> str:
+    return f"M{m:g}_delta{delta:g}"
+
+
+def main(argv=None) -> dict:
+    args = common.parse(NAME, QUESTION, argv, nodes=61)
+    began = time.perf_counter()
+    branches, rows = {}, []
+    for label, m in THICKNESSES:
+        for delta in SCAN:
+            membrane = w.Membrane(_case(m, delta, args.nodes))
+            branch = follow(membrane, "pressure", max_volume_ratio=BOUND, max_steps=400)
+            branches[(m, delta)] = branch
+            for lp in branch.limit_points:
+                rows.append((m, delta, lp["kind"], lp["pressure"], lp["volume_ratio"]))
+    seconds = time.perf_counter() - began
+
+    # ------------------------------------------------------------------ numbers
+    def first(m: float, delta: float, kind: str) -> dict | None:
+        found = [lp for lp in branches[(m, delta)].limit_points if lp["kind"] == kind]
+        return found[0] if found else None
+
+    table = {}
+    for label, m in THICKNESSES:
+        entries = []
+        for delta in SCAN:
+            top, bottom = first(m, delta, "maximum"), first(m, delta, "minimum")
+            entries.append({"delta": delta,
+                            "p_max": None if top is None else top["pressure"],
+                            "V_at_max": None if top is None else top["volume_ratio"],
+                            "p_min": None if bottom is None else bottom["pressure"],
+                            "V_at_min": None if bottom is None else bottom["volume_ratio"],
+                            "termination": branches[(m, delta)].termination,
+                            "V_end": float(branches[(m, delta)].volume_ratio[-1])})
+        table[label] = entries
+
+    def pmax(m: float, delta: float) -> float | None:
+        top = first(m, delta, "maximum")
+        return None if top is None else top["pressure"]
+
+    def fmt(value: float | None) -> str:
+        return "none" if value is None else f"{value:.4f}"
+
+    def last_with_max(m: float) -> float | None:
+        having = [d for d in SCAN if pmax(m, d) is not None]
+        return max(having) if having else None
+
+    def first_without_max(m: float) -> float | None:
+        top = last_with_max(m)
+        later = [d for d in SCAN if top is not None and d > top and pmax(m, d) is None]
+        return min(later) if later else None
+
+    claims = {}
+    for label, m in THICKNESSES:
+        shown = ", ".join(f"{fmt(pmax(m, d))} (delta {d:g})" for d in SHOWN)
+        claims[f"limit_pressure_{'uniform' if m == 1 else 'M0.5'}"] = (
+            f"{label}, fixed ends: the pressure maximum is {shown}; 'none' means no maximum up to V/Vpre = {BOUND:g}.")
+    for label, m in THICKNESSES:
+        hi, lo = last_with_max(m), first_without_max(m)
+        top = first(m, hi, "maximum") if hi is not None else None
+        if hi is not None and lo is not None:
+            text = (f"{label}: the largest pre-stretch of the scan with a pressure maximum is delta = {hi:g} "
+                    f"(p = {top['pressure']:.4f} at V/Vpre = {top['volume_ratio']:.2f}); from delta = {lo:g} on "
+                    f"p rises monotonically up to V/Vpre = {BOUND:g}")
+            bottom = first(m, hi, "minimum")
+            if bottom is not None and bottom["volume_ratio"] < 0.8 * BOUND:
+                text += (f"; at delta = {hi:g} the following minimum (p = {bottom['pressure']:.4f} at V/Vpre = "
+                         f"{bottom['volume_ratio']:.2f}) is only {top['pressure'] - bottom['pressure']:.1e} below the "
+                         f"maximum: the two merge (a cusp) between delta = {hi:g} and {lo:g}")
+            else:
+                text += (f"; the maximum has moved out of the range (it lay at V/Vpre = {top['volume_ratio']:.2f} for "
+                         f"delta = {hi:g})")
+            claims[f"maximum_gone_{'uniform' if m == 1 else 'M0.5'}"] = text + "."
+    v1 = [first(m, 1.0, "maximum") for _, m in THICKNESSES]
+    if None not in v1:
+        claims["thin_bottom_lowers_limit"] = (
+            f"At delta = 1 the M = 0.5 tube (thinnest, h = 0.5, at the bottom) reaches its maximum at "
+            f"p = {v1[1]['pressure']:.4f}, {100 * (1 - v1[1]['pressure'] / v1[0]['pressure']):.0f}% below the uniform "
+            f"tube's {v1[0]['pressure']:.4f}, and at a smaller volume (V/Vpre = {v1[1]['volume_ratio']:.2f} against "
+            f"{v1[0]['volume_ratio']:.2f}).")
+    moving = [(d, first(0.5, d, "maximum")) for d in SCAN if first(0.5, d, "maximum") is not None]
+    if len(moving) >= 2:
+        claims["maximum_moves_out"] = (
+            "With pre-stretch the maximum moves to larger volumes: M = 0.5 at V/Vpre = "
+            + ", ".join(f"{lp['volume_ratio']:.2f} (delta {d:g})" for d, lp in moving) + ".")
+
+    summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "bound_volume_ratio": BOUND,
+               "seconds": seconds, "limit_points": table, "claims": claims}
+
+    # ------------------------------------------------------------------ data
+    arrays = {}
+    for (m, delta), branch in branches.items():
+        for name in ("pressure", "volume_ratio", "negative_eigenvalues", "max_radius"):
+            arrays[f"{_key(m, delta)}.{name}"] = branch.arrays[name]
+    np.savez(os.path.join(args.outdir, NAME + "_paths.npz"), **arrays)
+    common.write_csv(os.path.join(args.outdir, NAME + "_limit_points.csv"),
+                     ("M", "delta", "kind", "pressure", "volume_ratio"), rows)
+    common.write_json(os.path.join(args.outdir, NAME + ".json"), summary)
+
+    # ------------------------------------------------------------------ figures
+    import matplotlib.pyplot as plt
+
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(SHOWN)))
+    fig, axes = common.figure(1, 2, figsize=(11, 4.6), sharey=True)
+    for ax, (label, m) in zip(axes, THICKNESSES):
+        for colour, delta in zip(colours, SHOWN):
+            branch = branches[(m, delta)]
+            v, p, neg = branch.volume_ratio, branch.pressure, branch.negative_eigenvalues
+            # the located limit points join the path (V grows along these paths), ending the stable part
+            for lp in branch.limit_points:
+                k = int(np.searchsorted(v, lp["volume_ratio"]))
+                v, p = np.insert(v, k, lp["volume_ratio"]), np.insert(p, k, lp["pressure"])
+                neg = np.insert(neg, k, -1)
+            stable = neg <= 0
+            unstable = (neg != 0) & (np.convolve(neg > 0, [1, 1, 1], "same") > 0)
+            # solid where axisymmetrically stable under pressure control, dotted where not; dots: computed points
+            ax.plot(np.where(stable, v, np.nan), np.where(stable, p, np.nan), "-", color=colour, lw=1.6,
+                    marker=".", ms=3, label=fr"$\delta$ = {delta:g}")
+            ax.plot(np.where(unstable, v, np.nan), np.where(unstable, p, np.nan), ":", color=colour, lw=1.8,
+                    marker=".", ms=3)
+            for lp in branch.limit_points:
+                marker = "^" if lp["kind"] == "maximum" else "v"
+                ax.plot(lp["volume_ratio"], lp["pressure"], marker, color="k", mfc=colour, ms=8, zorder=5)
+        ax.plot([], [], "k^", mfc="w", label="pressure maximum")
+        ax.plot([], [], "kv", mfc="w", label="pressure minimum")
+        ax.plot([], [], "k:", label="unstable (pressure control)")
+        ax.set_xscale("log")
+        ax.set_xlim(1, BOUND)
+        ax.set_xticks([1, 2, 3, 5, 10, 20])
+        ax.set_xticklabels(["1", "2", "3", "5", "10", "20"])
+        ax.set_xlabel(r"volume ratio $V/V_{pre}$")
+        ax.set_title(f"{label}" + (r" ($h = 0.5 \ldots 1.5$, thinnest at the bottom)" if m != 1 else r" ($h = 1$)"),
+                     fontsize=10)
+        ax.grid(alpha=0.3, which="both")
+    axes[0].set_ylabel(r"gas pressure $p\,A_0/(C_1 H_0)$")
+    axes[1].legend(fontsize=8, loc="lower right")
+    fig.suptitle(r"Gas inflation with fixed ends, $L = 8$, $\alpha = 0.1$: equilibrium paths for five pre-stretches",
+                 fontsize=10)
+    common.save_figure(fig, os.path.join(args.outdir, NAME + "_paths.png"))
+
+    fig, (ax, bx) = common.figure(1, 2, figsize=(11, 4.3))
+    styles = {1.0: ("tab:blue", "o"), 0.5: ("tab:red", "s")}
+    for label, m in THICKNESSES:
+        colour, marker = styles[m]
+        deltas = np.array(SCAN)
+        tops = [first(m, d, "maximum") for d in SCAN]
+        bottoms = [first(m, d, "minimum") for d in SCAN]
+        pm = np.array([np.nan if t is None else t["pressure"] for t in tops])
+        vm = np.array([np.nan if t is None else t["volume_ratio"] for t in tops])
+        pn = np.array([np.nan if b is None else b["pressure"] for b in bottoms])
+        vn = np.array([np.nan if b is None else b["volume_ratio"] for b in bottoms])
+        ax.plot(deltas, pm, "-", marker=marker, color=colour, label=f"{label}: maximum")
+        ax.plot(deltas, pn, "--", marker=marker, mfc="none", color=colour, label=f"{label}: minimum")
+        bx.plot(deltas, vm, "-", marker=marker, color=colour, label=f"{label}: maximum")
+        bx.plot(deltas, vn, "--", marker=marker, mfc="none", color=colour, label=f"{label}: minimum")
+        none = deltas[np.isnan(pm)]
+        if none.size:
+            ax.plot(none, np.full(none.size, 1.10 if m == 0.5 else 1.04), "x", color=colour, ms=8, mew=1.8,
+                    label=f"{label}: no maximum up to $V/V_{{pre}}$ = {BOUND:g}")
+    for axis in (ax, bx):
+        axis.set_xlim(0.95, 2.55)
+        axis.set_xlabel(r"axial pre-stretch $\delta = L_f/L_0$")
+        axis.grid(alpha=0.3)
+    ax.set_ylim(1.0, 2.05)
+    ax.set_ylabel(r"limit pressure $p\,A_0/(C_1 H_0)$")
+    ax.set_title("pressure at the limit points", fontsize=10)
+    ax.legend(fontsize=7.5, loc="upper right")
+    bx.axhline(BOUND, color="0.5", lw=0.8)
+    bx.text(0.98, BOUND, f"bound of the paths, $V/V_{{pre}}$ = {BOUND:g}", transform=bx.get_yaxis_transform(),
+            ha="right", va="bottom", fontsize=8, color="0.4")
+    bx.set_ylim(0, BOUND * 1.08)
+    bx.set_ylabel(r"volume ratio at the limit point $V/V_{pre}$")
+    bx.set_title("where the limit points lie", fontsize=10)
+    bx.legend(fontsize=7.5, loc="center right")
+    fig.suptitle(r"Limit points of gas inflation against pre-stretch (fixed ends, $L = 8$, $\alpha = 0.1$, "
+                 f"{args.nodes} nodes)", fontsize=10)
+    common.save_figure(fig, os.path.join(args.outdir, NAME + "_limit.png"))
+    return summary

@@ -1,0 +1,351 @@
+"""Two routes to the same equilibria: energy minimisation (Ipopt) against residual solving (Newton).
+
+Question
+--------
+The discrete equilibria are the stationary points of one potential.  Newton load
+stepping solves its gradient (the residual); Ipopt minimises the potential itself, with
+the volume as a constraint where the volume is prescribed.  Do both routes find the same
+states, at what cost, and how reliable is each?  And does the paper's other route along a
+gas path, a sequence of minimisations at prescribed volumes, reproduce the arclength path?
+
+Setup
+-----
+The reference case: ``L = 8``, ``M = 0.5``, ``delta = 1.5``, ``alpha = 0.1``, fixed ends,
+default mesh 81 nodes; for the fluid loads ``rho = 0.2``.  Eight loads, two of each kind,
+all on the stable part of their paths: gas pressure 0.2 and 0.6, gas volume ratio 1.3 and
+2.0, fluid level 4 and 8, fluid volume ratio 0.5 and 1.0.
+
+Numerical choices
+-----------------
+* Each solver starts from the pre-stretched state, as ``Membrane.solve`` does: Newton
+  steps the load (first step 0.25 of the load, growth 1.5, halving on failure), Ipopt
+  minimises in one go (``tol = 1e-13``, exact Hessian).  Both answers must pass the same
+  equilibrium-residual check (``1e-10`` for Newton, ``1e-9`` for Ipopt).
+* Agreement: the largest nodal difference ``max(|dr|, |dz|)`` and the difference of the
+  pressure (multiplier) or level.
+* Cost: total Newton iterations over all load steps against Ipopt iterations, and the
+  solver's own wall time (``solver_stats["seconds"]``), median of 5 repeats after a first
+  call that also builds the solver (its time is kept apart).  Times are of this machine
+  (2 shared cores) and go in the data and docs only, never in tests.
+* Reliability: both routes on a sweep of 14 gas volume ratios (1.5 to 8) and 16 fluid
+  volume ratios (0.5 to 8), started from the pre-stretched state.  An answer is
+  ``spurious`` if it passes the residual check but has a radius ``r <= 0`` (the meridian
+  crosses the axis) or, for Ipopt, is not Newton's state (nodal difference above 1e-8).
+  Nothing in the discrete problem keeps ``r > 0``: with ``lambda2 = r <= 1`` and
+  ``lambda1 <= 1`` an element is "slack" with zero energy, so a meridian folded through
+  the axis can meet the volume constraint at zero strain energy and zero pressure, a
+  global minimum Ipopt may find.
+* The gas path: arclength continuation in the volume to ``V/Vpre = 4`` (default step
+  control), then ``ipopt_volume_sequence`` at the same volume ratios, each minimisation
+  started from the previous answer.  Compared: the pressures point by point, and the
+  times.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+import wrinkle_casadi as w
+from wrinkle_casadi.path import follow, ipopt_volume_sequence
+from wrinkle_casadi.studies import common
+
+NAME = "routes"
+QUESTION = ("Do Ipopt energy minimisation and Newton residual solving find the same equilibria, at what cost "
+            "and how reliably; does an Ipopt volume sequence reproduce the arclength path?")
+
+DELTA, RHO = 1.5, 0.2
+LOADS = (("gas", "pressure", 0.2), ("gas", "pressure", 0.6), ("gas", "volume-ratio", 1.3), ("gas", "volume-ratio", 2.0),
+         ("fluid", "fluid-level", 4.0), ("fluid", "fluid-level", 8.0), ("fluid", "fluid-volume-ratio", 0.5),
+         ("fluid", "fluid-volume-ratio", 1.0))
+REPEATS = 5
+SWEEP = {"volume-ratio": ("gas", np.linspace(1.5, 8.0, 14)), "fluid-volume-ratio": ("fluid", np.linspace(0.5, 8.0, 16))}
+PATH_TO = 4.0
+SOLVERS = ("newton", "ipopt")
+
+
+def membranes(nodes: int) -> dict:
+    case = w.Case(aspect=8.0, thickness=w.LinearThickness(0.5), delta=DELTA, nodes=nodes)
+    return {"gas": w.Membrane(case), "fluid": w.Membrane(case.replace(fluid_density=RHO))}
+
+
+def timed(membrane: w.Membrane, load: w.Load, solver: str) -> tuple[w.Result, dict]:
+    """First call, then ``REPEATS`` more; the last result and the timing statistics."""
+    first = membrane.solve(load, solver)
+    seconds, totals = [], []
+    result = first
+    for _ in range(REPEATS):
+        result = membrane.solve(load, solver)
+        seconds.append(result.solver_stats["seconds"])
+        totals.append(result.timing["solve_s"])
+    return result, {"iterations": int(result.solver_stats["iterations"]),
+                    "steps": result.solver_stats.get("steps"),
+                    "failed_steps": result.solver_stats.get("failed_steps"),
+                    "return_status": result.solver_stats.get("return_status"),
+                    "first_seconds": first.solver_stats["seconds"], "median_seconds": float(np.median(seconds)),
+                    "median_solve_s": float(np.median(totals)), "residual_norm": result.residual_norm}
+
+
+def compare(models: dict) -> list[dict]:
+    rows = []
+    for medium, kind, value in LOADS:
+        load = w.Load(kind, value)
+        results, stats = {}, {}
+        for solver in SOLVERS:
+            results[solver], stats[solver] = timed(models[medium], load, solver)
+        n, i = results["newton"], results["ipopt"]
+        nodes = max(float(np.max(np.abs(n.nodes["r"] - i.nodes["r"]))), float(np.max(np.abs(n.nodes["z"] - i.nodes["z"]))))
+        rows.append({"medium": medium, "kind": kind, "value": value, "max_node_difference": nodes,
+                     "pressure_difference": abs(n.pressure - i.pressure),
+                     "level_difference": None if n.fluid_level is None else abs(n.fluid_level - i.fluid_level),
+                     "pressure": n.pressure, "fluid_level": n.fluid_level, "volume_ratio": n.volume_ratio,
+                     "band": n.wrinkled, "stable": n.stability["stable"],
+                     "min_radius": min(float(np.min(n.nodes["r"])), float(np.min(i.nodes["r"]))), "newton": stats["newton"],
+                     "ipopt": stats["ipopt"]})
+    return rows
+
+
+def sweep(models: dict) -> dict:
+    """Outcome of both routes, from the pre-stretched state, over a range of volumes.
+
+    An answer that passes the residual check is still called ``spurious`` when a radius
+    is not positive (the meridian crosses the axis: no physical state) or, for Ipopt, when
+    it is not the state Newton found (nodal difference above 1e-8).
+    """
+    out = {}
+    for kind, (medium, values) in SWEEP.items():
+        entries = []
+        for value in values:
+            entry = {"value": float(value)}
+            reference = None
+            for solver in SOLVERS:
+                began = time.perf_counter()
+                try:
+                    result = models[medium].solve(w.Load(kind, float(value)), solver)
+                except w.ConvergenceError as exc:
+                    entry[solver] = {"outcome": "failed", "message": str(exc), "seconds": time.perf_counter() - began}
+                    continue
+                smallest = float(np.min(result.nodes["r"]))
+                entry[solver] = {"outcome": "converged" if smallest > 0 else "spurious",
+                                 "iterations": int(result.solver_stats["iterations"]),
+                                 "seconds": time.perf_counter() - began, "min_radius": smallest,
+                                 "energy": result.energy, "pressure": result.pressure,
+                                 "return_status": result.solver_stats.get("return_status")}
+                if solver == "newton":
+                    reference = result
+                elif reference is not None:
+                    difference = float(np.max(np.abs(reference.nodes["r"] - result.nodes["r"])))
+                    entry["max_node_difference"] = difference
+                    if difference > 1e-8:
+                        entry[solver]["outcome"] = "spurious"
+            entries.append(entry)
+        out[kind] = entries
+    return out
+
+
+def sequence(membrane: w.Membrane) -> dict:
+    began = time.perf_counter()
+    branch = follow(membrane, "volume", to=PATH_TO * membrane.prestretch_volume)
+    path_total = time.perf_counter() - began
+    a = branch.arrays
+    ratios = a["volume_ratio"][1:]
+    began = time.perf_counter()
+    pressures = ipopt_volume_sequence(membrane, ratios)
+    sequence_seconds = time.perf_counter() - began
+    return {"volume_ratio": ratios, "path_pressure": a["pressure"][1:], "sequence_pressure": pressures,
+            "difference": np.abs(pressures - a["pressure"][1:]), "points": int(ratios.size),
+            "path_s": branch.timing["path_s"], "path_total_s": path_total,
+            "newton_iterations": branch.timing["newton_iterations"], "sequence_s": sequence_seconds,
+            "termination": branch.termination}
+
+
+def claims(rows: list[dict], swept: dict, seq: dict) -> dict:
+    worst = max(rows, key=lambda r: r["max_node_difference"])
+    ratios = [r["newton"]["median_seconds"] / r["ipopt"]["median_seconds"] for r in rows]
+    newton_it = [r["newton"]["iterations"] for r in rows]
+    ipopt_it = [r["ipopt"]["iterations"] for r in rows]
+
+    def outcomes(kind: str, solver: str, outcome: str) -> list[dict]:
+        return [e for e in swept[kind] if e[solver]["outcome"] == outcome]
+
+    def listed(entries: list[dict]) -> str:
+        return ", ".join(f"{e['value']:g}" for e in entries)
+
+    out = {
+        "same_equilibria": (
+            f"On all {len(rows)} loads Newton and Ipopt agree: largest nodal difference "
+            f"{worst['max_node_difference']:.1e} ({worst['kind']} {worst['value']:g}); pressure multipliers within "
+            f"{max(r['pressure_difference'] for r in rows):.1e}, levels within "
+            f"{max(r['level_difference'] or 0.0 for r in rows):.1e}."),
+        "iterations": (
+            f"Newton load stepping needs {min(newton_it)}-{max(newton_it)} iterations in total (over "
+            f"{min(r['newton']['steps'] for r in rows)}-{max(r['newton']['steps'] for r in rows)} load steps), Ipopt "
+            f"{min(ipopt_it)}-{max(ipopt_it)}; the most Newton work is gas pressure "
+            f"{max((r for r in rows if r['kind'] == 'pressure'), key=lambda r: r['newton']['iterations'])['value']:g} "
+            f"({max(r['newton']['iterations'] for r in rows if r['kind'] == 'pressure')} iterations), where the "
+            f"fully wrinkled start is soft."),
+        "times": (
+            f"Median solver time (5 repeats, this machine): Newton/Ipopt ratio {min(ratios):.2f}-{max(ratios):.2f}; "
+            f"Newton {min(r['newton']['median_seconds'] for r in rows) * 1e3:.0f}-"
+            f"{max(r['newton']['median_seconds'] for r in rows) * 1e3:.0f} ms, Ipopt "
+            f"{min(r['ipopt']['median_seconds'] for r in rows) * 1e3:.0f}-"
+            f"{max(r['ipopt']['median_seconds'] for r in rows) * 1e3:.0f} ms."),
+    }
+    for kind, label in (("volume-ratio", "gas volume"), ("fluid-volume-ratio", "fluid volume")):
+        values = SWEEP[kind][1]
+        parts = []
+        for solver in SOLVERS:
+            failed, spurious = outcomes(kind, solver, "failed"), outcomes(kind, solver, "spurious")
+            text = f"{solver}: failures {len(failed)}"
+            if failed:
+                text += f" (at {listed(failed)})"
+            text += f", spurious answers {len(spurious)}"
+            if spurious:
+                text += (f" (at {listed(spurious)}; smallest radius "
+                         f"{min(e[solver]['min_radius'] for e in spurious):.3g}, strain energy "
+                         f"{max(e[solver]['energy'] for e in spurious):.3g})")
+            parts.append(text)
+        out[f"reliability_{kind}"] = (f"From the pre-stretched state over {len(values)} {label} ratios "
+                                      f"{values[0]:g}-{values[-1]:g}: " + "; ".join(parts) + ".")
+    out["sequence_matches_path"] = (
+        f"The Ipopt volume sequence at the {seq['points']} volume ratios of the arclength path (to V/Vpre = "
+        f"{PATH_TO:g}) gives the path's pressures to {np.max(seq['difference']):.1e}; the path took "
+        f"{seq['path_s']:.2f} s ({seq['newton_iterations']} Newton iterations), the sequence {seq['sequence_s']:.2f} s.")
+    return out
+
+
+def main(argv=None) -> dict:
+    args = common.parse(NAME, QUESTION, argv, nodes=81)
+    began = time.perf_counter()
+    models = membranes(args.nodes)
+    rows = compare(models)
+    swept = sweep(models)
+    seq = sequence(models["gas"])
+    summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes,
+               "setup": {"aspect": 8.0, "M": 0.5, "delta": DELTA, "alpha": 0.1, "fluid_density": RHO,
+                         "repeats": REPEATS, "path_to": PATH_TO},
+               "loads": rows, "sweep": swept,
+               "sequence": {k: v for k, v in seq.items() if not isinstance(v, np.ndarray)},
+               "claims": claims(rows, swept, seq)}
+    summary["seconds"] = time.perf_counter() - began
+
+    outdir = args.outdir
+    header = ["medium", "load", "value", "max_node_difference", "pressure_difference", "level_difference",
+              "newton_iterations", "newton_steps", "ipopt_iterations", "newton_median_ms", "ipopt_median_ms",
+              "newton_first_ms", "ipopt_first_ms", "ipopt_status"]
+    common.write_csv(os.path.join(outdir, f"{NAME}_loads.csv"), header, (
+        [r["medium"], r["kind"], r["value"], r["max_node_difference"], r["pressure_difference"], r["level_difference"],
+         r["newton"]["iterations"], r["newton"]["steps"], r["ipopt"]["iterations"],
+         1e3 * r["newton"]["median_seconds"], 1e3 * r["ipopt"]["median_seconds"],
+         1e3 * r["newton"]["first_seconds"], 1e3 * r["ipopt"]["first_seconds"], r["ipopt"]["return_status"]]
+        for r in rows))
+    common.write_csv(os.path.join(outdir, f"{NAME}_sweep.csv"),
+                     ["load", "value", "newton_outcome", "newton_iterations", "newton_min_radius", "ipopt_outcome",
+                      "ipopt_iterations", "ipopt_min_radius", "ipopt_energy", "max_node_difference", "message"],
+                     ([kind, e["value"], e["newton"]["outcome"], e["newton"].get("iterations"),
+                       e["newton"].get("min_radius"), e["ipopt"]["outcome"], e["ipopt"].get("iterations"),
+                       e["ipopt"].get("min_radius"), e["ipopt"].get("energy"), e.get("max_node_difference"),
+                       e["ipopt"].get("message", "") or e["newton"].get("message", "")]
+                      for kind, entries in swept.items() for e in entries))
+    common.write_csv(os.path.join(outdir, f"{NAME}_sequence.csv"),
+                     ["volume_ratio", "path_pressure", "sequence_pressure", "difference"],
+                     zip(seq["volume_ratio"], seq["path_pressure"], seq["sequence_pressure"], seq["difference"]))
+    np.savez(os.path.join(outdir, NAME + ".npz"), **{k: v for k, v in seq.items() if isinstance(v, np.ndarray)})
+    common.write_json(os.path.join(outdir, NAME + ".json"), summary)
+
+    plot_solvers(rows, swept, os.path.join(outdir, f"{NAME}_solvers.png"), args.nodes)
+    plot_sequence(seq, os.path.join(outdir, f"{NAME}_sequence.png"), args.nodes)
+    return summary
+
+
+COLOURS = {"newton": "tab:blue", "ipopt": "tab:orange"}
+SHORT = {"pressure": "p", "volume-ratio": "V/Vpre", "fluid-level": "zw", "fluid-volume-ratio": "Vf/Vpre"}
+
+
+def plot_solvers(rows: list[dict], swept: dict, path: str, nodes: int) -> str:
+    fig, axes = common.figure(2, 2, figsize=(11, 7.5))
+    labels = [f"{SHORT[r['kind']]} = {r['value']:g}" for r in rows]
+    x = np.arange(len(rows))
+    width = 0.38
+    a, b, c, d = axes.ravel()
+    for k, solver in enumerate(SOLVERS):
+        shift = (k - 0.5) * width
+        a.bar(x + shift, [r[solver]["iterations"] for r in rows], width, color=COLOURS[solver],
+              label=f"{solver} ({'total over load steps' if solver == 'newton' else 'one minimisation'})")
+        b.bar(x + shift, [1e3 * r[solver]["median_seconds"] for r in rows], width, color=COLOURS[solver], label=solver)
+    a.set_ylabel("iterations")
+    b.set_ylabel("solver time [ms] (median of 5)")
+    b.set_yscale("log")
+    for ax in (a, b):
+        ax.set_xticks(x)
+        ax.set_xticklabels(labels, rotation=30, ha="right", fontsize=8)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3, axis="y")
+    a.set_title("iterations from the pre-stretched state", fontsize=10)
+    b.set_title("wall time (this machine)", fontsize=10)
+    c.bar(x, [max(r["max_node_difference"], 1e-17) for r in rows], 0.6, color="0.4")
+    c.axhline(1e-8, color="tab:red", ls="--", lw=1, label="1e-8")
+    c.set_yscale("log")
+    c.set_xticks(x)
+    c.set_xticklabels(labels, rotation=30, ha="right", fontsize=8)
+    c.set_ylabel(r"max nodal difference $|\Delta r|, |\Delta z|$")
+    c.set_title("Newton against Ipopt: same equilibrium", fontsize=10)
+    c.legend(fontsize=8)
+    c.grid(alpha=0.3, axis="y")
+    styles = {"converged": dict(color="tab:green", mfc="tab:green", marker="o"),
+              "failed": dict(color="tab:red", mfc="none", marker="o", mew=1.5),
+              "spurious": dict(color="k", mfc="none", marker="X", mew=1.2)}
+    names = {"converged": "same state as Newton", "failed": "no answer (ConvergenceError)",
+             "spurious": "spurious answer (radius < 0)"}
+    for kind, entries in swept.items():
+        values = np.array([e["value"] for e in entries])
+        for row, solver in enumerate(SOLVERS):
+            level = row + (0.18 if kind == "fluid-volume-ratio" else -0.18)
+            for outcome, style in styles.items():
+                pick = np.array([e[solver]["outcome"] == outcome for e in entries])
+                if pick.any():
+                    d.plot(values[pick], np.full(pick.sum(), level), ls="none", ms=7, label=names[outcome], **style)
+    d.text(8.3, -0.18, "gas", fontsize=7, va="center")
+    d.text(8.3, 0.18, "fluid", fontsize=7, va="center")
+    d.text(8.3, 0.82, "gas", fontsize=7, va="center")
+    d.text(8.3, 1.18, "fluid", fontsize=7, va="center")
+    d.set_yticks([0, 1])
+    d.set_yticklabels(["Newton", "Ipopt"])
+    d.set_ylim(-0.6, 2.0)
+    d.set_xlim(right=9.0)
+    d.set_xlabel(r"prescribed $V/V_{pre}$ (gas) or $V_f/V_{pre}$ (fluid)")
+    d.set_title("reliability: each volume solved from the pre-stretched state", fontsize=10)
+    handles, names = d.get_legend_handles_labels()
+    unique = dict(zip(names, handles))
+    d.legend(unique.values(), unique.keys(), fontsize=7, ncol=2, loc="upper center")
+    d.grid(alpha=0.3, axis="x")
+    fig.suptitle(rf"Reference case L = 8, M = 0.5, $\delta$ = {DELTA:g}, $\rho$ = {RHO:g} (fluid loads), {nodes} nodes",
+                 fontsize=10)
+    return common.save_figure(fig, path)
+
+
+def plot_sequence(seq: dict, path: str, nodes: int) -> str:
+    fig, (a, b) = common.figure(1, 2, figsize=(11, 4.3))
+    a.plot(seq["volume_ratio"], seq["path_pressure"], "-", color="tab:blue", lw=1.5,
+           label=f"Newton arclength path ({seq['points']} points)")
+    a.plot(seq["volume_ratio"], seq["sequence_pressure"], "o", color="tab:orange", mfc="none", ms=6,
+           label="Ipopt minimisations at the same volumes")
+    a.set_xlabel(r"volume ratio $V/V_{pre}$")
+    a.set_ylabel(r"pressure $p\,A_0/(C_1H_0)$")
+    a.legend(fontsize=8)
+    a.grid(alpha=0.3)
+    a.set_title("gas, volume control", fontsize=10)
+    b.semilogy(seq["volume_ratio"], np.maximum(seq["difference"], 1e-17), "o-", color="0.3", ms=4)
+    b.set_xlabel(r"volume ratio $V/V_{pre}$")
+    b.set_ylabel(r"$|p_{Ipopt} - p_{path}|$ (exact zeros drawn at $10^{-17}$)")
+    b.set_title(f"difference; path {seq['path_s']:.2f} s, sequence {seq['sequence_s']:.2f} s", fontsize=10)
+    b.grid(alpha=0.3, which="both")
+    fig.suptitle(rf"Ipopt volume sequence against the arclength path: L = 8, M = 0.5, $\delta$ = {DELTA:g}, "
+                 f"{nodes} nodes", fontsize=10)
+    return common.save_figure(fig, path)
+
+
+if __name__ == "__main__":
+    main()

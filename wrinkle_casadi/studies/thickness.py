@@ -1,0 +1,221 @@
+r"""Thickness: how the size and the sign of ``1 - M`` decide where the membrane wrinkles.
+
+Question
+--------
+With the linear thickness ``h(Z) = M + 2 (1 - M) Z/L`` the tube is thicker at the top for
+``M < 1`` and at the bottom for ``M > 1``.  Where does it wrinkle along the inflation, for
+gas and for fluid, and how do the size and the sign of ``1 - M`` change the pattern?
+
+Setup
+-----
+``L = 8``, ``alpha = 0.1``, ``delta = 1.5`` (relaxed pre-stretch), fixed ends, fluid weight
+``rho = 0.2``, and ``M`` in {0.5, 0.75, 1, 1.25, 1.5}.  For each ``M`` two paths from the
+pre-stretched state: gas with the volume prescribed (``V/Vpre`` from 1 to 4) and fluid with
+the fluid volume prescribed (``Vf/Vpre`` from 0 to 4).  Volume control is used for both
+because the load then increases monotonically along the path even where the pressure or
+the fluid level has a maximum, so the band map has a single-valued horizontal axis; the
+load of each path (its volume) is that axis.  The maps show, for each point of the path,
+the wrinkled intervals in the undeformed coordinate ``Z/L`` (vertical), filled between
+consecutive points where the intervals overlap.
+
+Numerical choices
+-----------------
+* 81 nodes: the band ends are located inside the elements by interpolating
+  ``lambda2 - lambda1^-1/2``, and agree with 41 nodes to 3e-3 in ``Z/L`` (gas, ``M = 0.5``:
+  0.9511/0.9486 at ``V/Vpre = 4``), except for bands about one element wide: the
+  ``M = 1.25`` fluid band ``[0, 0.011]`` at ``Vf/Vpre = 4`` is absent on 41 nodes.
+* ``V/Vpre = 4`` is past the stage where the bands change (at 81 nodes the gas bands are
+  settled by ``V/Vpre = 2``; the last fluid event, the upper band of ``M = 1.5`` vanishing,
+  is at ``Vf/Vpre ~ 1.1``).
+* The pre-stretched state itself is drawn as the first point of each map: for ``M != 1``
+  the whole membrane except its thinnest end is hoop-wrinkled there (the relaxed
+  pre-stretch, MODEL section 6).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+import wrinkle_casadi as w
+from wrinkle_casadi.path import follow
+
+from . import common
+
+NAME = "thickness"
+QUESTION = "How do the size and the sign of 1 - M change where the membrane wrinkles under gas and fluid?"
+
+MS = (0.5, 0.75, 1.0, 1.25, 1.5)
+V_END = 4.0
+KIND_COLOURS = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}
+
+
+def _overlap(a: dict, b: dict) -> bool:
+    return a["kind"] == b["kind"] and a["start"] <= b["end"] + 1e-9 and b["start"] <= a["end"] + 1e-9
+
+
+def draw_bands(ax, x: np.ndarray, wrinkled: list[list[dict]], colour: str | None = None, label: str | None = None,
+               alpha: float = 0.4, lines: bool = True) -> None:
+    """The wrinkled intervals along a path as filled regions of ``Z/L`` against ``x``.
+
+    Consecutive points are joined where two intervals of the same kind overlap (so a band
+    that splits draws two regions from one); each point's intervals are also drawn as a
+    thin vertical line (unless ``lines`` is false).  ``colour`` overrides the colour by kind.
+    """
+    seen = set()
+    for k, bands in enumerate(wrinkled):
+        for band in bands:
+            c = colour or KIND_COLOURS[band["kind"]]
+            tag = label if colour else f"{band['kind']}-wrinkled"
+            if lines:
+                ax.plot([x[k]] * 2, [band["start"], band["end"]], color=c, lw=0.4, alpha=min(1.0, 2 * alpha))
+            if tag not in seen:
+                ax.fill([], [], color=c, alpha=alpha, lw=0, label=tag)  # the legend entry
+            seen.add(tag)
+            if k + 1 < len(wrinkled):
+                for nxt in wrinkled[k + 1]:
+                    if _overlap(band, nxt):
+                        ax.fill([x[k], x[k + 1], x[k + 1], x[k]], [band["start"], nxt["start"], nxt["end"], band["end"]],
+                                color=c, alpha=alpha, lw=0)
+
+
+def legend_row(fig, row, handles: list, ncol: int | None = None, fontsize: float = 8.5) -> None:
+    """Replace a row of axes (made for it, e.g. with ``height_ratios``) by one legend spanning it."""
+    spec = row[0].get_gridspec()
+    index = row[0].get_subplotspec().rowspan.start
+    for ax in row:
+        ax.remove()
+    holder = fig.add_subplot(spec[index, :])
+    holder.axis("off")
+    holder.legend(handles=handles, loc="center", ncol=ncol or len(handles), fontsize=fontsize, frameon=False)
+
+
+def _case(m: float, nodes: int) -> w.Case:
+    thickness = w.UniformThickness() if m == 1.0 else w.LinearThickness(m)
+    return w.Case(aspect=8.0, delta=1.5, thickness=thickness, fluid_density=0.2, nodes=nodes)
+
+
+def _extent(bands: list[dict]) -> float:
+    return float(sum(b["end"] - b["start"] for b in bands))
+
+
+def _describe(bands: list[dict]) -> str:
+    return " + ".join(f"[{b['start']:.3f}, {b['end']:.3f}]" for b in bands) or "none"
+
+
+def main(argv=None) -> dict:
+    args = common.parse(NAME, QUESTION, argv, nodes=81)
+    began = time.perf_counter()
+    paths = {}
+    for m in MS:
+        membrane = w.Membrane(_case(m, args.nodes))
+        vpre = membrane.prestretch_volume
+        gas = follow(membrane, "volume", to=V_END * vpre, max_steps=400)
+        fluid = follow(membrane, "fluid-volume", to=V_END * vpre, max_steps=400)
+        paths[m] = {"gas": (gas.arrays["load"] / vpre, gas), "fluid": (fluid.arrays["load"] / vpre, fluid)}
+    seconds = time.perf_counter() - began
+
+    # ------------------------------------------------------------------ data
+    rows, arrays, table = [], {}, {}
+    for m in MS:
+        table[f"M{m:g}"] = {}
+        for medium in ("gas", "fluid"):
+            x, branch = paths[m][medium]
+            for k, bands in enumerate(branch.wrinkled):
+                for band in bands or [{"start": np.nan, "end": np.nan, "kind": "none"}]:
+                    rows.append((m, medium, k, x[k], band["kind"], band["start"], band["end"]))
+            arrays[f"M{m:g}.{medium}.load_ratio"] = x
+            arrays[f"M{m:g}.{medium}.extent"] = np.array([_extent(b) for b in branch.wrinkled])
+
+            def at(v: float) -> list[dict]:
+                return branch.wrinkled[int(np.argmin(np.abs(x - v)))]
+
+            table[f"M{m:g}"][medium] = {
+                "steps": len(branch) - 1, "termination": branch.termination,
+                "bands_at_1": at(1.0), "bands_at_2": at(2.0), "bands_at_end": branch.wrinkled[-1],
+                "events": [{"event": e["event"], "load_ratio": e["load"] / (branch.prestretch_volume),
+                            "from": e["from"], "to": e["to"]} for e in branch.events],
+                "max_bands": max(len(b) for b in branch.wrinkled),
+            }
+    common.write_csv(os.path.join(args.outdir, NAME + "_bands.csv"),
+                     ("M", "medium", "point", "load_ratio", "kind", "start", "end"), rows)
+    np.savez(os.path.join(args.outdir, NAME + ".npz"), **arrays)
+
+    # ------------------------------------------------------------------ numbers
+    def ends(m: float, medium: str) -> list[dict]:
+        return paths[m][medium][1].wrinkled[-1]
+
+    claims = {}
+    claims["uniform_never_wrinkles"] = (
+        f"M = 1: no wrinkled element anywhere on either path (max bands: gas {table['M1']['gas']['max_bands']}, "
+        f"fluid {table['M1']['fluid']['max_bands']}); a uniform tube with fixed ends stays tense.")
+    claims["sign_decides_the_end"] = (
+        "The band sits at the thick end: at V/Vpre = 4 gas leaves " + ", ".join(
+            f"{_describe(ends(m, 'gas'))} for M = {m:g}" for m in MS if m != 1.0) + " (Z/L).")
+    claims["fluid_keeps_more"] = (
+        "Fluid at Vf/Vpre = 4 leaves " + ", ".join(
+            f"{_describe(ends(m, 'fluid'))} for M = {m:g}" for m in MS if m != 1.0)
+        + ": for M < 1 the dry top stays wrinkled, for M > 1 only the thick wet bottom is.")
+    two_band = [m for m in MS if table[f"M{m:g}"]["fluid"]["max_bands"] >= 2]
+    if two_band:
+        parts = []
+        for m in two_band:
+            x, branch = paths[m]["fluid"]
+            double = [k for k, bands in enumerate(branch.wrinkled) if len(bands) >= 2]
+            parts.append(f"M = {m:g} from Vf/Vpre = {x[double[0]]:.3f} to {x[double[-1]]:.3f} (the upper band "
+                         f"{_describe(branch.wrinkled[double[0]][1:])} when it separates, gone after {x[double[-1]]:.3f})")
+        claims["two_bands_under_fluid"] = (
+            "Under fluid the tubes thick at the bottom carry two bands for a while, the thick wet bottom and the dry "
+            "part above the surface: " + "; ".join(parts) + ".")
+    mirror = []
+    for m in (0.5, 0.75):
+        low, high = ends(m, "gas"), ends(2 - m, "gas")
+        p_low, p_high = paths[m]["gas"][1].pressure[-1], paths[2 - m]["gas"][1].pressure[-1]
+        if low and high:
+            mirror.append(f"M = {m:g}: [{low[0]['start']:.4f}, 1] against M = {2 - m:g}: [0, {high[0]['end']:.4f}], "
+                          f"p = {p_low:.6f} against {p_high:.6f}")
+    claims["gas_mirror_symmetry"] = (
+        "Gas has no preferred direction, so M and 2 - M are mirror images (h(Z) -> h(L - Z)); at V/Vpre = 4: "
+        + "; ".join(mirror) + ".  Fluid breaks the symmetry (compare the rows of the figure).")
+    size = [(m, _extent(ends(m, "gas"))) for m in MS if m != 1.0]
+    claims["size_sets_the_extent"] = (
+        "Band length (Z/L) that gas leaves at V/Vpre = 4: "
+        + ", ".join(f"{e:.3f} (M = {m:g})" for m, e in size)
+        + "; under fluid at Vf/Vpre = 4: "
+        + ", ".join(f"{_extent(ends(m, 'fluid')):.3f} (M = {m:g})" for m in MS if m != 1.0) + ".")
+    summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "seconds": seconds, "paths": table,
+               "claims": claims}
+    common.write_json(os.path.join(args.outdir, NAME + ".json"), summary)
+
+    # ------------------------------------------------------------------ figure
+    fig, grid = common.figure(3, len(MS), figsize=(13, 6.6), gridspec_kw={"height_ratios": [1, 1, 0.07]})
+    axes = grid[:2]
+    for j, m in enumerate(MS):
+        for i, medium in enumerate(("gas", "fluid")):
+            ax = axes[i, j]
+            x, branch = paths[m][medium]
+            draw_bands(ax, x, branch.wrinkled)
+            if not any(branch.wrinkled):
+                ax.text(0.5, 0.5, "no wrinkles", transform=ax.transAxes, ha="center", va="center", color="0.4")
+            ax.set_xlim(x[0], x[-1])
+            ax.set_ylim(0, 1)
+            ax.grid(alpha=0.3)
+            thick = "uniform" if m == 1 else ("thick top" if m < 1 else "thick bottom")
+            if i == 0:
+                ax.set_title(f"M = {m:g} ({thick})", fontsize=10)
+            ax.set_xlabel(r"gas volume $V/V_{pre}$" if medium == "gas" else r"fluid volume $V_f/V_{pre}$", fontsize=9)
+        axes[0, j].set_xticks([1, 2, 3, 4])
+        axes[1, j].set_xticks([0, 1, 2, 3, 4])
+    axes[0, 0].set_ylabel("gas\n" + r"wrinkled at $Z/L$")
+    axes[1, 0].set_ylabel("fluid\n" + r"wrinkled at $Z/L$")
+    from matplotlib.patches import Patch
+
+    for ax in axes.ravel()[1:]:
+        ax.sharey(axes[0, 0])
+    legend_row(fig, grid[2], [Patch(color="tab:red", alpha=0.5, label="hoop-wrinkled (wrinkles along the meridian)")])
+    fig.suptitle(r"Wrinkled bands along volume-controlled paths, $h = M + 2(1-M)Z/L$ ($L = 8$, $\delta = 1.5$, "
+                 rf"$\rho = 0.2$, fixed ends, {args.nodes} nodes); $Z/L = 0$ is the bottom", fontsize=10)
+    common.save_figure(fig, os.path.join(args.outdir, NAME + "_bands.png"))
+    return summary
