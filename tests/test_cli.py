@@ -175,3 +175,16 @@ def test_dimensional_input_and_output(capsys):
 def test_bad_dimensional_input(argv, message, capsys):
     assert main(["solve", *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_study_command(tmp_path, capsys):
+    assert main(["study", "--list"]) == 0
+    listing = capsys.readouterr().out
+    assert "prestretch" in listing and "dimensional" in listing
+    assert main(["study", "dimensional", "--nodes", "21", "--outdir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "dimensional: wrote" in out
+    produced = {p.suffix for p in (tmp_path / "dimensional").iterdir()}
+    assert {".json", ".png"} <= produced
+    assert main(["study", "nonsense", "--outdir", str(tmp_path)]) == 2
+    assert "study must be one of" in capsys.readouterr().err
