@@ -297,7 +297,7 @@ def cmd_path(args: argparse.Namespace) -> int:
         for path in (args.out, args.plot):
             if path:
                 print(f"wrote          {path}")
-    return 0
+    return 130 if branch.termination == "interrupted" else 0  # the points so far are saved
 
 
 def cmd_codegen(args: argparse.Namespace) -> int:
