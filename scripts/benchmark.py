@@ -139,7 +139,6 @@ def baselines(n: int, repeats: int, fd: bool) -> dict:
         return np.array(pressures)
 
     jac = problem.jacobian_function("volume")
-    res = problem.residual_function("volume")
 
     def scipy_exact():
         u = start.copy()

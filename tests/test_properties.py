@@ -4,7 +4,6 @@ and no solve ever reports convergence above its tolerance."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 

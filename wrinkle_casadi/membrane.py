@@ -31,7 +31,7 @@ from .results.result import Result, stability_summary
 from .results.stability import count_negative_eigenvalues
 from .results.wrinkles import classify, wrinkled_intervals
 from .solvers.ipopt import ipopt_solve
-from .solvers.newton import newton_solve, step_to
+from .solvers.newton import step_to
 
 log = logging.getLogger(__name__)
 

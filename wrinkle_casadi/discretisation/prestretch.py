@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import ConvergenceError
 from ..model.material import uniaxial_energy
-from .problem import Layout, Problem
+from .problem import Problem
 
 
 @dataclass(frozen=True)

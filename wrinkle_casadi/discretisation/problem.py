@@ -75,6 +75,20 @@ class Layout:
         return interior
 
 
+def element_terms(problem: "Problem", r0, z0, r1, z1, h, dz_ref, mat, width, level) -> tuple:
+    """``(internal, volume, fluid_work, fluid_volume, lambda1, lambda2)`` of one element (SX)."""
+    l1 = ca.sqrt((r1 - r0) ** 2 + (z1 - z0) ** 2) / dz_ref
+    l2 = (r0 + r1) / 2
+    parameters = tuple(mat[i] for i in range(mat.numel()))
+    w = membrane_energy(problem.case.material, l1, l2, parameters, problem.energy_kind, problem.case.switching, width)
+    internal = 2 * math.pi * h * w * dz_ref
+    volume = math.pi * (z1 - z0) * (r0**2 + r0 * r1 + r1**2) / 3
+    below0, below1 = ca.fmax(level - z0, 0), ca.fmax(level - z1, 0)
+    fluid_work = math.pi * l2**2 * (below0**2 - below1**2) / 2
+    fluid_volume = math.pi * l2**2 * (below0 - below1)
+    return internal, volume, fluid_work, fluid_volume, l1, l2
+
+
 class Problem:
     """CasADi functions of one case's discrete potential, built once.
 
@@ -146,24 +160,14 @@ class Problem:
 
     # ------------------------------------------------------------------ assembly
     def _element_function(self) -> ca.Function:
-        material = self.case.material
         qe = ca.SX.sym("q_e", 4)
         h = ca.SX.sym("h")
         dz_ref = ca.SX.sym("dZ")
         mat = ca.SX.sym("material", len(self._material_names))
         width = ca.SX.sym("width")
         level = ca.SX.sym("level")
-        r0, z0, r1, z1 = qe[0], qe[1], qe[2], qe[3]
-        l1 = ca.sqrt((r1 - r0) ** 2 + (z1 - z0) ** 2) / dz_ref
-        l2 = (r0 + r1) / 2
-        parameters = tuple(mat[i] for i in range(mat.numel()))
-        w = membrane_energy(material, l1, l2, parameters, self.energy_kind, self.case.switching, width)
-        internal = 2 * math.pi * h * w * dz_ref
-        volume = math.pi * (z1 - z0) * (r0**2 + r0 * r1 + r1**2) / 3
-        below0 = ca.fmax(level - z0, 0)
-        below1 = ca.fmax(level - z1, 0)
-        fluid_work = math.pi * l2**2 * (below0**2 - below1**2) / 2
-        fluid_volume = math.pi * l2**2 * (below0 - below1)
+        internal, volume, fluid_work, fluid_volume, l1, l2 = element_terms(
+            self, qe[0], qe[1], qe[2], qe[3], h, dz_ref, mat, width, level)
         return ca.Function(
             "element",
             [qe, h, dz_ref, mat, width, level],
@@ -378,21 +382,13 @@ class Problem:
         key = ("kernel", hessian)
         if key in self.cache:
             return self.cache[key]
-        material = self.case.material
         r0, z0, r1, z1 = (ca.SX.sym(n) for n in ("r0", "z0", "r1", "z1"))
         qe = ca.vertcat(r0, z0, r1, z1)
         h, dz_ref = ca.SX.sym("h"), ca.SX.sym("dZ")
         mat = ca.SX.sym("material", len(self._material_names))
         width, pressure, density, level = (ca.SX.sym(n) for n in ("width", "pressure", "density", "level"))
-        l1 = ca.sqrt((r1 - r0) ** 2 + (z1 - z0) ** 2) / dz_ref
-        l2 = (r0 + r1) / 2
-        parameters = tuple(mat[i] for i in range(mat.numel()))
-        w = membrane_energy(material, l1, l2, parameters, self.energy_kind, self.case.switching, width)
-        internal = 2 * math.pi * h * w * dz_ref
-        volume = math.pi * (z1 - z0) * (r0**2 + r0 * r1 + r1**2) / 3
-        below0, below1 = ca.fmax(level - z0, 0), ca.fmax(level - z1, 0)
-        fluid_work = math.pi * l2**2 * (below0**2 - below1**2) / 2
-        fluid_volume = math.pi * l2**2 * (below0 - below1)
+        internal, volume, fluid_work, fluid_volume, _, _ = element_terms(
+            self, r0, z0, r1, z1, h, dz_ref, mat, width, level)
         potential = internal - pressure * volume - density * fluid_work
         if hessian:
             hess, grad = ca.hessian(potential, qe)

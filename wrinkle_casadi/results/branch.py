@@ -6,8 +6,6 @@ Saved as one ``.npz`` (arrays) with a JSON ``metadata`` string; loading needs no
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import warnings
 from dataclasses import dataclass, field
 from typing import Any
@@ -15,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ResultFileError
+from .files import write_npz
 
 FORMAT = "wrinkle_casadi.branch/1"
 ARRAYS = ("load", "pressure", "volume_ratio", "fluid_level", "top_position", "max_radius",
@@ -79,27 +78,11 @@ class Branch:
                 "versions": self.versions, "fixed_load": self.fixed_load}
 
     def save(self, path: str, overwrite: bool = True) -> str:
-        if not path.endswith(".npz"):
-            path += ".npz"
-        if os.path.exists(path) and not overwrite:
-            raise ResultFileError(f"{path!r} exists; pass overwrite=True (CLI: --force) to replace it")
+        """Write ``path`` (``.npz`` with JSON metadata) atomically; returns the path written."""
         meta = {k: v for k, v in self.summary().items() if k != "points"}
         meta["wrinkled"] = self.wrinkled
         meta["format"] = FORMAT
-        folder = os.path.dirname(os.path.abspath(path))
-        try:
-            fd, tmp = tempfile.mkstemp(dir=folder, suffix=".npz.tmp")
-        except OSError as exc:
-            raise ResultFileError(f"cannot write to folder {folder!r}: {exc.strerror}") from None
-        try:
-            with os.fdopen(fd, "wb") as handle:
-                np.savez(handle, metadata=np.array(json.dumps(meta)), **self.arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        return path
+        return write_npz(path, {"metadata": np.array(json.dumps(meta)), **self.arrays}, overwrite)
 
     @classmethod
     def load(cls, path: str) -> "Branch":

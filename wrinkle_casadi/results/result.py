@@ -8,8 +8,6 @@ never unpickles.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import warnings
 from dataclasses import dataclass, field
 from typing import Any
@@ -17,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ResultFileError
+from .files import write_npz
 from .stability import AXISYMMETRIC_NOTE
 
 FORMAT = "wrinkle_casadi.result/1"
@@ -137,10 +136,6 @@ class Result:
     # ----------------------------------------------------------- files
     def save(self, path: str, overwrite: bool = True) -> str:
         """Write ``path`` (``.npz``) atomically; returns the path written."""
-        if not path.endswith(".npz"):
-            path = path + ".npz"
-        if os.path.exists(path) and not overwrite:
-            raise ResultFileError(f"{path!r} exists; pass overwrite=True (CLI: --force) to replace it")
         metadata = {k: v for k, v in self.summary().items()
                     if k not in ("volume_ratio", "fluid_volume_ratio", "end_radii", "top_position",
                                  "max_radius", "bottom_pressure")}
@@ -148,20 +143,7 @@ class Result:
         arrays = {f"nodes.{k}": v for k, v in self.nodes.items()}
         arrays.update({f"elements.{k}": v for k, v in self.elements.items()})
         arrays["metadata"] = np.array(json.dumps(metadata))
-        folder = os.path.dirname(os.path.abspath(path))
-        try:
-            fd, tmp = tempfile.mkstemp(dir=folder, suffix=".npz.tmp")
-        except OSError as exc:
-            raise ResultFileError(f"cannot write to folder {folder!r}: {exc.strerror}") from None
-        try:
-            with os.fdopen(fd, "wb") as handle:
-                np.savez(handle, **arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        return path
+        return write_npz(path, arrays, overwrite)
 
     @classmethod
     def load(cls, path: str) -> "Result":
