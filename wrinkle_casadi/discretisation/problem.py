@@ -344,9 +344,16 @@ class Problem:
                 residual, jacobian = self.reference_functions(control)
                 cache[control] = (residual, jacobian, None, _load_derivative(residual))
             else:
-                functions = self._assembled_functions(control)
+                functions = self.symbolic_functions(control)
                 cache[control] = self._compiled(control, functions) if self.compiled else functions
         return cache[control]
+
+    def symbolic_functions(self, control: str) -> tuple:
+        """The kernel-assembled functions before compilation (for building larger compiled systems)."""
+        key = ("symbolic", control)
+        if key not in self.cache:
+            self.cache[key] = self._assembled_functions(control)
+        return self.cache[key]
 
     def _compiled(self, control: str, functions: tuple) -> tuple[ca.Function, ca.Function, ca.Function]:
         """Residual and band functions compiled; the sparse Jacobian rebuilt around the band."""

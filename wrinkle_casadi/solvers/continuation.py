@@ -99,8 +99,13 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     key = ("corrector", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
     if key in problem.cache:
         return problem.cache[key]
-    residual = problem.residual_function(control)
-    jacobian = problem.jacobian_function(control)
+    symbolic = getattr(problem, "symbolic_functions", None)
+    compiled = bool(getattr(problem, "compiled", False)) and symbolic is not None
+    if compiled:  # build the bordered system from the symbolic kernels, then compile it whole
+        residual, jacobian, _, load_derivative = symbolic(control)
+    else:
+        residual, jacobian = problem.residual_function(control), problem.jacobian_function(control)
+        load_derivative = problem.load_derivative_function(control)
     n = residual.size1_in(0)
     m = problem.parameter_size
     u = ca.MX.sym("u", n + 1)
@@ -117,10 +122,16 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     arc = ca.dot(weights * tangent, u - anchor) - ds
     g = ca.vertcat(residual(y, params), arc)
     j_y = jacobian(y, params)[0]
-    r_load = problem.load_derivative_function(control)(y, params, direction)
+    r_load = load_derivative(y, params, direction)
     j = ca.vertcat(ca.horzcat(j_y, r_load), (weights * tangent).T)
-    g_fun = ca.Function("bordered_residual", [u, data], [g], ["u", "data"], ["residual"])
-    j_fun = ca.Function("bordered_jacobian", [u, data], [j, g], ["u", "data"], ["jacobian", "residual"])
+    tag = control.replace("-", "_")
+    g_fun = ca.Function(f"bordered_residual_{tag}", [u, data], [g], ["u", "data"], ["residual"])
+    j_fun = ca.Function(f"bordered_jacobian_{tag}", [u, data], [j, g], ["u", "data"], ["jacobian", "residual"])
+    if compiled:
+        from ..discretisation.compiled import compiled as compile_functions
+
+        loaded = compile_functions([g_fun, j_fun])
+        g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
     solver = ca.rootfinder(
         f"corrector_{control.replace('-', '_')}", "newton", g_fun,
         {"jacobian_function": j_fun, "linear_solver": opts["linear_solver"], "abstol": 0.1 * opts["tolerance"],
@@ -198,9 +209,6 @@ class Trace:
 def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarray,
                         tolerance: float) -> tuple[np.ndarray | None, int, float]:
     """One corrector solve; ``(u, iterations, residual norm)`` or ``(None, ...)`` on failure."""
-    g0 = np.asarray(corrector.residual(guess, data)).ravel()
-    if not np.all(np.isfinite(g0)):  # caught before Newton steps from a non-finite residual
-        return None, 0, float("nan")
     try:
         u = np.asarray(corrector.solver(guess, data)).ravel()
     except RuntimeError:
