@@ -188,3 +188,30 @@ def test_study_command(tmp_path, capsys):
     assert {".json", ".png"} <= produced
     assert main(["study", "nonsense", "--outdir", str(tmp_path)]) == 2
     assert "study must be one of" in capsys.readouterr().err
+
+
+def test_thickness_file_that_crosses_zero_or_misses_an_end(tmp_path, capsys):
+    bad = tmp_path / "h.csv"
+    bad.write_text("0, 1.0\n0.5, -0.2\n1.0, 1.0\n")
+    assert main(["solve", "--thickness-file", str(bad), "--pressure", "0.1", "--nodes", "11"]) == 2
+    assert "thickness must be positive everywhere on [0, L], got -0.2 at Z/L = 0.5" in capsys.readouterr().err
+    bad.write_text("0, 1.0\n0.8, 1.0\n")
+    assert main(["solve", "--thickness-file", str(bad), "--pressure", "0.1", "--nodes", "11"]) == 2
+    assert "must cover Z/L in [0, 1], got [0, 0.8]" in capsys.readouterr().err
+    assert main(["solve", "--thickness-file", str(tmp_path / "none.csv"), "--pressure", "0.1"]) == 2
+    assert "cannot be read" in capsys.readouterr().err
+
+
+def test_interrupted_study_stops(monkeypatch, tmp_path):
+    from wrinkle_casadi.studies import common
+
+    def interrupted(*args, **kwargs):
+        class Stopped:
+            termination = "interrupted"
+
+        return Stopped()
+
+    monkeypatch.setattr("wrinkle_casadi.path.follow", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        common.follow(None, "pressure")
+    assert main(["study", "medium", "--nodes", "11", "--outdir", str(tmp_path)]) == 130

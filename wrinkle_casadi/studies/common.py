@@ -73,3 +73,18 @@ def save_figure(fig: Any, path: str) -> str:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def follow(*args: Any, **kwargs: Any):
+    """:func:`wrinkle_casadi.path.follow` that lets Ctrl-C stop the study.
+
+    ``follow`` keeps an interrupted path and returns it (so ``wrinkle-casadi path`` can
+    save it); inside a study an interruption should end the study instead, with the
+    studies already finished kept on disk.
+    """
+    from ..path import follow as follow_path
+
+    branch = follow_path(*args, **kwargs)
+    if branch.termination == "interrupted":
+        raise KeyboardInterrupt
+    return branch

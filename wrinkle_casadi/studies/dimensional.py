@@ -46,7 +46,7 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.path import follow
+from wrinkle_casadi.studies.common import follow
 from wrinkle_casadi.studies import common
 
 NAME = "dimensional"

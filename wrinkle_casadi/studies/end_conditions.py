@@ -50,7 +50,7 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.path import follow
+from wrinkle_casadi.studies.common import follow
 from wrinkle_casadi.results.branch import Branch
 
 from . import common

@@ -49,7 +49,8 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.path import follow, ipopt_volume_sequence
+from wrinkle_casadi.path import ipopt_volume_sequence
+from wrinkle_casadi.studies.common import follow
 from wrinkle_casadi.studies import common
 
 NAME = "routes"

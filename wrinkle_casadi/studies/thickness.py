@@ -40,7 +40,7 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.path import follow
+from wrinkle_casadi.studies.common import follow
 
 from . import common
 
