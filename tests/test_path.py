@@ -204,3 +204,12 @@ def test_cli_text_summary_lists_band_events(capsys):
                  "--max-volume-ratio", "3"]) == 0
     out = capsys.readouterr().out
     assert "band splits (hoop -> hoop, hoop) at fluid-level = " in out
+
+
+def test_a_path_that_cannot_start_says_why():
+    """Released from the pre-stretch force (closed free end, delta > 1), the unloaded tube
+    has no unique state: the path refuses to start and says what to do."""
+    membrane = w.Membrane(w.Case(nodes=21, delta=1.5, end="axial-force", axial_force=0.0))
+    with pytest.raises(w.ConvergenceError, match="cannot start: with end 'axial-force' the dead force 0 differs"):
+        follow(membrane, "pressure")
+

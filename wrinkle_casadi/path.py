@@ -153,13 +153,21 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         ds = next_step(history[-1]) if k > 0 else float(stored.step[0])
     else:
         y0, load0 = path_start(membrane, control)
-        start_residual = float(np.max(np.abs(np.asarray(problem.residual_function(control)(
-            y0, base + load0 * direction)))))
-        if start_residual > 1e-8:
-            raise ConvergenceError(
-                f"the pre-stretched state is not an equilibrium of this case (residual {start_residual:.2e}); "
-                f"with end 'axial-force' the dead force {membrane.axial_force:g} must equal the pre-stretch force "
-                f"{membrane.prestretch.force:g} for a path to start there: solve at a small load first and restart")
+        start_parameters = base + load0 * direction
+        start_residual = float(np.max(np.abs(np.asarray(problem.residual_function(control)(y0, start_parameters)))))
+        if start_residual > (options or {}).get("tolerance", 1e-10):
+            case = membrane.case
+            if case.end == "axial-force" and abs(membrane.axial_force - membrane.prestretch.force) > 1e-12:
+                # released from the pre-stretch force, the unloaded tube has no unique state
+                raise ConvergenceError(
+                    f"the path cannot start: with end 'axial-force' the dead force {membrane.axial_force:g} differs "
+                    f"from the pre-stretch force {membrane.prestretch.force:g}, so the pre-stretched state (residual "
+                    f"{start_residual:.2e}) is not an equilibrium: solve at a small load first and restart from it")
+            try:  # rounding on fine meshes: one Newton solve
+                y0 = newton_solve(problem, control, y0, start_parameters, options)[0]
+            except ConvergenceError as exc:
+                raise ConvergenceError(f"the path cannot start: the pre-stretched state has residual "
+                                       f"{start_residual:.2e} and Newton could not repair it") from exc
         history = [PathPoint(np.append(y0, load0), 0.0, 0, ds, 0.0)]
     start_load = history[-1].load
     if to is not None and to <= start_load:

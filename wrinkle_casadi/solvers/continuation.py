@@ -31,6 +31,7 @@ import casadi as ca
 import numpy as np
 
 from ..discretisation.problem import Problem
+from ..errors import ConvergenceError
 from ..results.stability import count_negative_eigenvalues
 
 CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 12, "linear_solver": "csparse", "target_iterations": 4}
@@ -231,7 +232,10 @@ def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray
     params = base + load * direction
     j = problem.jacobian_function(control)(y, params)[0]
     r_load = np.asarray(problem.load_derivative_function(control)(y, params, direction)).ravel()
-    dy = np.asarray(ca.solve(j, ca.DM(-r_load), "csparse")).ravel()
+    try:
+        dy = np.asarray(ca.solve(j, ca.DM(-r_load), "csparse")).ravel()
+    except RuntimeError as exc:
+        raise ConvergenceError("the path cannot start: the Jacobian is singular at the start point") from exc
     t = np.concatenate([dy, [1.0]]) * sign
     return t / weighted_norm(t, weights)
 
