@@ -269,9 +269,15 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
                 t = first_tangent(problem, control, last.u, base, direction, weights, sign)
                 u_pred = last.u + ds * t
             else:
-                u_pred = extrapolate([p.s for p in points], [p.u for p in points], last.s + ds)
+                with np.errstate(all="ignore"):
+                    u_pred = extrapolate([p.s for p in points], [p.u for p in points], last.s + ds)
                 step = u_pred - last.u
-                t = step / weighted_norm(step, weights)
+                length = weighted_norm(step, weights)
+                if np.isfinite(length) and length > 0:
+                    t = step / length
+                else:  # degenerate history (repeated arclengths): restart from the tangent
+                    t = first_tangent(problem, control, last.u, base, direction, weights, sign)
+                    u_pred = last.u + ds * t
             data = corrector.data(base, direction, last.u, t, weights, ds)
             u, iterations, norm = solve_on_hyperplane(corrector, u_pred, data, opts["tolerance"])
             if u is None:
