@@ -81,3 +81,21 @@ def test_cli_parameter_path(capsys, tmp_path):
     assert out["points"][-1]["load"] == pytest.approx(0.6) and png.stat().st_size > 10_000
     assert main(["path", "--nodes", "21", "--control", "delta"]) == 2
     assert "no load given" in capsys.readouterr().err
+
+
+def test_target_at_the_end_of_the_range_is_reached():
+    membrane = w.Membrane(w.Case(nodes=31, delta=1.2))
+    branch = follow_parameter(membrane, "delta", w.Load("pressure", 0.5), to=1.0)
+    assert branch.termination == "reached target" and branch.loads[-1] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_parameter_path_on_a_compiled_membrane(tmp_path, monkeypatch):
+    import shutil
+
+    if not shutil.which("gcc"):
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("WRINKLE_CASADI_CACHE", str(tmp_path))
+    plain = follow_parameter(w.Membrane(w.Case(nodes=21, delta=1.2)), "delta", w.Load("pressure", 0.5), to=1.4)
+    fast = follow_parameter(w.Membrane(w.Case(nodes=21, delta=1.2), compiled=True), "delta",
+                            w.Load("pressure", 0.5), to=1.4)
+    assert np.max(np.abs(plain.volume_ratio - fast.volume_ratio)) < 1e-10

@@ -102,7 +102,8 @@ class ParametricSystem:
         else:
             entries[lay["volume"].start] = load.value * prestretch_volume
         full = ca.vertcat(*entries)
-        residual = problem.residual_function(self.control)(y, full)
+        # the symbolic residual (differentiable), also when the membrane solves with compiled kernels
+        residual = problem.symbolic_functions(self.control)[0](y, full)
         self.system = ResidualSystem(ca.Function("parametric_residual", [unknowns, q], [ca.vertcat(residual, equations)]))
         self.full_parameters = ca.Function("full_parameters", [unknowns, q], [full, prestretch_volume])
 
@@ -117,8 +118,9 @@ class ParametricSystem:
 
 
 def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: float | None = None,
-                     max_steps: int = 200, ds: float = 0.05, max_volume_ratio: float | None = None,
-                     max_radius: float | None = None, options: dict | None = None, progress=None) -> Branch:
+                     max_steps: int = 200, ds: float = 0.05, ds_max: float = 1.0,
+                     max_volume_ratio: float | None = None, max_radius: float | None = None,
+                     options: dict | None = None, progress=None) -> Branch:
     """Trace equilibria at a fixed ``load`` as ``parameter`` (delta, M or alpha) varies.
 
     Starts at the membrane's own value and goes towards ``to`` (increasing if ``to`` is
@@ -164,10 +166,11 @@ def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: floa
     def monitor(point: PathPoint) -> str | None:
         value = point.load
         previous = accepted[-1]
-        if not low < value < high and not (parameter != "M" and value == low):
+        reached = to is not None and (value - to) * (1 if increasing else -1) >= 0
+        if not reached and not low < value < high and not (parameter != "M" and value == low):
             return "bound"
         accepted.append(point)
-        if to is not None and (value - to) * (1 if increasing else -1) >= 0:
+        if reached:
             w = (to - previous.load) / (value - previous.load)
             guess = (previous.u + w * (point.u - previous.u))[:-1]
             exact = solve_at(para.system, parameter, guess, base + to * direction)
@@ -185,7 +188,7 @@ def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: floa
             return "bound"
         return None
 
-    raw = trace(para.system, parameter, u0, start_value, base, direction, ds=ds, max_steps=max_steps,
+    raw = trace(para.system, parameter, u0, start_value, base, direction, ds=ds, ds_max=ds_max, max_steps=max_steps,
                 increasing=increasing, options=options, monitor=monitor)
     points = accepted
     weights = arclength_weights(u0.size)

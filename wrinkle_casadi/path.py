@@ -123,13 +123,15 @@ def _summary_of_point(q: dict) -> dict:
 
 def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = None,
            max_volume_ratio: float | None = None, max_radius: float | None = None, max_steps: int = 200,
-           ds: float = 0.05, options: dict | None = None, progress=None,
+           ds: float = 0.05, ds_max: float = 1.0, options: dict | None = None, progress=None,
            restart: tuple[Branch, int] | None = None) -> Branch:
     """Trace the equilibrium path of ``membrane`` under ``control``.
 
     Starts from the pre-stretched state, or with ``restart=(branch, k)`` from point ``k``
     of a stored branch of the same case and control (the predictor history and step
-    length are restored, so the path continues as if it had not stopped).  The path ends
+    length are restored, so the path continues as if it had not stopped).  ``ds`` is the
+    first arclength step and ``ds_max`` caps it (a smaller cap resolves close pairs of
+    limit points, e.g. near a cusp).  The path ends
     at the first of: the load reaching ``to`` (``reached target``; the last point is
     exactly there), a bound (``bound``), ``max_steps`` (``max steps``), a corrector that
     fails below the minimum step (``step too small``, or ``non-finite residual``), Ctrl-C
@@ -201,7 +203,8 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
             return "bound"
         return None
 
-    raw = trace(problem, control, history[-1].u[:-1], start_load, base, direction, ds=ds, max_steps=max_steps,
+    raw = trace(problem, control, history[-1].u[:-1], start_load, base, direction, ds=ds, ds_max=ds_max,
+                max_steps=max_steps,
                 options=options, monitor=monitor, load_scale=load_scale(membrane, control), history=history)
     points = accepted
     path_seconds = time.perf_counter() - began
