@@ -138,6 +138,18 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--nodes", type=_integer("nodes"), help="mesh nodes (fewer for a quick run)")
     study.add_argument("--list", action="store_true", help="list the studies and their questions")
     study.add_argument("--debug", action="store_true", help="show tracebacks")
+    sweep = sub.add_parser("sweep", help="run a grid or list of cases (a path or a solve each) in parallel",
+                           description="Run the cases of a sweep file (docs/sweeps.md) in local processes or on "
+                           "a Dask cluster; each case is saved when it finishes, a rerun skips finished cases, and "
+                           "DIR/summary.csv has one row per case.")
+    sweep.add_argument("spec", metavar="SPEC.toml", help="sweep file: [base], [grid] or [[cases]], [run]")
+    sweep.add_argument("--outdir", metavar="DIR", required=True, help="output folder (cases/<id>.npz, summary.csv)")
+    sweep.add_argument("--workers", type=_integer("workers", 1),
+                       help="local worker processes (default: the CPUs available; 1 runs in this process)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="Dask scheduler address, e.g. tcp://host:8786 (needs dask.distributed; the workers must "
+                       "see DIR)")
+    sweep.add_argument("--debug", action="store_true", help="show tracebacks")
     return parser
 
 
@@ -352,6 +364,32 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import load_spec, progress_bar, run_sweep
+
+    sweep = load_spec(args.spec)
+    for note in sweep.notes:
+        print(f"note: {note}", file=sys.stderr)
+    progress = progress_bar(sys.stderr) if sys.stderr.isatty() else None
+    try:
+        report = run_sweep(sweep, args.outdir, workers=args.workers, scheduler=args.scheduler, progress=progress)
+    except KeyboardInterrupt:
+        if progress:
+            print(file=sys.stderr)
+        print(f"{PROG}: interrupted; finished cases are saved in {args.outdir} (run again to resume)",
+              file=sys.stderr)
+        return 130
+    if progress:
+        print(file=sys.stderr)
+    where = "on Dask" if report.workers == "dask" else f"{report.workers} worker{'s' * (report.workers != 1)}"
+    print(f"cases          {report.cases}: {len(report.computed)} computed, {len(report.skipped)} finished "
+          f"earlier, {len(report.failed)} failed   ({where}, {report.wall_seconds:.3g} s)")
+    for ident, reason in report.failed.items():
+        print(f"failed         {ident}: {reason}")
+    print(f"wrote          {report.summary}")
+    return 1 if report.failed else 0
+
+
 def _progress_bar(total: int):
     def show(step: int, point: dict) -> None:
         width = 30
@@ -390,7 +428,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        commands = {"solve": cmd_solve, "path": cmd_path, "codegen": cmd_codegen, "study": cmd_study}
+        commands = {"solve": cmd_solve, "path": cmd_path, "codegen": cmd_codegen, "study": cmd_study, "sweep": cmd_sweep}
         return commands[args.command](args)
     except ConvergenceError as exc:
         if debug:
