@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import json
 import time
-import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -43,12 +42,12 @@ import casadi as ca
 import numpy as np
 
 from .case import Load
-from .errors import ConvergenceError, InputError, ResultFileError
+from .errors import ConvergenceError, InputError
 from .membrane import Membrane, versions
 from .parametric import CASE_PARAMETERS, RANGES, ParametricSystem
 from .path import follow, load_direction
 from .results.branch import Branch
-from .results.files import write_npz
+from .results.files import read_npz, write_npz
 from .solvers.continuation import (
     ChordSearch,
     PathPoint,
@@ -242,25 +241,8 @@ class FoldCurve:
 
     @classmethod
     def load(cls, path: str) -> "FoldCurve":
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                meta = json.loads(str(data["metadata"]))
-                arrays = {k: data[k] for k in data.files if k != "metadata"}
-        except FileNotFoundError:
-            raise ResultFileError(f"fold curve file {path!r} does not exist") from None
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
-            raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi fold curve ({type(exc).__name__})"
-                                  ) from None
-        if meta.get("format") != FORMAT:
-            raise ResultFileError(f"{path!r} has format {meta.get('format')!r}, expected {FORMAT!r}")
-        from . import __version__
-
-        saved = meta.get("versions", {}).get("wrinkle_casadi")
-        if saved != __version__:
-            warnings.warn(f"{path!r} was written by wrinkle_casadi {saved}, this is {__version__}", stacklevel=2)
-        missing = [k for k in ARRAYS if k not in arrays]
-        if missing:
-            raise ResultFileError(f"{path!r} is not a complete fold curve (missing {', '.join(missing)})")
+        """Read a file written by :meth:`save` (NumPy only)."""
+        meta, arrays = read_npz(path, "fold curve", FORMAT, required=tuple(ARRAYS))
         return cls(case=meta["case"], parameter=meta["parameter"], termination=meta["termination"],
                    message=meta.get("message", ""), arrays=arrays, cusps=meta["cusps"], samples=meta["samples"],
                    start=meta["start"], timing=meta["timing"], versions=meta.get("versions", {}))

@@ -210,7 +210,8 @@ class Membrane:
                 y, stats = step_to(self.problem, control, start, lambda t: self.load_parameters(load, t),
                                    options=options, first_guess=first_guess)
             except ConvergenceError as exc:
-                hint = " (above the limit pressure? try volume control)" if control == "pressure" else ""
+                hint = (" (above the limit pressure? try volume control)"
+                        if control == "pressure" and load.value > 0 else "")
                 raise ConvergenceError(f"no equilibrium at {load.kind} = {load.value:g}{hint}: {exc}") from exc
             return control, y, target, stats.to_dict()
         if control == "fluid-volume":

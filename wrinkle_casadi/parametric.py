@@ -32,6 +32,7 @@ from .errors import InputError
 from .membrane import CONTROL_OF_LOAD, Membrane, versions
 from .model.material import MooneyRivlin, uniaxial_energy
 from .model.thickness import LinearThickness, UniformThickness
+from .path import bound_reached
 from .results.branch import Branch
 from .results.wrinkles import wrinkled_intervals
 from .solvers.continuation import (
@@ -182,11 +183,7 @@ def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: floa
         collected.append(q)
         if progress:
             progress(len(collected) - 1, q)
-        if max_volume_ratio is not None and q["volume_ratio"] >= max_volume_ratio:
-            return "bound"
-        if max_radius is not None and q["max_radius"] >= max_radius:
-            return "bound"
-        return None
+        return bound_reached(q, max_volume_ratio, max_radius)
 
     raw = trace(para.system, parameter, u0, start_value, base, direction, ds=ds, ds_max=ds_max, max_steps=max_steps,
                 increasing=increasing, options=options, monitor=monitor)

@@ -91,6 +91,15 @@ def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.n
     }
 
 
+def bound_reached(point: dict, max_volume_ratio: float | None, max_radius: float | None) -> str | None:
+    """``"bound"`` when a point reaches a bound on the volume ratio or the largest radius."""
+    if max_volume_ratio is not None and point["volume_ratio"] >= max_volume_ratio:
+        return "bound"
+    if max_radius is not None and point["max_radius"] >= max_radius:
+        return "bound"
+    return None
+
+
 def _signature(intervals: list[dict]) -> tuple[str, ...]:
     return tuple(w["kind"] for w in intervals)
 
@@ -197,11 +206,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         collected.append(q)
         if progress:
             progress(len(collected) - 1, q)
-        if max_volume_ratio is not None and q["volume_ratio"] >= max_volume_ratio:
-            return "bound"
-        if max_radius is not None and q["max_radius"] >= max_radius:
-            return "bound"
-        return None
+        return bound_reached(q, max_volume_ratio, max_radius)
 
     raw = trace(problem, control, history[-1].u[:-1], start_load, base, direction, ds=ds, ds_max=ds_max,
                 max_steps=max_steps,

@@ -6,14 +6,12 @@ Saved as one ``.npz`` (arrays) with a JSON ``metadata`` string; loading needs no
 from __future__ import annotations
 
 import json
-import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ..errors import ResultFileError
-from .files import write_npz
+from .files import read_npz, write_npz
 
 FORMAT = "wrinkle_casadi.branch/1"
 ARRAYS = ("load", "pressure", "volume_ratio", "fluid_level", "top_position", "max_radius",
@@ -86,24 +84,8 @@ class Branch:
 
     @classmethod
     def load(cls, path: str) -> "Branch":
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                meta = json.loads(str(data["metadata"]))
-                arrays = {k: data[k] for k in data.files if k != "metadata"}
-        except FileNotFoundError:
-            raise ResultFileError(f"branch file {path!r} does not exist") from None
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
-            raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi branch ({type(exc).__name__})") from None
-        if meta.get("format") != FORMAT:
-            raise ResultFileError(f"{path!r} has format {meta.get('format')!r}, expected {FORMAT!r}")
-        from .. import __version__
-
-        saved = meta.get("versions", {}).get("wrinkle_casadi")
-        if saved != __version__:
-            warnings.warn(f"{path!r} was written by wrinkle_casadi {saved}, this is {__version__}", stacklevel=2)
-        missing = [k for k in ("load", "unknowns", "r", "z") if k not in arrays]
-        if missing:
-            raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi branch (missing {', '.join(missing)})")
+        """Read a file written by :meth:`save` (NumPy only)."""
+        meta, arrays = read_npz(path, "branch", FORMAT, required=("load", "unknowns", "r", "z"))
         return cls(case=meta["case"], control=meta["control"], termination=meta["termination"],
                    message=meta.get("message", ""), arrays=arrays, wrinkled=meta["wrinkled"],
                    limit_points=meta["limit_points"], bifurcation_points=meta["bifurcation_points"],

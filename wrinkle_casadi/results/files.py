@@ -34,3 +34,34 @@ def write_npz(path: str, arrays: dict, overwrite: bool = True) -> str:
             os.unlink(tmp)
         raise
     return path
+
+
+def read_npz(path: str, kind: str, file_format: str, required: tuple[str, ...] = ()) -> tuple[dict, dict]:
+    """``(metadata, arrays)`` of a file written with a JSON ``metadata`` entry.
+
+    Raises :class:`ResultFileError` for a missing, unreadable, foreign (``format`` not
+    ``file_format``) or incomplete file (an array of ``required`` missing); warns if it was
+    written by another version of the package.  ``kind`` names the file in messages.
+    """
+    import json
+    import warnings
+
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            metadata = json.loads(str(data["metadata"]))
+            arrays = {k: data[k] for k in data.files if k != "metadata"}
+    except FileNotFoundError:
+        raise ResultFileError(f"{kind} file {path!r} does not exist") from None
+    except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
+        raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi {kind} ({type(exc).__name__})") from None
+    if metadata.get("format") != file_format:
+        raise ResultFileError(f"{path!r} has format {metadata.get('format')!r}, expected {file_format!r}")
+    missing = [k for k in required if k not in arrays]
+    if missing:
+        raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi {kind} (missing {', '.join(missing)})")
+    from .. import __version__
+
+    saved = metadata.get("versions", {}).get("wrinkle_casadi")
+    if saved != __version__:
+        warnings.warn(f"{path!r} was written by wrinkle_casadi {saved}, this is {__version__}", stacklevel=3)
+    return metadata, arrays

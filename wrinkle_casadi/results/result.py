@@ -8,14 +8,12 @@ never unpickles.
 from __future__ import annotations
 
 import json
-import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ..errors import ResultFileError
-from .files import write_npz
+from .files import read_npz, write_npz
 from .stability import AXISYMMETRIC_NOTE
 
 FORMAT = "wrinkle_casadi.result/1"
@@ -148,22 +146,9 @@ class Result:
     @classmethod
     def load(cls, path: str) -> "Result":
         """Read a file written by :meth:`save` (NumPy only)."""
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                metadata = json.loads(str(data["metadata"]))
-                nodes = {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith("nodes.")}
-                elements = {k.split(".", 1)[1]: data[k] for k in data.files if k.startswith("elements.")}
-        except FileNotFoundError:
-            raise ResultFileError(f"result file {path!r} does not exist") from None
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
-            raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi result ({type(exc).__name__})") from None
-        if metadata.get("format") != FORMAT:
-            raise ResultFileError(f"{path!r} has format {metadata.get('format')!r}, expected {FORMAT!r}")
-        from .. import __version__
-
-        saved = metadata.get("versions", {}).get("wrinkle_casadi")
-        if saved != __version__:
-            warnings.warn(f"{path!r} was written by wrinkle_casadi {saved}, this is {__version__}", stacklevel=2)
+        metadata, arrays = read_npz(path, "result", FORMAT)
+        nodes = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("nodes.")}
+        elements = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("elements.")}
         kwargs = {k: metadata[k] for k in (
             "case", "solver", "converged", "pressure", "volume", "prestretch_volume", "fluid_level",
             "fluid_volume", "energy", "axial_force", "residual_norm", "wrinkled", "stability", "solver_stats",

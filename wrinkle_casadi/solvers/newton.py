@@ -51,7 +51,8 @@ def rootfinder(problem: Problem, control: str, options: dict | None = None) -> c
             f"newton_{control.replace('-', '_')}", "newton", residual,
             {"jacobian_function": problem.jacobian_function(control),
              "linear_solver": opts["linear_solver"], "abstol": 0.1 * opts["tolerance"],
-             "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False},
+             "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False,
+             "show_eval_warnings": False},
         )
     return cache[key]
 
