@@ -76,3 +76,15 @@ def test_metadata_records_versions(fluid_result):
     assert fluid_result.versions["casadi"] == casadi.__version__
     assert fluid_result.versions["numpy"] == np.__version__
     assert fluid_result.versions["wrinkle_casadi"] == w.__version__
+
+
+def test_saved_files_follow_the_umask(fluid_result, tmp_path):
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        path = fluid_result.save(str(tmp_path / "r.npz"))
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(os.stat(path).st_mode) == 0o644

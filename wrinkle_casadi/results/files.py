@@ -28,6 +28,9 @@ def write_npz(path: str, arrays: dict, overwrite: bool = True) -> str:
     try:
         with os.fdopen(fd, "wb") as handle:
             np.savez(handle, **arrays)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # as a plain open() would (mkstemp makes the file private)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
