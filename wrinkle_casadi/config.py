@@ -38,17 +38,24 @@ def check_keys(options: dict[str, Any], where: str) -> None:
             raise InputError(f"unknown key {key!r} in {where}{hint}")
 
 
-def read_case_file(path: str) -> dict[str, Any]:
-    """Options from a TOML case file (keys normalised, unknown keys rejected)."""
+def read_toml(path: str, what: str) -> dict[str, Any]:
+    """The table of a TOML file; any failure is one :class:`InputError` naming ``what`` and ``path``."""
     try:
         with open(path, "rb") as handle:
-            data = tomllib.load(handle)
+            return tomllib.load(handle)
     except FileNotFoundError:
-        raise InputError(f"case file {path!r} does not exist") from None
+        raise InputError(f"{what} {path!r} does not exist") from None
+    except IsADirectoryError:
+        raise InputError(f"{what} {path!r} is a folder") from None
     except OSError as exc:
-        raise InputError(f"case file {path!r} cannot be read: {exc.strerror}") from None
+        raise InputError(f"{what} {path!r} cannot be read: {exc.strerror}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"case file {path!r} is not valid TOML: {exc}") from None
+        raise InputError(f"{what} {path!r} is not valid TOML: {str(exc).splitlines()[0]}") from None
+
+
+def read_case_file(path: str) -> dict[str, Any]:
+    """Options from a TOML case file (keys normalised, unknown keys rejected)."""
+    data = read_toml(path, "case file")
     options = {normalise_key(k): v for k, v in data.items()}
     check_keys(options, f"case file {path!r}")
     for key, value in options.items():
@@ -115,11 +122,7 @@ def build_case(options: dict[str, Any]) -> tuple[Case, list[str]]:
                 "axial_force", "fluid_density"):
         if options.get(key) is not None:
             fields[renames.get(key, key)] = options[key]
-    nodes = fields.get("nodes")
-    if nodes is not None and (isinstance(nodes, bool) or not isinstance(nodes, int)):
-        if not (isinstance(nodes, float) and nodes.is_integer()):
-            raise InputError(f"nodes must be an integer >= 5 (at least 4 elements), got {nodes!r}")
-    return Case(**fields), notes
+    return Case(**fields), notes  # Case validates every field, nodes included
 
 
 def build_load(options: dict[str, Any]) -> Load:

@@ -56,14 +56,13 @@ import signal
 import sys
 import tempfile
 import time
-import tomllib
 import uuid
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .config import KNOWN_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key
+from .config import KNOWN_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key, read_toml
 from .errors import InputError, ResultFileError, WrinkleError
 from .results.branch import Branch
 from .results.result import Result
@@ -367,17 +366,7 @@ def parse_spec(data: dict[str, Any], source: str = "<dict>", folder: str | None 
 def load_spec(path: str | os.PathLike) -> Sweep:
     """Read and validate a sweep file (TOML); raises :class:`InputError` with one line."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as handle:
-            data = tomllib.load(handle)
-    except FileNotFoundError:
-        raise InputError(f"sweep file {path!r} does not exist") from None
-    except IsADirectoryError:
-        raise InputError(f"sweep file {path!r} is a folder") from None
-    except OSError as exc:
-        raise InputError(f"sweep file {path!r} cannot be read: {exc.strerror}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"sweep file {path!r} is not valid TOML: {str(exc).splitlines()[0]}") from None
+    data = read_toml(path, "sweep file")
     return parse_spec(data, source=path, folder=os.path.dirname(os.path.abspath(path)))
 
 
