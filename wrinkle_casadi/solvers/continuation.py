@@ -84,7 +84,8 @@ class Corrector:
     """The bordered Newton corrector of one (problem, control, load direction)."""
 
     solver: ca.Function
-    residual: ca.Function
+    residual: ca.Function  # (u, data) -> G
+    jacobian: ca.Function  # (u, data) -> (dG/du, G), the rootfinder's own Jacobian function
     size: int
     parameter_size: int
     radius_indices: np.ndarray | None = None  # unknowns that must stay positive
@@ -139,9 +140,7 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
          "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False,
          "show_eval_warnings": False},
     )
-    tangent_fun = ca.Function("bordered_jacobian_only", [u, data], [j])
-    corrector = Corrector(solver, g_fun, n, m, getattr(problem, "radius_indices", None))
-    corrector.jacobian = tangent_fun  # type: ignore[attr-defined]
+    corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None))
     problem.cache[key] = corrector
     return corrector
 
@@ -176,7 +175,7 @@ def tangent_load_rate(corrector: Corrector, u: np.ndarray, data: np.ndarray) -> 
     ``sigma`` is the distance along the hyperplane normal in ``data``; the rate changes
     sign at a limit point of the load.
     """
-    j = corrector.jacobian(u, data)  # type: ignore[attr-defined]
+    j = corrector.jacobian(u, data)[0]
     rhs = np.zeros(corrector.size + 1)
     rhs[-1] = 1.0
     v = np.asarray(ca.solve(j, ca.DM(rhs), "csparse")).ravel()
