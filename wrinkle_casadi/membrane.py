@@ -146,10 +146,7 @@ class Membrane:
 
     def parameters(self, **values: Any) -> np.ndarray:
         """The base parameter vector of this membrane with some entries replaced."""
-        out = self.base_parameters.copy()
-        for name, value in values.items():
-            out[self.problem.parameter_layout[name]] = value
-        return out
+        return self._with(self.base_parameters, **values)
 
     def load_parameters(self, load: Load, fraction: float = 1.0) -> np.ndarray:
         """Parameters with ``fraction`` of the way from the pre-stretched state to ``load``."""
@@ -231,7 +228,8 @@ class Membrane:
             return self._with(parameters, level=y[-1])
         return parameters
 
-    def _with(self, parameters: np.ndarray, **values: float) -> np.ndarray:
+    def _with(self, parameters: np.ndarray, **values: Any) -> np.ndarray:
+        """A copy of ``parameters`` with named entries replaced."""
         out = np.array(parameters, dtype=float)
         for name, value in values.items():
             out[self.problem.parameter_layout[name]] = value

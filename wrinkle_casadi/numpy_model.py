@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-TIE = 1e-12
+from .model.names import TIE
 
 
 def relaxed_derivatives(l1: np.ndarray, l2: np.ndarray, alpha: float) -> tuple[np.ndarray, np.ndarray]:

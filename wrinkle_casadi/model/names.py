@@ -2,3 +2,6 @@
 
 ENERGIES = ("relaxed", "standard")
 SWITCHES = ("exact", "smooth")
+
+# relative tolerance of a tie on the tense boundary (rounding level): ties count as tense
+TIE = 1e-12

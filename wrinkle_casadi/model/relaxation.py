@@ -43,11 +43,10 @@ import casadi as ca
 
 from .material import Material, uniaxial_energy
 
-from .names import ENERGIES, SWITCHES  # noqa: E402
+from .names import ENERGIES, SWITCHES, TIE  # noqa: E402
 
 
 TINY_STRETCH = 1e-8
-TIE = 1e-12  # relative tolerance of a tie on the tense boundary (rounding level)
 
 
 def smooth_step(s: Any, width: Any) -> Any:
