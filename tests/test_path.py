@@ -144,7 +144,8 @@ def test_cli_path_to_in_volume_ratio(capsys):
     (["--pressure", "1"], "path takes --control and --to"),
     (["--ds", "0"], "--ds must be positive"),
     (["--max-steps", "0"], "max-steps must be an integer >= 1"),
-    (["--control", "volume", "--to", "0.5"], "above the path's start"),
+    (["--control", "volume", "--to", "0.5"], "ratio to the pre-stretched volume and must be above the path's "
+                                               "start 1, got 0.5"),
     (["--control", "fluid-level"], "needs a positive fluid_density"),
     (["--max-radius", "-1"], "--max-radius must be positive"),
     (["--to", "nan"], "--to must be finite"),

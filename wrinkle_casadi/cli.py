@@ -284,6 +284,12 @@ def cmd_path(args: argparse.Namespace) -> int:
     membrane = Membrane(case, compiled=args.compiled)
     to = args.to
     if to is not None and control in ("volume", "fluid-volume"):
+        from .path import FLUID_VOLUME_START
+
+        start = 1.0 if control == "volume" else FLUID_VOLUME_START
+        if to <= start:  # checked in the user's units, the ratio to the pre-stretched volume
+            raise InputError(f"--to for control {control} is a ratio to the pre-stretched volume and must be "
+                             f"above the path's start {start:g}, got {to:g}")
         to = to * membrane.prestretch_volume
     progress = _progress_bar(args.max_steps) if sys.stderr.isatty() and not args.json else None
     bounds = dict(max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius, max_steps=args.max_steps,

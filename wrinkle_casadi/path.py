@@ -44,6 +44,7 @@ from .solvers.newton import newton_solve
 
 LOAD_ENTRY = {"pressure": "pressure", "volume": "volume", "fluid-level": "level", "fluid-volume": "fluid_volume"}
 CONTROLS = tuple(LOAD_ENTRY)
+FLUID_VOLUME_START = 1e-3  # Vf/Vpre where a fluid-volume path starts (zero fluid is a corner)
 
 
 def load_direction(membrane: Membrane, control: str) -> tuple[np.ndarray, np.ndarray]:
@@ -65,7 +66,7 @@ def path_start(membrane: Membrane, control: str) -> tuple[np.ndarray, float]:
     if control == "volume":
         return membrane.start(control), membrane.prestretch_volume
     if control == "fluid-volume":  # zero fluid is a corner of the level equation: start just above it
-        fluid = 1e-3 * membrane.prestretch_volume
+        fluid = FLUID_VOLUME_START * membrane.prestretch_volume
         guess = membrane._level_guess(fluid, membrane.start(control))
         y, _, _ = newton_solve(membrane.problem, control, guess, membrane.parameters(fluid_volume=fluid))
         return y, fluid
