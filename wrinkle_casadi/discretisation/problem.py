@@ -348,6 +348,26 @@ class Problem:
                 cache[control] = self._compiled(control, functions) if self.compiled else functions
         return cache[control]
 
+    def tangent_system_function(self, control: str) -> ca.Function:
+        """``(y, parameters, direction) -> (J, residual, load derivative)`` from one kernel pass.
+
+        The three pieces of the continuation's bordered Jacobian, symbolic (not compiled):
+        evaluating them together costs one Hessian-kernel pass instead of three.
+        """
+        key = ("tangent system", control)
+        if key not in self.cache:
+            if self.layout.kind == "inflation":
+                self.symbolic_functions(control)
+            else:
+                jacobian, derivative = self.jacobian_function(control), self.load_derivative_function(control)
+                y = ca.MX.sym("y", self.size)
+                params, direction = ca.MX.sym("parameters", self.parameter_size), ca.MX.sym("direction", self.parameter_size)
+                j, r = jacobian(y, params)
+                self.cache[key] = ca.Function(f"tangent_system_{control.replace('-', '_')}", [y, params, direction],
+                                              [j, r, derivative(y, params, direction)],
+                                              ["y", "parameters", "direction"], ["jacobian", "residual", "derivative"])
+        return self.cache[key]
+
     def symbolic_functions(self, control: str) -> tuple:
         """The kernel-assembled functions before compilation (for building larger compiled systems)."""
         key = ("symbolic", control)
@@ -394,14 +414,26 @@ class Problem:
         h, dz_ref = ca.SX.sym("h"), ca.SX.sym("dZ")
         mat = ca.SX.sym("material", len(self._material_names))
         width, pressure, density, level = (ca.SX.sym(n) for n in ("width", "pressure", "density", "level"))
-        internal, volume, fluid_work, fluid_volume, _, _ = element_terms(
+        _, volume, fluid_work, fluid_volume, l1, l2 = element_terms(
             self, r0, z0, r1, z1, h, dz_ref, mat, width, level)
-        potential = internal - pressure * volume - density * fluid_work
+        # the relaxed energy is differentiated in the two stretches only (its branches are
+        # 2-D), then carried to q_e by the chain rule: l2 is linear in q_e, so
+        # H = c (W11 a a' + W12 (a b' + b a') + W22 b b' + W1 d2 l1), a = dl1, b = dl2
+        w, w1, w2, w11, w12, w22 = self._stretch_derivatives()(l1, l2, mat, width)
+        scale = 2 * math.pi * h * dz_ref
+        internal = scale * w
+        rest = -pressure * volume - density * fluid_work
+        d_l1, d_l2 = ca.gradient(l1, qe), ca.gradient(l2, qe)
+        grad = scale * (w1 * d_l1 + w2 * d_l2)
         if hessian:
-            hess, grad = ca.hessian(potential, qe)
+            hess_rest, grad_rest = ca.hessian(rest, qe)
+            cross = w12 * (ca.mtimes(d_l1, d_l2.T) + ca.mtimes(d_l2, d_l1.T))
+            hess = scale * (w11 * ca.mtimes(d_l1, d_l1.T) + cross + w22 * ca.mtimes(d_l2, d_l2.T)
+                            + w1 * ca.hessian(l1, qe)[0]) + hess_rest
         else:  # the residual alone: no second derivatives computed
-            grad = ca.gradient(potential, qe)
+            grad_rest = ca.gradient(rest, qe)
             hess = ca.SX.zeros(4, 4)
+        grad = grad + grad_rest
         g_volume, g_fluid = ca.gradient(volume, qe), ca.gradient(fluid_volume, qe)
         outputs = [internal, volume, fluid_work, fluid_volume]
         outputs += [grad[a] for a in range(4)]
@@ -412,6 +444,20 @@ class Problem:
                              [r0, z0, r1, z1, h, dz_ref, mat, width, pressure, density, level], outputs)
         self.cache[key] = kernel
         return kernel
+
+    def _stretch_derivatives(self) -> ca.Function:
+        """``(l1, l2, material, width) -> (W, W1, W2, W11, W12, W22)`` of the element's energy law."""
+        key = "stretch derivatives"
+        if key not in self.cache:
+            l1, l2 = ca.SX.sym("l1"), ca.SX.sym("l2")
+            mat = ca.SX.sym("material", len(self._material_names))
+            width = ca.SX.sym("width")
+            parameters = tuple(mat[i] for i in range(mat.numel()))
+            w = membrane_energy(self.case.material, l1, l2, parameters, self.energy_kind, self.case.switching, width)
+            hess, grad = ca.hessian(w, ca.vertcat(l1, l2))
+            self.cache[key] = ca.Function("stretch_derivatives", [l1, l2, mat, width],
+                                          [w, grad[0], grad[1], hess[0, 0], hess[0, 1], hess[1, 1]])
+        return self.cache[key]
 
     @staticmethod
     def _node_kernel() -> ca.Function:
@@ -554,6 +600,10 @@ class Problem:
                    - d_level * density * with_top(node_fluid, g_fluid))
         load_derivative = ca.Function(f"load_derivative_{name}", [y, params, direction], [ca.densify(d_x)],
                                       ["y", "parameters", "direction"], ["derivative"])
+        if hessian:  # the continuation's bordered system needs all three from one kernel pass
+            self.cache[("tangent system", control)] = ca.Function(
+                f"tangent_system_{name}", [y, params, direction], [jacobian, residual, ca.densify(d_x)],
+                ["y", "parameters", "direction"], ["jacobian", "residual", "derivative"])
         return (
             residual_function,
             ca.Function(f"jacobian_{name}", [y, params], [jacobian, residual], io, ["jacobian", "residual"]),
