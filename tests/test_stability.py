@@ -162,3 +162,81 @@ def test_small_banded_matrix_below_dense_limit():
     n = 30
     a = plant_by_shift(random_band(n, rng), 3)[0]
     assert count_negative_eigenvalues(n, *triplets(a)) == 3
+
+
+# ---------------------------------------------------------------- CasADi's sparse LDL^T route
+import casadi as ca  # noqa: E402
+
+from wrinkle_casadi.solvers import inertia  # noqa: E402
+
+
+def as_dm(a: np.ndarray) -> ca.DM:
+    """The sparse DM of a dense array (its nonzero pattern)."""
+    return ca.sparsify(ca.DM(a))
+
+
+@pytest.fixture
+def fallbacks(monkeypatch):
+    """Matrices handed from the LDL^T route to the NumPy count."""
+    seen: list[int] = []
+    original = inertia._fallback
+
+    def spy(matrix):
+        seen.append(matrix.size1())
+        return original(matrix)
+
+    monkeypatch.setattr(inertia, "_fallback", spy)
+    return seen
+
+
+@pytest.mark.parametrize("n, k, seed", [(50, 0, 0), (400, 1, 1), (400, 3, 2), (801, 5, 3)])
+def test_ldl_count_matches_numpy_on_shifted_bands(n, k, seed, fallbacks):
+    a, ev = plant_by_shift(random_band(n, np.random.default_rng(seed)), k)
+    assert int(np.sum(ev < 0)) == k
+    assert inertia.negative_eigenvalues(as_dm(a)) == k
+    assert fallbacks == []  # the LDL^T route itself answered
+
+
+@pytest.mark.parametrize("corner, seed", [(0.0, 5), (-2.0, 6), (3.0, 7)])
+def test_ldl_count_matches_numpy_with_a_dense_border(corner, seed, fallbacks):
+    rng = np.random.default_rng(seed)
+    n = 301
+    a = plant_by_sign(random_band(n, rng), 2, rng)
+    border = rng.uniform(-1.0, 1.0, n - 1)
+    a[-1, :-1] = a[:-1, -1] = border[:]
+    a[-1, -1] = corner
+    assert inertia.negative_eigenvalues(as_dm(a)) == numpy_negatives(a)
+    assert fallbacks == []
+
+
+def test_ldl_zero_pivot_falls_back(fallbacks):
+    """A structurally present but zero leading pivot: the count still matches NumPy."""
+    rng = np.random.default_rng(8)
+    a = random_band(40, rng)
+    a[0, 0] = 0.0
+    a[0, 1] = a[1, 0] = 1.0
+    dm = ca.DM(ca.Sparsity.banded(40, HALF), 0)
+    for i, j in zip(*np.nonzero(np.abs(np.subtract.outer(np.arange(40), np.arange(40))) <= HALF)):
+        dm[int(i), int(j)] = a[i, j]
+    count = inertia.negative_eigenvalues(dm)
+    assert count == numpy_negatives(a)
+    assert fallbacks == [40]
+
+
+def test_ldl_growth_is_caught_by_the_backward_error(fallbacks):
+    """A tiny leading pivot makes unpivoted LDL^T unstable; the check hands it on."""
+    rng = np.random.default_rng(9)
+    a = random_band(40, rng)
+    a[0, 0] = 1e-17
+    a[0, 1] = a[1, 0] = 1.0
+    count = inertia.negative_eigenvalues(as_dm(a))
+    assert count == numpy_negatives(a)
+    assert fallbacks == [40]
+
+
+def test_ldl_nan_entries_fall_back(fallbacks):
+    a = random_band(20, np.random.default_rng(10))
+    a[3, 3] = np.nan
+    with pytest.raises(np.linalg.LinAlgError):
+        inertia.negative_eigenvalues(as_dm(a))
+    assert fallbacks == [20]

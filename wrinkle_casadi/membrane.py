@@ -28,8 +28,8 @@ from .discretisation.prestretch import PrestretchedState, relaxed_prestretch
 from .discretisation.problem import Layout, Problem
 from .errors import ConvergenceError, InputError
 from .results.result import Result, stability_summary
-from .results.stability import count_negative_eigenvalues
 from .results.wrinkles import classify, wrinkled_intervals
+from .solvers.inertia import negative_eigenvalues as count_inertia
 from .solvers.ipopt import ipopt_solve
 from .solvers.newton import step_to
 
@@ -237,9 +237,7 @@ class Membrane:
 
     def negative_eigenvalues(self, control: str, y: np.ndarray, parameters: np.ndarray) -> int:
         """Negative eigenvalues of the Hessian (on the constraint's tangent space for volume control)."""
-        jac = self.problem.jacobian_function(control)(y, parameters)[0]
-        rows, cols = jac.sparsity().get_triplet()
-        count = count_negative_eigenvalues(jac.size1(), np.array(rows), np.array(cols), np.array(jac.nonzeros()))
+        count = count_inertia(self.problem.jacobian_function(control)(y, parameters)[0])
         return count - 1 if control in ("volume", "fluid-volume") else count
 
     def result(self, control: str, y: np.ndarray, parameters: np.ndarray, solver: str = "newton",

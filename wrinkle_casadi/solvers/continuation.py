@@ -30,9 +30,10 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..discretisation.buffered import BufferedCall
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
-from ..results.stability import count_negative_eigenvalues
+from .inertia import negative_eigenvalues as count_inertia
 
 CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 12, "linear_solver": "csparse", "target_iterations": 4}
 
@@ -90,6 +91,10 @@ class Corrector:
     parameter_size: int
     radius_indices: np.ndarray | None = None  # unknowns that must stay positive
 
+    def __post_init__(self) -> None:  # the loop's calls, without NumPy <-> DM conversions
+        self.solve_call = BufferedCall(self.solver)
+        self.residual_call = BufferedCall(self.residual)
+
     def data(self, base: np.ndarray, direction: np.ndarray, anchor: np.ndarray, tangent: np.ndarray,
              weights: np.ndarray, ds: float) -> np.ndarray:
         return np.concatenate([base, direction, anchor, tangent, weights, [ds]])
@@ -104,10 +109,15 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     symbolic = getattr(problem, "symbolic_functions", None)
     compiled = bool(getattr(problem, "compiled", False)) and symbolic is not None
     if compiled:  # build the bordered system from the symbolic kernels, then compile it whole
-        residual, jacobian, _, load_derivative = symbolic(control)
+        residual = symbolic(control)[0]
     else:
-        residual, jacobian = problem.residual_function(control), problem.jacobian_function(control)
-        load_derivative = problem.load_derivative_function(control)
+        residual = problem.residual_function(control)
+    tangent_system = getattr(problem, "tangent_system_function", None)
+    if tangent_system is not None:  # J_y, R and R_load from one pass of the Hessian kernel
+        pieces = tangent_system(control)
+    else:
+        jacobian, load_derivative = problem.jacobian_function(control), problem.load_derivative_function(control)
+        pieces = None
     n = residual.size1_in(0)
     m = problem.parameter_size
     u = ca.MX.sym("u", n + 1)
@@ -122,13 +132,16 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     params = base + load * direction
     # each piece from its own function, so that the residual alone stays cheap
     arc = ca.dot(weights * tangent, u - anchor) - ds
-    g = ca.vertcat(residual(y, params), arc)
-    j_y = jacobian(y, params)[0]
-    r_load = load_derivative(y, params, direction)
+    g = ca.vertcat(residual(y, params), arc)  # the residual alone (line search): gradient kernel only
+    if pieces is not None:
+        j_y, r_y, r_load = pieces(y, params, direction)
+    else:
+        (j_y, r_y), r_load = jacobian(y, params), load_derivative(y, params, direction)
     j = ca.vertcat(ca.horzcat(j_y, r_load), (weights * tangent).T)
     tag = control.replace("-", "_")
     g_fun = ca.Function(f"bordered_residual_{tag}", [u, data], [g], ["u", "data"], ["residual"])
-    j_fun = ca.Function(f"bordered_jacobian_{tag}", [u, data], [j, g], ["u", "data"], ["jacobian", "residual"])
+    j_fun = ca.Function(f"bordered_jacobian_{tag}", [u, data], [j, ca.vertcat(r_y, arc)], ["u", "data"],
+                        ["jacobian", "residual"])
     if compiled:
         from ..discretisation.compiled import compiled as compile_functions
 
@@ -209,12 +222,15 @@ class Trace:
 def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarray,
                         tolerance: float) -> tuple[np.ndarray | None, int, float]:
     """One corrector solve; ``(u, iterations, residual norm)`` or ``(None, ...)`` on failure."""
+    solve = corrector.solve_call
     try:
-        u = np.asarray(corrector.solver(guess, data)).ravel()
+        u = solve(guess, data)[0].copy()
     except RuntimeError:
         return None, 0, float("nan")
-    iterations = int(corrector.solver.stats().get("iter_count", 0))
-    g = np.asarray(corrector.residual(u, data)).ravel()
+    iterations = int(solve.stats().get("iter_count", 0))
+    if solve.return_code != 0:
+        return None, iterations, float("nan")
+    g = corrector.residual_call(u, data)[0]
     if not (np.all(np.isfinite(g)) and np.all(np.isfinite(u))):
         return None, iterations, float("nan")
     norm = float(np.max(np.abs(g)))
@@ -315,9 +331,7 @@ def next_step(point: PathPoint, options: dict | None = None, ds_max: float = 1.0
 def negative_count(problem: Problem | ResidualSystem, control: str, u: np.ndarray, base: np.ndarray,
                    direction: np.ndarray) -> int:
     """Negative eigenvalues of the (symmetric) Jacobian ``J_y`` at ``u``."""
-    j = problem.jacobian_function(control)(u[:-1], base + u[-1] * direction)[0]
-    rows, cols = j.sparsity().get_triplet()
-    return count_negative_eigenvalues(j.size1(), np.array(rows), np.array(cols), np.array(j.nonzeros()))
+    return count_inertia(problem.jacobian_function(control)(u[:-1], base + u[-1] * direction)[0])
 
 
 class ChordSearch:
