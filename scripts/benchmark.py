@@ -61,11 +61,11 @@ def continuation_only(membrane: w.Membrane, control: str, max_ratio: float = 4.0
     problem = membrane.problem
     base, direction = load_direction(membrane, control)
     y0, load0 = path_start(membrane, control)
-    volume = problem.energy
+    volume = problem.energy_call(control)
 
     def monitor(point):
         v = float(volume(point.u[: problem.size], membrane.effective_parameters(
-            control, point.u[:-1], base + point.load * direction))[2])
+            control, point.u[:-1], base + point.load * direction))[2][0])
         return "bound" if v >= max_ratio * membrane.prestretch_volume else None
 
     return trace(problem, control, y0, load0, base, direction, ds=0.05, max_steps=400, monitor=monitor,

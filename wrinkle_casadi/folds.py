@@ -56,6 +56,7 @@ from .solvers.continuation import (
     locate_limit,
     trace,
 )
+from .solvers.newton import newton_rootfinder
 
 FORMAT = "wrinkle_casadi.fold_curve/1"
 ARRAYS = ("value", "pressure", "volume_ratio", "max_radius", "curvature", "kind", "arclength", "iterations",
@@ -177,14 +178,8 @@ def solve_fixed(system: ResidualSystem, guess: np.ndarray, parameters: np.ndarra
     """
     key = ("fold newton", tolerance)
     if key not in system.cache:
-        opts = {"jacobian_function": system.jacobian_function(), "linear_solver": "csparse",
-                "abstol": 0.1 * tolerance, "abstolStep": 1e-16, "max_iter": 30, "error_on_fail": False,
-                "show_eval_warnings": False}
-        try:
-            system.cache[key] = ca.rootfinder("fold_newton", "newton", system.residual_function(),
-                                              {**opts, "line_search": False})
-        except RuntimeError:  # a CasADi without the option has no line search
-            system.cache[key] = ca.rootfinder("fold_newton", "newton", system.residual_function(), opts)
+        system.cache[key] = newton_rootfinder("fold_newton", system.residual_function(), system.jacobian_function(),
+                                              tolerance=tolerance, max_iter=30, line_search=False)
     try:
         u = np.asarray(system.cache[key](guess, parameters)).ravel()
     except RuntimeError:

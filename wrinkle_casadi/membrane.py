@@ -199,10 +199,10 @@ class Membrane:
         start = self.start(control)
         target = self.load_parameters(load)
         if solver == "newton":
-            first_guess = None
-            if control == "fluid-volume":
-                def first_guess(t: float, y: np.ndarray) -> np.ndarray:
-                    return self._level_guess(t * load.value * self.prestretch_volume, y)
+            def level_guess(t: float, y: np.ndarray) -> np.ndarray:
+                return self._level_guess(t * load.value * self.prestretch_volume, y)
+
+            first_guess = level_guess if control == "fluid-volume" else None
             try:
                 y, stats = step_to(self.problem, control, start, lambda t: self.load_parameters(load, t),
                                    options=options, first_guess=first_guess)

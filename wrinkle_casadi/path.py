@@ -79,13 +79,12 @@ def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.n
     problem = membrane.problem
     y, load = u[:-1], float(u[-1])
     effective = membrane.effective_parameters(control, y, base + load * direction)
-    out = problem.energy(y[: problem.size], effective)
-    nodes = np.asarray(out[5]).ravel()
-    l1, l2 = np.asarray(out[6]).ravel(), np.asarray(out[7]).ravel()
+    out = problem.energy_call(control)(y[: problem.size], effective)
+    nodes, l1, l2 = out[5].copy(), out[6].copy(), out[7].copy()
     fluid = membrane.case.fluid_density is not None
     return {
         "load": load, "pressure": problem.parameter(effective, "pressure"),
-        "volume_ratio": float(out[2]) / membrane.prestretch_volume,
+        "volume_ratio": float(out[2][0]) / membrane.prestretch_volume,
         "fluid_level": problem.parameter(effective, "level") if fluid else np.nan,
         "top_position": float(nodes[-1]), "max_radius": float(np.max(nodes[0::2])),
         "r": nodes[0::2], "z": nodes[1::2], "wrinkled": wrinkled_intervals(l1, l2, problem.grid),

@@ -44,6 +44,7 @@ import numpy as np
 
 from ..case import Case
 from ..model.relaxation import membrane_energy
+from .buffered import BufferedCall
 
 CONTROLS = ("pressure", "volume", "fluid-level", "fluid-volume")
 
@@ -304,6 +305,21 @@ class Problem:
         """
         return self._functions(control)[3]
 
+    def energy_call(self, control: str) -> BufferedCall:
+        """:attr:`energy` as a :class:`BufferedCall` (compiled with ``control``'s kernels in compiled mode).
+
+        For per-point quantities along a path: no NumPy/DM conversions, and in compiled
+        mode no interpreted evaluation either.
+        """
+        key = ("energy call", self.compiled)
+        if key not in self.cache:
+            energy = self.energy
+            if self.compiled and self.layout.kind == "inflation":
+                self._functions(control)
+                energy = self.cache["compiled energy"]
+            self.cache[key] = BufferedCall(energy)
+        return self.cache[key]
+
     @cached_property
     def radius_indices(self) -> np.ndarray:
         """Positions of the radii ``r_i`` among the unknowns ``x``."""
@@ -380,7 +396,8 @@ class Problem:
         from .compiled import compiled
 
         residual, _, band, load_derivative = functions
-        loaded = compiled([residual, band, load_derivative])
+        loaded = compiled([residual, band, load_derivative, self.energy])
+        self.cache.setdefault("compiled energy", loaded[self.energy.name()])
         y = ca.MX.sym("y", residual.size1_in(0))
         params = ca.MX.sym("parameters", self.parameter_size)
         band_v, border, corner, res = loaded[band.name()](y, params)

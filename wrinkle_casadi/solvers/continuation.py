@@ -34,8 +34,11 @@ from ..discretisation.buffered import BufferedCall
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
 from .inertia import negative_eigenvalues as count_inertia
+from .newton import newton_rootfinder
 
-CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 12, "linear_solver": "csparse", "target_iterations": 4}
+# max_iter 6: a corrector needing more is on a step too long (halving it is cheaper than
+# more Newton iterations, which backtrack in the line search); AUTO's default is 5
+CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 6, "linear_solver": "csparse", "target_iterations": 4}
 
 
 class ResidualSystem:
@@ -147,12 +150,8 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
 
         loaded = compile_functions([g_fun, j_fun])
         g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
-    solver = ca.rootfinder(
-        f"corrector_{control.replace('-', '_')}", "newton", g_fun,
-        {"jacobian_function": j_fun, "linear_solver": opts["linear_solver"], "abstol": 0.1 * opts["tolerance"],
-         "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False,
-         "show_eval_warnings": False},
-    )
+    solver = newton_rootfinder(f"corrector_{tag}", g_fun, j_fun, tolerance=opts["tolerance"],
+                               max_iter=opts["max_iter"], linear_solver=opts["linear_solver"])
     corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None))
     problem.cache[key] = corrector
     return corrector
@@ -422,11 +421,9 @@ def solve_at(system: Problem | ResidualSystem, control: str, guess: np.ndarray, 
     """Newton at fixed parameters from ``guess`` (cached rootfinder); ``None`` if it fails."""
     key = ("fixed-parameter newton", control, tolerance)
     if key not in system.cache:
-        system.cache[key] = ca.rootfinder(
-            f"newton_fixed_{control.replace('-', '_')}", "newton", system.residual_function(control),
-            {"jacobian_function": system.jacobian_function(control), "linear_solver": "csparse",
-             "abstol": 0.1 * tolerance, "abstolStep": 1e-16, "max_iter": 30, "error_on_fail": False,
-             "show_eval_warnings": False})
+        system.cache[key] = newton_rootfinder(
+            f"newton_fixed_{control.replace('-', '_')}", system.residual_function(control),
+            system.jacobian_function(control), tolerance=tolerance, max_iter=30)
     try:
         y = np.asarray(system.cache[key](guess, parameters)).ravel()
     except RuntimeError:

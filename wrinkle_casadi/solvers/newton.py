@@ -40,20 +40,33 @@ class NewtonStats:
                 "iterations": self.iterations, "seconds": self.seconds}
 
 
+def newton_rootfinder(name: str, residual: ca.Function, jacobian: ca.Function, *, tolerance: float,
+                      max_iter: int, linear_solver: str = "csparse", line_search: bool = True) -> ca.Function:
+    """A CasADi ``newton`` rootfinder with the exact Jacobian function, stopping at ``tolerance``.
+
+    It stops when the infinity norm of the residual is at most ``tolerance``, the same
+    test the callers apply afterwards.  A tighter stop does not help: at ``N >= 1600``
+    the rounding floor of the residual is about ``1e-11``, and a stop below it makes the
+    line search backtrack on rounding noise (fourteen halvings in one iteration, seen at
+    ``N = 1600``) and Newton run to ``max_iter``.  ``line_search=False`` takes full steps.
+    """
+    options = {"jacobian_function": jacobian, "linear_solver": linear_solver, "abstol": tolerance,
+               "abstolStep": 1e-16, "max_iter": max_iter, "error_on_fail": False, "show_eval_warnings": False}
+    if not line_search:
+        options["line_search"] = False
+    return ca.rootfinder(name, "newton", residual, options)
+
+
 def rootfinder(problem: Problem, control: str, options: dict | None = None) -> ca.Function:
     """The cached CasADi rootfinder of a control: ``solve(y0, parameters) -> y``."""
     opts = {**NEWTON_DEFAULTS, **(options or {})}
     key = ("rootfinder", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
     cache = problem.cache
     if key not in cache:
-        residual = problem.residual_function(control)
-        cache[key] = ca.rootfinder(
-            f"newton_{control.replace('-', '_')}", "newton", residual,
-            {"jacobian_function": problem.jacobian_function(control),
-             "linear_solver": opts["linear_solver"], "abstol": 0.1 * opts["tolerance"],
-             "abstolStep": 1e-16, "max_iter": opts["max_iter"], "error_on_fail": False,
-             "show_eval_warnings": False},
-        )
+        cache[key] = newton_rootfinder(
+            f"newton_{control.replace('-', '_')}", problem.residual_function(control),
+            problem.jacobian_function(control), tolerance=opts["tolerance"], max_iter=opts["max_iter"],
+            linear_solver=opts["linear_solver"])
     return cache[key]
 
 

@@ -188,7 +188,7 @@ def analyse(p: dict) -> dict:
 
 def claims(paths: dict, numbers: dict) -> dict:
     g, gu = numbers["M0.5/gas"], numbers["uniform/gas"]
-    f, fu = numbers["M0.5/fluid"], numbers["uniform/fluid"]
+    f = numbers["M0.5/fluid"]
     gas, uniform_gas = paths["M0.5/gas"], paths["uniform/gas"]
     fluid, uniform_fluid = paths["M0.5/fluid"], paths["uniform/fluid"]
     peak_extent = float(np.interp(g["x_stiffness_max"], gas["x"], gas["extent"]))
