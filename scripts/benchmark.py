@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 
 import wrinkle_casadi as w
+from wrinkle_casadi.discretisation.buffered import BufferedCall
 from wrinkle_casadi.discretisation.compiled import build, generate
 from wrinkle_casadi.numpy_model import gas_residual, gas_volume
 from wrinkle_casadi.path import follow, ipopt_volume_sequence, load_direction, load_scale, path_start
@@ -54,6 +55,11 @@ def tube(nodes: int) -> w.Case:
 
 def fluid(nodes: int) -> w.Case:
     return w.Case(nodes=nodes + 1, aspect=8, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
+
+
+# how far each case's path goes in V/Vpre: both pass their limit point (the gas tube's
+# pressure maximum is at V/Vpre = 3.36, the fluid case's level maximum at 8.29)
+MAX_RATIO = {"pressure": 4.0, "fluid-level": 10.0}
 
 
 def continuation_only(membrane: w.Membrane, control: str, max_ratio: float = 4.0):
@@ -79,30 +85,37 @@ def per_size(make, control: str, n: int, repeats: int) -> dict:
     compiled = w.Membrane(make(n), compiled=True)  # first build compiles, later ones load the cache
     row["build_compiled_s"] = median_time(lambda: w.Membrane(make(n), compiled=True).problem.jacobian_function(control),
                                           repeats)
+    bound = MAX_RATIO[control]
     for label, m in (("interpreted", membrane), ("compiled", compiled)):
-        raw = continuation_only(m, control)
+        raw = continuation_only(m, control, bound)
         steps = len(raw.points) - 1
         row[f"{label}_steps"] = steps
         row[f"{label}_iterations_per_step"] = sum(p.iterations for p in raw.points[1:]) / steps
-        row[f"{label}_step_ms"] = 1e3 * median_time(lambda m=m: continuation_only(m, control), repeats) / steps
+        row[f"{label}_step_ms"] = 1e3 * median_time(lambda m=m: continuation_only(m, control, bound), repeats) / steps
         row[f"{label}_termination"] = raw.termination
+    # one evaluation and one linear solve as the corrector does them: on NumPy buffers, no conversions
     y = membrane.start(control)
     params = membrane.parameters(pressure=0.5, level=4.0)
     for label, m in (("interpreted", membrane), ("compiled", compiled)):
-        jac = m.problem.jacobian_function(control)
-        row[f"{label}_eval_ms"] = 1e3 * median_time(lambda jac=jac: [jac(y, params) for _ in range(20)], repeats) / 20
+        call = BufferedCall(m.problem.jacobian_function(control))
+        row[f"{label}_eval_ms"] = 1e3 * median_time(lambda call=call: [call(y, params) for _ in range(20)],
+                                                    repeats) / 20
     j = membrane.problem.jacobian_function(control)(y, params)[0]
-    rhs = ca.DM.ones(j.size1())
-    row["solve_ms"] = 1e3 * median_time(lambda: [ca.solve(j, rhs, "csparse") for _ in range(20)], repeats) / 20
+    matrix, rhs = ca.MX.sym("J", j.sparsity()), ca.MX.sym("b", j.size1())
+    solve = BufferedCall(ca.Function("solve", [matrix, rhs], [ca.solve(matrix, rhs, "csparse")]))
+    values, ones = np.array(j.nonzeros()), np.ones(j.size1())
+    row["solve_ms"] = 1e3 * median_time(lambda: [solve(values, ones) for _ in range(20)], repeats) / 20
     with tempfile.TemporaryDirectory() as folder:
         problem = membrane.problem
         source = generate([problem.residual_function(control), problem.band_function(control),
                            problem.export_energy_function(control)], folder)
         row["c_bytes"] = os.path.getsize(source)
         row["compile_s"] = median_time(lambda: build(source, os.path.join(folder, "lib.so")), repeats)
-    row["follow_compiled_s"] = median_time(lambda: follow(compiled, control, max_volume_ratio=4.0), repeats)
+    row["follow_compiled_s"] = median_time(lambda: follow(compiled, control, max_volume_ratio=bound), repeats)
     row["follow_with_build_s"] = median_time(
-        lambda: follow(w.Membrane(make(n), compiled=True), control, max_volume_ratio=4.0), repeats)
+        lambda: follow(w.Membrane(make(n), compiled=True), control, max_volume_ratio=bound), repeats)
+    branch = follow(compiled, control, max_volume_ratio=bound)
+    row["limit_points"] = len(branch.limit_points)
     return row
 
 
@@ -187,6 +200,51 @@ def machine() -> str:
             f"NumPy {np.__version__}; {gcc[0] if gcc else 'no gcc'}")
 
 
+NOTES_MARKER = "<!-- Below this line: notes kept by scripts/benchmark.py when it rewrites the tables. -->"
+
+TARGETS = {"step_ms": 2.0, "path_s": 0.5, "ratio": 4.5, "speedup": 30.0}
+
+
+def targets_table(rows: dict, base: list[dict]) -> list[str]:
+    """Where the targets of the code-generation issue stand, from this run's numbers."""
+    gas, fluid = (({r["N"]: r for r in table}) for table in rows.values())
+    lines = ["## Where the targets stand (this run)", "", "| target | measured | status |", "|---|---|---|"]
+
+    def status(ok: bool) -> str:
+        return "met" if ok else "not met"
+
+    if 400 in gas and 400 in fluid:
+        steps = [gas[400]["compiled_step_ms"], fluid[400]["compiled_step_ms"]]
+        lines.append(f"| N = 400: one arclength step <= {TARGETS['step_ms']:g} ms (compiled) | {steps[0]:.2f} ms (gas "
+                     f"tube), {steps[1]:.2f} ms (fluid case) | {status(max(steps) <= TARGETS['step_ms'])} |")
+        paths = [gas[400]["follow_with_build_s"], fluid[400]["follow_with_build_s"]]
+        lines.append(f"| N = 400: whole path <= {TARGETS['path_s']:g} s including the symbolic build | "
+                     f"{paths[0]:.3f} s (gas), {paths[1]:.3f} s (fluid) | {status(max(paths) <= TARGETS['path_s'])} |")
+    if all(k in gas and k in fluid for k in (400, 1600)):
+        ratios = [t[1600]["compiled_step_ms"] / t[400]["compiled_step_ms"] for t in (gas, fluid)]
+        lines.append(f"| per-step cost N = 1600 over N = 400 <= {TARGETS['ratio']:g} | {ratios[0]:.2f} (gas), "
+                     f"{ratios[1]:.2f} (fluid) | {status(max(ratios) <= TARGETS['ratio'])} |")
+    for b in base:
+        fd = b["timings"].get("SciPy root (hybr), NumPy residual, finite-difference Jacobian")
+        if fd is not None and b["N"] == 400:
+            speedup = fd / b["timings"]["ours, arclength, compiled"]
+            lines.append(f"| at least {TARGETS['speedup']:g}x faster than the SciPy finite-difference path "
+                         f"(N = 400) | {speedup:.0f}x | {status(speedup >= TARGETS['speedup'])} |")
+    return lines + [""]
+
+
+def kept_notes(path: str) -> list[str]:
+    """The hand-written notes below the marker of an existing report (kept on rewrite)."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            text = handle.read()
+    except OSError:
+        return [NOTES_MARKER, ""]
+    if NOTES_MARKER not in text:
+        return [NOTES_MARKER, ""]
+    return [NOTES_MARKER + text.split(NOTES_MARKER, 1)[1].rstrip("\n"), ""]
+
+
 def write_report(path: str, rows: dict, base: list[dict], repeats: int) -> None:
     lines = ["# Performance", "",
              f"Written by `scripts/benchmark.py` on {time.strftime('%Y-%m-%d')}. Machine: {machine()}.",
@@ -195,14 +253,14 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int) -> None:
         lines += [f"## {name}", "",
                   "| N | build s | step ms (interp.) | step ms (compiled) | iters/step | eval ms (interp.) | "
                   "eval ms (compiled) | solve ms | C bytes | gcc -O2 s | path s (compiled, built) | "
-                  "path s incl. build |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "path s incl. build | limit points |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in table:
             lines.append(
                 f"| {r['N']} | {r['build_s']:.3f} | {r['interpreted_step_ms']:.2f} | {r['compiled_step_ms']:.2f} | "
                 f"{r['compiled_iterations_per_step']:.2f} | {r['interpreted_eval_ms']:.3f} | "
                 f"{r['compiled_eval_ms']:.3f} | {r['solve_ms']:.3f} | {r['c_bytes']} | {r['compile_s']:.2f} | "
-                f"{r['follow_compiled_s']:.3f} | {r['follow_with_build_s']:.3f} |")
+                f"{r['follow_compiled_s']:.3f} | {r['follow_with_build_s']:.3f} | {r['limit_points']} |")
         lines.append("")
         by_n = {r["N"]: r for r in table}
         if 400 in by_n and 1600 in by_n:
@@ -222,7 +280,10 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int) -> None:
             lines.append("")
     lines += ["Step time is the continuation loop alone (predictor, bordered corrector, step control, a volume "
               "bound); `path s` is the full `follow` with per-point stability, wrinkle bands, limit points and "
-              "events.", ""]
+              "events. `eval ms` is one residual-and-Jacobian evaluation and `solve ms` one sparse LU solve of "
+              "the Jacobian, both called as the corrector calls them (NumPy buffers, no conversions).", ""]
+    lines += targets_table(rows, base)
+    lines += kept_notes(path)
     with open(path + ".tmp", "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines))
     os.replace(path + ".tmp", path)
@@ -240,7 +301,7 @@ def main(argv=None) -> dict:
         args.sizes, args.baseline_sizes, args.repeats = [50, 100], [50], 1
     rows = {"Clamped tube, gas (pressure control, past the maximum to V/Vpre = 4)":
             [per_size(tube, "pressure", n, args.repeats) for n in args.sizes],
-            "Reference fluid case (fluid-level control, past the limit to V/Vpre = 4)":
+            "Reference fluid case (fluid-level control, past the limit to V/Vpre = 10)":
             [per_size(fluid, "fluid-level", n, args.repeats) for n in args.sizes]}
     base = [baselines(n, args.repeats, fd=n <= 400) for n in args.baseline_sizes]
     write_report(args.out, rows, base, args.repeats)

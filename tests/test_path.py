@@ -214,3 +214,22 @@ def test_a_path_that_cannot_start_says_why():
     with pytest.raises(w.ConvergenceError, match="cannot start: with end 'axial-force' the dead force 0 differs"):
         follow(membrane, "pressure")
 
+
+
+@pytest.mark.skipif(not any(__import__("shutil").which(c) for c in ("gcc", "cc")), reason="no C compiler")
+def test_fine_mesh_limit_is_located_and_converges():
+    """At N = 1600 the chord searches need more corrector iterations than a path step.
+
+    With the path's six they failed on the reference fluid case and the limit point fell
+    back to the highest sampled point (level 9.68442 at V/Vpre = 7.74 instead of 9.68741
+    at 8.29).
+    """
+    limits = {}
+    for n in (400, 1600):
+        case = w.Case(nodes=n + 1, aspect=8, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
+        branch = follow(w.Membrane(case, compiled=True), "fluid-level", max_volume_ratio=10.0)
+        [limit] = branch.limit_points
+        assert limit["located"] and limit["kind"] == "maximum"
+        limits[n] = limit
+    assert abs(limits[1600]["fluid_level"] - limits[400]["fluid_level"]) < 5e-4  # second order: 3.1e-4 measured
+    assert abs(limits[1600]["volume_ratio"] - limits[400]["volume_ratio"]) < 5e-3

@@ -29,6 +29,7 @@ from .membrane import Membrane, versions
 from .results.branch import Branch
 from .results.wrinkles import wrinkled_intervals
 from .solvers.continuation import (
+    CONTINUATION_DEFAULTS,
     ChordSearch,
     PathPoint,
     arclength_weights,
@@ -40,7 +41,7 @@ from .solvers.continuation import (
     weighted_norm,
 )
 from .solvers.ipopt import ipopt_solve
-from .solvers.newton import newton_solve
+from .solvers.newton import newton_solve, solve_tolerance
 
 LOAD_ENTRY = {"pressure": "pressure", "volume": "volume", "fluid-level": "level", "fluid-volume": "fluid_volume"}
 CONTROLS = tuple(LOAD_ENTRY)
@@ -166,7 +167,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         y0, load0 = path_start(membrane, control)
         start_parameters = base + load0 * direction
         start_residual = float(np.max(np.abs(np.asarray(problem.residual_function(control)(y0, start_parameters)))))
-        if start_residual > (options or {}).get("tolerance", 1e-10):
+        if start_residual > solve_tolerance(options, CONTINUATION_DEFAULTS["tolerance"], problem):
             case = membrane.case
             if case.end == "axial-force" and abs(membrane.axial_force - membrane.prestretch.force) > 1e-12:
                 # released from the pre-stretch force, the unloaded tube has no unique state

@@ -321,6 +321,31 @@ class Problem:
         return self.cache[key]
 
     @cached_property
+    def residual_floor(self) -> float:
+        """Estimated rounding floor of the residual's infinity norm (force units).
+
+        ``eps max_i sum_j |J_ij| |x_j|`` with ``J`` the Jacobian of pressure control at the
+        uniformly stretched tube (``r = 1``, ``z = delta Z``), at the case's parameters: the
+        residual's change when every unknown moves by its rounding.  The observed floor
+        (many Newton iterations) is 0.2-0.3 of it, from ``N = 100`` to ``6400``; it grows
+        like ``N`` and reaches the default tolerance ``1e-10`` at about ``N = 6400``
+        (:func:`wrinkle_casadi.solvers.newton.accepted_residual`).
+        """
+        n = self.elements
+        nodes = np.empty(2 * n + 2)
+        nodes[0::2], nodes[1::2] = 1.0, self.case.delta * self.grid
+        x = nodes[self.free]
+        params = self.parameters()
+        jacobian = (self.symbolic_functions("pressure")[1] if self.layout.kind == "inflation"
+                    else self.jacobian_function("pressure"))
+        j = jacobian(x, params)[0]
+        rows, cols = (np.asarray(v) for v in j.sparsity().get_triplet())
+        row_sums = np.zeros(self.size)
+        np.add.at(row_sums, rows, np.abs(np.array(j.nonzeros())) * np.abs(x[cols]))
+        floor = float(np.finfo(float).eps * np.max(row_sums)) if row_sums.size else 0.0
+        return floor if np.isfinite(floor) else 0.0
+
+    @cached_property
     def radius_indices(self) -> np.ndarray:
         """Positions of the radii ``r_i`` among the unknowns ``x``."""
         return np.flatnonzero(self.free % 2 == 0)

@@ -34,10 +34,11 @@ from ..discretisation.buffered import BufferedCall
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
 from .inertia import negative_eigenvalues as count_inertia
-from .newton import newton_rootfinder
+from .newton import accepted_residual, newton_rootfinder, solve_tolerance
 
 # max_iter 6: a corrector needing more is on a step too long (halving it is cheaper than
 # more Newton iterations, which backtrack in the line search); AUTO's default is 5
+SEARCH_MAX_ITER = 20  # corrector iterations of a point on a chord (limit, bifurcation and event searches)
 CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 6, "linear_solver": "csparse", "target_iterations": 4}
 
 
@@ -93,6 +94,7 @@ class Corrector:
     size: int
     parameter_size: int
     radius_indices: np.ndarray | None = None  # unknowns that must stay positive
+    tolerance: float = 0.0  # where the rootfinder stops: no answer is accepted below it
 
     def __post_init__(self) -> None:  # the loop's calls, without NumPy <-> DM conversions
         self.solve_call = BufferedCall(self.solver)
@@ -106,6 +108,7 @@ class Corrector:
 def build_corrector(problem: Problem | ResidualSystem, control: str, options: dict | None = None) -> Corrector:
     """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
     opts = {**CONTINUATION_DEFAULTS, **(options or {})}
+    opts["tolerance"] = solve_tolerance(options, CONTINUATION_DEFAULTS["tolerance"], problem)
     key = ("corrector", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
     if key in problem.cache:
         return problem.cache[key]
@@ -152,7 +155,7 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
         g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
     solver = newton_rootfinder(f"corrector_{tag}", g_fun, j_fun, tolerance=opts["tolerance"],
                                max_iter=opts["max_iter"], linear_solver=opts["linear_solver"])
-    corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None))
+    corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None), opts["tolerance"])
     problem.cache[key] = corrector
     return corrector
 
@@ -220,7 +223,12 @@ class Trace:
 
 def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarray,
                         tolerance: float) -> tuple[np.ndarray | None, int, float]:
-    """One corrector solve; ``(u, iterations, residual norm)`` or ``(None, ...)`` on failure."""
+    """One corrector solve; ``(u, iterations, residual norm)`` or ``(None, ...)`` on failure.
+
+    The residual must be at most ``tolerance``, or the corrector's own stopping tolerance
+    if that is larger (raised above the rounding floor of a fine mesh).
+    """
+    tolerance = max(tolerance, corrector.tolerance)
     solve = corrector.solve_call
     try:
         u = solve(guess, data)[0].copy()
@@ -268,7 +276,7 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
     opts = {**CONTINUATION_DEFAULTS, **(options or {})}
     if hasattr(problem, "check_direction"):
         problem.check_direction(direction)
-    corrector = build_corrector(problem, control, opts)
+    corrector = build_corrector(problem, control, options)  # the user's options: a given tolerance is kept
     n = corrector.size
     weights = arclength_weights(n, load_scale)
     u0 = np.concatenate([np.asarray(start, dtype=float), [start_load]])
@@ -338,7 +346,9 @@ class ChordSearch:
 
     def __init__(self, problem, control: str, a: PathPoint, b: PathPoint, base: np.ndarray, direction: np.ndarray,
                  weights: np.ndarray, tolerance: float = 1e-10):
-        self.corrector = build_corrector(problem, control)
+        # its guesses lie on a chord (across a fold, far from the curve): more iterations
+        # than a path step, which halves its step instead
+        self.corrector = build_corrector(problem, control, {"max_iter": SEARCH_MAX_ITER})
         self.a, self.base, self.direction, self.weights, self.tolerance = a, base, direction, weights, tolerance
         chord = b.u - a.u
         self.length = weighted_norm(chord, weights)
@@ -419,6 +429,7 @@ def locate_change(search: ChordSearch, key, load_tolerance: float = 1e-8, max_bi
 def solve_at(system: Problem | ResidualSystem, control: str, guess: np.ndarray, parameters: np.ndarray,
              tolerance: float = 1e-10) -> np.ndarray | None:
     """Newton at fixed parameters from ``guess`` (cached rootfinder); ``None`` if it fails."""
+    tolerance = accepted_residual(tolerance, system)
     key = ("fixed-parameter newton", control, tolerance)
     if key not in system.cache:
         system.cache[key] = newton_rootfinder(

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
-from .newton import check_physical, residual_norm
+from .newton import check_physical, residual_norm, solve_tolerance
 
 # Ipopt stops with a tiny search direction when the tolerance is below what the
 # floating-point energy can resolve; the equilibrium residual checked below decides.
@@ -105,7 +105,8 @@ def ipopt_solve(problem: Problem, control: str, start: np.ndarray, parameters: n
         raise ConvergenceError(f"Ipopt did not converge: {st.get('return_status')} after {stats['iterations']} iterations")
     check_physical(problem, y)
     norm = residual_norm(problem, control, y, parameters)
-    if not np.isfinite(norm) or norm > opts["tolerance"]:
-        raise ConvergenceError(f"Ipopt's answer has equilibrium residual {norm:.2e} > tolerance {opts['tolerance']:.0e}")
+    tolerance = solve_tolerance(options, IPOPT_DEFAULTS["tolerance"], problem)
+    if not np.isfinite(norm) or norm > tolerance:
+        raise ConvergenceError(f"Ipopt's answer has equilibrium residual {norm:.2e} > tolerance {tolerance:.1e}")
     stats["residual_norm"] = norm
     return y, stats

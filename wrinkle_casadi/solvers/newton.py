@@ -10,6 +10,7 @@ every solve is judged by the residual norm computed here.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -40,6 +41,39 @@ class NewtonStats:
                 "iterations": self.iterations, "seconds": self.seconds}
 
 
+FLOOR_FACTOR = 4.0  # the accepted residual stays this far above the estimated rounding floor
+
+
+def accepted_residual(tolerance: float, system=None) -> float:
+    """The residual norm a solve of ``system`` must reach: ``tolerance``, raised above rounding.
+
+    The residual of a fine mesh cannot be made smaller than its rounding floor, about
+    ``eps max_i sum_j |J_ij| |y_j|``, which grows like ``N`` (the stiffness is ``~ 1/dZ``;
+    at the reference fluid case's start it is ``1e-10`` at ``N = 6400``).  The result is
+    ``tolerance`` when ``FLOOR_FACTOR`` times the system's ``residual_floor`` (0 when it has
+    none) is below it, and otherwise the smallest ``tolerance * 2^k`` above that, so that
+    few distinct values (and few cached solvers) arise.
+
+    >>> accepted_residual(1e-10)
+    1e-10
+    """
+    floor = FLOOR_FACTOR * float(getattr(system, "residual_floor", 0.0) or 0.0)
+    if not floor > tolerance:
+        return tolerance
+    return tolerance * 2.0 ** math.ceil(math.log2(floor / tolerance))
+
+
+def solve_tolerance(options: dict | None, default: float, system=None) -> float:
+    """The residual norm a solve must reach.
+
+    A ``tolerance`` the user gives in ``options`` is kept exactly (a solve that cannot reach
+    it fails and says so); the default is raised above the rounding floor of the system
+    (:func:`accepted_residual`).
+    """
+    given = (options or {}).get("tolerance")
+    return float(given) if given is not None else accepted_residual(default, system)
+
+
 def newton_rootfinder(name: str, residual: ca.Function, jacobian: ca.Function, *, tolerance: float,
                       max_iter: int, linear_solver: str = "csparse", line_search: bool = True) -> ca.Function:
     """A CasADi ``newton`` rootfinder with the exact Jacobian function, stopping at ``tolerance``.
@@ -60,6 +94,7 @@ def newton_rootfinder(name: str, residual: ca.Function, jacobian: ca.Function, *
 def rootfinder(problem: Problem, control: str, options: dict | None = None) -> ca.Function:
     """The cached CasADi rootfinder of a control: ``solve(y0, parameters) -> y``."""
     opts = {**NEWTON_DEFAULTS, **(options or {})}
+    opts["tolerance"] = solve_tolerance(options, NEWTON_DEFAULTS["tolerance"], problem)
     key = ("rootfinder", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
     cache = problem.cache
     if key not in cache:
@@ -84,6 +119,7 @@ def newton_solve(problem: Problem, control: str, start: np.ndarray, parameters: 
     finite, whatever the rootfinder reported.
     """
     opts = {**NEWTON_DEFAULTS, **(options or {})}
+    opts["tolerance"] = solve_tolerance(options, NEWTON_DEFAULTS["tolerance"], problem)
     solver = rootfinder(problem, control, opts)
     try:
         y = np.asarray(solver(start, parameters)).ravel()
@@ -94,7 +130,7 @@ def newton_solve(problem: Problem, control: str, start: np.ndarray, parameters: 
     if not np.isfinite(norm) or not np.all(np.isfinite(y)):
         raise ConvergenceError("Newton produced a non-finite residual or state")
     if norm > opts["tolerance"]:
-        raise ConvergenceError(f"Newton stopped with residual {norm:.2e} > tolerance {opts['tolerance']:.0e} "
+        raise ConvergenceError(f"Newton stopped with residual {norm:.2e} > tolerance {opts['tolerance']:.1e} "
                                f"after {iterations} iterations")
     check_physical(problem, y)
     return y, iterations, norm

@@ -1,0 +1,61 @@
+"""The benchmark report: its targets table judges the numbers, and hand-written notes survive a rewrite."""
+
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+
+import pytest
+
+SCRIPT = pathlib.Path(__file__).resolve().parents[1] / "scripts" / "benchmark.py"
+
+
+@pytest.fixture(scope="module")
+def bench():
+    spec = importlib.util.spec_from_file_location("benchmark_script", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def row(n: int, step_ms: float, path_s: float) -> dict:
+    return {"N": n, "build_s": 0.01, "interpreted_step_ms": 8 * step_ms, "compiled_step_ms": step_ms,
+            "compiled_iterations_per_step": 3.5, "interpreted_eval_ms": 1.0, "compiled_eval_ms": 0.1,
+            "solve_ms": 0.1, "c_bytes": 88000, "compile_s": 0.7, "follow_compiled_s": path_s,
+            "follow_with_build_s": path_s + 0.05, "limit_points": 1}
+
+
+def tables(step400: float, step1600: float, path400: float) -> dict:
+    return {"gas": [row(400, step400, path400), row(1600, step1600, 4 * path400)],
+            "fluid": [row(400, step400, path400), row(1600, step1600, 4 * path400)]}
+
+
+def base(fd_s: float, ours_s: float) -> list[dict]:
+    return [{"N": 400, "points": 20, "timings": {
+        "SciPy root (hybr), NumPy residual, finite-difference Jacobian": fd_s, "ours, arclength, compiled": ours_s}}]
+
+
+def test_targets_table_marks_each_target(bench):
+    good = "\n".join(bench.targets_table(tables(1.5, 6.0, 0.2), base(10.0, 0.2)))
+    assert good.count("| met |") == 4 and "not met" not in good
+    assert "| 4.00 (gas), 4.00 (fluid) |" in good and "| 50x |" in good
+    bad = "\n".join(bench.targets_table(tables(2.5, 12.5, 0.6), base(1.0, 0.2)))
+    assert bad.count("| not met |") == 4
+    assert "2.50 ms (gas tube)" in bad and "| 5.00 (gas), 5.00 (fluid) |" in bad
+
+
+def test_rewrite_keeps_the_notes_below_the_marker(bench, tmp_path):
+    report = tmp_path / "performance.md"
+    report.write_text("# old tables\n\n| stale |\n\n" + bench.NOTES_MARKER + "\n\n## Notes\n\nkept words\n")
+    bench.write_report(str(report), tables(1.5, 6.0, 0.2), base(10.0, 0.2), repeats=3)
+    text = report.read_text()
+    assert "stale" not in text and "kept words" in text
+    assert text.index("Where the targets stand") < text.index(bench.NOTES_MARKER) < text.index("kept words")
+    bench.write_report(str(report), tables(1.5, 6.0, 0.2), base(10.0, 0.2), repeats=3)
+    assert report.read_text().count("kept words") == 1  # a second rewrite does not duplicate them
+
+
+def test_a_new_report_gets_an_empty_notes_section(bench, tmp_path):
+    report = tmp_path / "new.md"
+    bench.write_report(str(report), tables(1.5, 6.0, 0.2), base(10.0, 0.2), repeats=1)
+    assert report.read_text().rstrip().endswith(bench.NOTES_MARKER)

@@ -1,0 +1,77 @@
+"""The accepted residual: the tolerance, raised above the rounding floor of stiff or fine meshes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.path import follow
+from wrinkle_casadi.solvers import newton
+from wrinkle_casadi.solvers.newton import accepted_residual, newton_rootfinder
+
+# alpha = 30 multiplies the stiffness by about 30, so N = 400 has the rounding floor of a
+# neo-Hookean tube at N = 12000 (the floor grows like the stiffness times N)
+STIFF = w.Case(nodes=401, aspect=8, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2,
+               material=w.MooneyRivlin(30.0))
+
+
+@pytest.fixture(scope="module")
+def stiff():
+    return w.Membrane(STIFF)
+
+
+def observed_floor(problem, control: str, y: np.ndarray, params: np.ndarray) -> float:
+    """Smallest residual norm over five further full Newton steps from a converged ``y``."""
+    step = newton_rootfinder("one_step", problem.residual_function(control), problem.jacobian_function(control),
+                             tolerance=0.0, max_iter=1, line_search=False)
+    norms = []
+    for _ in range(5):
+        y = np.asarray(step(y, params)).ravel()
+        norms.append(float(np.max(np.abs(np.asarray(problem.residual_function(control)(y, params))))))
+    return min(norms)
+
+
+def test_unchanged_where_rounding_is_far_below_the_tolerance():
+    problem = w.Membrane(w.Case(nodes=101, aspect=8, delta=1.5)).problem
+    assert 0 < problem.residual_floor < 1e-11
+    assert accepted_residual(1e-10, problem) == 1e-10
+    assert accepted_residual(1e-10) == 1e-10 and accepted_residual(1e-10, object()) == 1e-10
+
+
+def test_raised_by_powers_of_two_above_the_floor(stiff):
+    floor = stiff.problem.residual_floor
+    accepted = accepted_residual(1e-10, stiff.problem)
+    assert newton.FLOOR_FACTOR * floor <= accepted < 2 * newton.FLOOR_FACTOR * floor
+    assert np.log2(accepted / 1e-10) == int(np.log2(accepted / 1e-10)) >= 1
+
+
+@pytest.mark.parametrize("case", [STIFF, w.Case(nodes=201, aspect=8, delta=1.5, fluid_density=0.2)],
+                         ids=["stiff N=400", "neo-Hookean N=200"])
+def test_the_estimate_bounds_the_observed_floor(case):
+    membrane = w.Membrane(case)
+    problem = membrane.problem
+    control, y, params, _ = membrane.equilibrium(w.Load("fluid-level", 4.0))
+    assert control == "fluid-level"
+    seen = observed_floor(problem, "fluid-level", y, params)
+    assert 0.02 * problem.residual_floor < seen <= problem.residual_floor
+
+
+def test_stiff_mesh_solves_and_paths_that_failed_at_the_bare_tolerance(stiff, monkeypatch):
+    """At the bare 1e-10 the solve stalls (residual 1.2e-10) and the path cannot start."""
+    result = stiff.solve(w.Load("fluid-level", 4.0))
+    reference = stiff.solve(w.Load("fluid-level", 4.0), solver="ipopt")
+    assert result.converged and reference.converged
+    assert np.max(np.abs(result.nodes["r"] - reference.nodes["r"])) < 1e-8
+    branch = follow(stiff, "fluid-level", max_steps=3)
+    assert branch.termination == "max steps" and len(branch.loads) == 4
+    monkeypatch.setattr(newton, "FLOOR_FACTOR", 0.0)  # the bare tolerance: the check can fail
+    fresh = w.Membrane(STIFF)
+    with pytest.raises(w.ConvergenceError, match="tolerance 1.0e-10"):
+        fresh.solve(w.Load("fluid-level", 4.0))
+
+
+def test_a_tolerance_the_user_gives_is_kept_exactly(stiff):
+    with pytest.raises(w.ConvergenceError, match="tolerance 1.0e-10"):
+        stiff.solve(w.Load("fluid-level", 4.0), options={"tolerance": 1e-10})
+    assert stiff.solve(w.Load("fluid-level", 4.0), options={"tolerance": 1e-8}).residual_norm <= 1e-8
