@@ -78,6 +78,26 @@ def continuation_only(membrane: w.Membrane, control: str, max_ratio: float = 4.0
                  load_scale=load_scale(membrane, control))
 
 
+def interleaved_ratio(make, control: str, small: int, large: int, repeats: int) -> float:
+    """Median over alternating repeats of (step time at ``large``) / (step time at ``small``).
+
+    Alternating the two sizes exposes both to the same load of a shared machine; the
+    per-size medians of the tables come from runs minutes apart.
+    """
+    membranes = {n: w.Membrane(make(n), compiled=True) for n in (small, large)}
+    bound = MAX_RATIO[control]
+    steps = {n: len(continuation_only(m, control, bound).points) - 1 for n, m in membranes.items()}
+    ratios = []
+    for _ in range(repeats):
+        per_step = {}
+        for n, m in membranes.items():
+            began = time.perf_counter()
+            continuation_only(m, control, bound)
+            per_step[n] = (time.perf_counter() - began) / steps[n]
+        ratios.append(per_step[large] / per_step[small])
+    return statistics.median(ratios)
+
+
 def per_size(make, control: str, n: int, repeats: int) -> dict:
     row: dict = {"N": n}
     row["build_s"] = median_time(lambda: w.Membrane(make(n)), repeats)
@@ -205,8 +225,12 @@ NOTES_MARKER = "<!-- Below this line: notes kept by scripts/benchmark.py when it
 TARGETS = {"step_ms": 2.0, "path_s": 0.5, "ratio": 4.5, "speedup": 30.0}
 
 
-def targets_table(rows: dict, base: list[dict]) -> list[str]:
-    """Where the targets of the code-generation issue stand, from this run's numbers."""
+def targets_table(rows: dict, base: list[dict], ratios: dict | None = None) -> list[str]:
+    """Where the targets of the code-generation issue stand, from this run's numbers.
+
+    The size ratio is the median of alternating runs (``ratios``, by case) where given,
+    otherwise the ratio of the tables' medians.
+    """
     gas, fluid = (({r["N"]: r for r in table}) for table in rows.values())
     lines = ["## Where the targets stand (this run)", "", "| target | measured | status |", "|---|---|---|"]
 
@@ -220,10 +244,14 @@ def targets_table(rows: dict, base: list[dict]) -> list[str]:
         paths = [gas[400]["follow_with_build_s"], fluid[400]["follow_with_build_s"]]
         lines.append(f"| N = 400: whole path <= {TARGETS['path_s']:g} s including the symbolic build | "
                      f"{paths[0]:.3f} s (gas), {paths[1]:.3f} s (fluid) | {status(max(paths) <= TARGETS['path_s'])} |")
-    if all(k in gas and k in fluid for k in (400, 1600)):
-        ratios = [t[1600]["compiled_step_ms"] / t[400]["compiled_step_ms"] for t in (gas, fluid)]
-        lines.append(f"| per-step cost N = 1600 over N = 400 <= {TARGETS['ratio']:g} | {ratios[0]:.2f} (gas), "
-                     f"{ratios[1]:.2f} (fluid) | {status(max(ratios) <= TARGETS['ratio'])} |")
+    if ratios and len(ratios) == 2:
+        size = list(ratios.values())
+        lines.append(f"| per-step cost N = 1600 over N = 400 <= {TARGETS['ratio']:g} (median of alternating runs) | "
+                     f"{size[0]:.2f} (gas), {size[1]:.2f} (fluid) | {status(max(size) <= TARGETS['ratio'])} |")
+    elif all(k in gas and k in fluid for k in (400, 1600)):
+        size = [t[1600]["compiled_step_ms"] / t[400]["compiled_step_ms"] for t in (gas, fluid)]
+        lines.append(f"| per-step cost N = 1600 over N = 400 <= {TARGETS['ratio']:g} | {size[0]:.2f} (gas), "
+                     f"{size[1]:.2f} (fluid) | {status(max(size) <= TARGETS['ratio'])} |")
     for b in base:
         fd = b["timings"].get("SciPy root (hybr), NumPy residual, finite-difference Jacobian")
         if fd is not None and b["N"] == 400:
@@ -245,7 +273,7 @@ def kept_notes(path: str) -> list[str]:
     return [NOTES_MARKER + text.split(NOTES_MARKER, 1)[1].rstrip("\n"), ""]
 
 
-def write_report(path: str, rows: dict, base: list[dict], repeats: int) -> None:
+def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: dict | None = None) -> None:
     lines = ["# Performance", "",
              f"Written by `scripts/benchmark.py` on {time.strftime('%Y-%m-%d')}. Machine: {machine()}.",
              f"Times are medians of {repeats} repeats in one run (the machine is shared: compare ratios).", ""]
@@ -265,7 +293,10 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int) -> None:
         by_n = {r["N"]: r for r in table}
         if 400 in by_n and 1600 in by_n:
             ratio = by_n[1600]["compiled_step_ms"] / by_n[400]["compiled_step_ms"]
-            lines += [f"Per-step cost N = 1600 over N = 400 (compiled): {ratio:.2f}.", ""]
+            text = f"Per-step cost N = 1600 over N = 400 (compiled): {ratio:.2f} from the table"
+            if ratios and name in ratios:
+                text += f", {ratios[name]:.2f} as the median of alternating runs of the two sizes"
+            lines += [text + ".", ""]
     for b in base:
         lines += [f"## The same gas path by five routes (clamped tube, N = {b['N']}, {b['points']} points)", "",
                   "| route | time s | ratio to ours compiled |", "|---|---|---|"]
@@ -282,7 +313,7 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int) -> None:
               "bound); `path s` is the full `follow` with per-point stability, wrinkle bands, limit points and "
               "events. `eval ms` is one residual-and-Jacobian evaluation and `solve ms` one sparse LU solve of "
               "the Jacobian, both called as the corrector calls them (NumPy buffers, no conversions).", ""]
-    lines += targets_table(rows, base)
+    lines += targets_table(rows, base, ratios)
     lines += kept_notes(path)
     with open(path + ".tmp", "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines))
@@ -299,12 +330,15 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     if args.quick:
         args.sizes, args.baseline_sizes, args.repeats = [50, 100], [50], 1
-    rows = {"Clamped tube, gas (pressure control, past the maximum to V/Vpre = 4)":
-            [per_size(tube, "pressure", n, args.repeats) for n in args.sizes],
-            "Reference fluid case (fluid-level control, past the limit to V/Vpre = 10)":
-            [per_size(fluid, "fluid-level", n, args.repeats) for n in args.sizes]}
+    cases = {"Clamped tube, gas (pressure control, past the maximum to V/Vpre = 4)": (tube, "pressure"),
+             "Reference fluid case (fluid-level control, past the limit to V/Vpre = 10)": (fluid, "fluid-level")}
+    rows = {name: [per_size(make, control, n, args.repeats) for n in args.sizes]
+            for name, (make, control) in cases.items()}
+    small, large = (400, 1600) if not args.quick else (50, 100)
+    ratios = {name: interleaved_ratio(make, control, small, large, max(5, 3 * args.repeats))
+              for name, (make, control) in cases.items()} if {small, large} <= set(args.sizes) else {}
     base = [baselines(n, args.repeats, fd=n <= 400) for n in args.baseline_sizes]
-    write_report(args.out, rows, base, args.repeats)
+    write_report(args.out, rows, base, args.repeats, ratios)
     print(open(args.out, encoding="utf-8").read())
     return {"rows": rows, "baselines": base}
 

@@ -59,3 +59,9 @@ def test_a_new_report_gets_an_empty_notes_section(bench, tmp_path):
     report = tmp_path / "new.md"
     bench.write_report(str(report), tables(1.5, 6.0, 0.2), base(10.0, 0.2), repeats=1)
     assert report.read_text().rstrip().endswith(bench.NOTES_MARKER)
+
+
+def test_alternating_ratio_wins_over_the_tables(bench):
+    """The tables say 5.00 (not met); the median of alternating runs says 4.20 (met)."""
+    text = "\n".join(bench.targets_table(tables(1.5, 7.5, 0.2), base(10.0, 0.2), {"gas": 4.2, "fluid": 4.3}))
+    assert "| 4.20 (gas), 4.30 (fluid) | met |" in text and "5.00" not in text

@@ -11,11 +11,13 @@ The path is ``u(s) = (y(s), load(s))``.  Each step
        [ R(y, P(load))                 ]        [ J_y      R_load ]
        [ t . W (u - u_last) - ds       ]  with  [ (W t)^T         ]  as its exact Jacobian,
 
-   built once and called once per step (all step data are parameters);
+   built once and called once per step (all step data are parameters), with full
+   Newton steps (at most 6); if they leave the domain (a NaN), the step is corrected
+   again with CasADi's backtracking line search;
 3. checks the residual itself, adapts ``ds`` to the corrector's effort (target 4
    iterations; factor between 0.5 and 2) and halves it on failure down to ``ds_min``;
-   a NaN or infinity in the residual or Jacobian ends the path at once
-   (``non-finite residual``), keeping every converged point.
+   a NaN or infinity in the residual or Jacobian that the line search cannot avoid
+   either ends the path at once (``non-finite residual``), keeping every converged point.
 
 The weights ``W`` are ``1/n`` on the ``n`` unknowns and ``1/load_scale^2`` on the load,
 so the arclength does not grow with the mesh or with the units of the load.  ``P(load) = base + load * direction`` is affine; everything
@@ -36,10 +38,13 @@ from ..errors import ConvergenceError
 from .inertia import negative_eigenvalues as count_inertia
 from .newton import accepted_residual, newton_rootfinder, solve_tolerance
 
-# max_iter 6: a corrector needing more is on a step too long (halving it is cheaper than
-# more Newton iterations, which backtrack in the line search); AUTO's default is 5
+# max_iter 6: a corrector needing more is on a step too long, and halving the step is
+# cheaper than more iterations (AUTO's default is 5).  No line search: from the
+# predictor full Newton steps converge, and where they do not, backtracking only spends
+# residual evaluations (up to eight an iteration at N = 1600) before the step is halved
+CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 6, "linear_solver": "csparse", "target_iterations": 4,
+                         "line_search": False}
 SEARCH_MAX_ITER = 20  # corrector iterations of a point on a chord (limit, bifurcation and event searches)
-CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 6, "linear_solver": "csparse", "target_iterations": 4}
 
 
 class ResidualSystem:
@@ -109,7 +114,7 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
     opts = {**CONTINUATION_DEFAULTS, **(options or {})}
     opts["tolerance"] = solve_tolerance(options, CONTINUATION_DEFAULTS["tolerance"], problem)
-    key = ("corrector", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
+    key = ("corrector", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"], opts["line_search"])
     if key in problem.cache:
         return problem.cache[key]
     symbolic = getattr(problem, "symbolic_functions", None)
@@ -154,7 +159,8 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
         loaded = compile_functions([g_fun, j_fun])
         g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
     solver = newton_rootfinder(f"corrector_{tag}", g_fun, j_fun, tolerance=opts["tolerance"],
-                               max_iter=opts["max_iter"], linear_solver=opts["linear_solver"])
+                               max_iter=opts["max_iter"], linear_solver=opts["linear_solver"],
+                               line_search=opts["line_search"])
     corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None), opts["tolerance"])
     problem.cache[key] = corrector
     return corrector
@@ -277,6 +283,9 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
     if hasattr(problem, "check_direction"):
         problem.check_direction(direction)
     corrector = build_corrector(problem, control, options)  # the user's options: a given tolerance is kept
+    # full Newton steps first; where they leave the domain (NaN), the same step again with
+    # CasADi's backtracking line search, which keeps the iterates where the residual is finite
+    guarded = build_corrector(problem, control, {**(options or {}), "line_search": True})
     n = corrector.size
     weights = arclength_weights(n, load_scale)
     u0 = np.concatenate([np.asarray(start, dtype=float), [start_load]])
@@ -302,6 +311,9 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
                     u_pred = last.u + ds * t
             data = corrector.data(base, direction, last.u, t, weights, ds)
             u, iterations, norm = solve_on_hyperplane(corrector, u_pred, data, opts["tolerance"])
+            if u is None and not np.isfinite(norm) and guarded is not corrector:
+                u, more, norm = solve_on_hyperplane(guarded, u_pred, data, opts["tolerance"])
+                iterations += more
             if u is None:
                 if not np.isfinite(norm):  # caught at once: a NaN is never a trial to retry
                     termination = "non-finite residual"
@@ -347,8 +359,9 @@ class ChordSearch:
     def __init__(self, problem, control: str, a: PathPoint, b: PathPoint, base: np.ndarray, direction: np.ndarray,
                  weights: np.ndarray, tolerance: float = 1e-10):
         # its guesses lie on a chord (across a fold, far from the curve): more iterations
-        # than a path step, which halves its step instead
-        self.corrector = build_corrector(problem, control, {"max_iter": SEARCH_MAX_ITER})
+        # than a path step, which halves its step instead, and the line search (without
+        # it the limit of the delta = 1 tube, a slack corner, was not located)
+        self.corrector = build_corrector(problem, control, {"max_iter": SEARCH_MAX_ITER, "line_search": True})
         self.a, self.base, self.direction, self.weights, self.tolerance = a, base, direction, weights, tolerance
         chord = b.u - a.u
         self.length = weighted_norm(chord, weights)
