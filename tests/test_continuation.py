@@ -142,3 +142,25 @@ def test_delta_one_path_starts_from_the_undeformed_state():
     assert branch.termination == "reached target"
     assert np.allclose(branch.r[0], 1.0) and np.allclose(branch.z[0], membrane.problem.grid)
     assert branch.pressure[-1] == pytest.approx(0.5) and branch.volume_ratio[-1] > 1
+
+
+def test_a_diverging_full_newton_iteration_is_stopped_at_once():
+    """Newton on atan(y) = 1 diverges from y = 5: the step-length test stops it.
+
+    Without the test it would run its six steps to |y| ~ 1e20 (at N = 6400 such a run
+    took 3.7 s in the LU); here it stops after the first step that grows, reports a
+    finite residual (a failed step, to be halved) and converges from a near guess.
+    """
+    from wrinkle_casadi.solvers.continuation import build_corrector, newton_steps, solve_on_hyperplane
+
+    y, p = ca.MX.sym("y", 1), ca.MX.sym("p", 1)
+    corrector = build_corrector(ResidualSystem(ca.Function("atan", [y, p], [ca.atan(y) - p])), "x")
+    assert corrector.max_iter == 6  # the path corrector takes one CasADi Newton step a call
+    # the hyperplane load = 1 (normal along the load), so y must solve atan(y) = 1
+    data = corrector.data(np.zeros(1), np.ones(1), np.array([0.0, 0.0]), np.array([0.0, 1.0]), np.ones(2), 1.0)
+    u, iterations = newton_steps(corrector, np.array([5.0, 1.0]), data)
+    assert iterations == -2 and abs(u[0]) > 3.0  # stopped on the first growing step
+    u, iterations, norm = solve_on_hyperplane(corrector, np.array([5.0, 1.0]), data, 1e-10)
+    assert u is None and np.isfinite(norm) and norm > 0.1
+    u, iterations, norm = solve_on_hyperplane(corrector, np.array([1.2, 1.0]), data, 1e-10)
+    assert u is not None and abs(u[0] - np.tan(1.0)) < 1e-10 and 2 <= iterations <= 6

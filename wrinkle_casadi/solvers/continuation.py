@@ -100,6 +100,7 @@ class Corrector:
     parameter_size: int
     radius_indices: np.ndarray | None = None  # unknowns that must stay positive
     tolerance: float = 0.0  # where the rootfinder stops: no answer is accepted below it
+    max_iter: int = 0  # Newton steps of a stepwise corrector (0: the rootfinder iterates alone)
 
     def __post_init__(self) -> None:  # the loop's calls, without NumPy <-> DM conversions
         self.solve_call = BufferedCall(self.solver)
@@ -158,10 +159,14 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
 
         loaded = compile_functions([g_fun, j_fun])
         g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
+    # without the line search the rootfinder takes one Newton step a call, so that the loop
+    # can stop an iteration that diverges (see newton_steps); with it, it iterates alone
+    stepwise = not opts["line_search"]
     solver = newton_rootfinder(f"corrector_{tag}", g_fun, j_fun, tolerance=opts["tolerance"],
-                               max_iter=opts["max_iter"], linear_solver=opts["linear_solver"],
+                               max_iter=1 if stepwise else opts["max_iter"], linear_solver=opts["linear_solver"],
                                line_search=opts["line_search"])
-    corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None), opts["tolerance"])
+    corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None), opts["tolerance"],
+                          opts["max_iter"] if stepwise else 0)
     problem.cache[key] = corrector
     return corrector
 
@@ -237,11 +242,19 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
     tolerance = max(tolerance, corrector.tolerance)
     solve = corrector.solve_call
     try:
-        u = solve(guess, data)[0].copy()
+        if corrector.max_iter:
+            u, iterations = newton_steps(corrector, guess, data)
+            if iterations < 0:  # diverged: a failed step, to be halved (its residual is finite)
+                g = corrector.residual_call(u, data)[0]
+                return None, -iterations, float(np.max(np.abs(g))) if np.all(np.isfinite(g)) else math.inf
+        else:
+            u = solve(guess, data)[0].copy()
+            iterations = int(solve.stats().get("iter_count", 0))
     except RuntimeError:
         return None, 0, float("nan")
-    iterations = int(solve.stats().get("iter_count", 0))
-    if solve.return_code != 0:
+    if u is None or solve.return_code != 0:
+        return None, iterations, float("nan")
+    if not np.all(np.isfinite(u)):
         return None, iterations, float("nan")
     g = corrector.residual_call(u, data)[0]
     if not (np.all(np.isfinite(g)) and np.all(np.isfinite(u))):
@@ -250,6 +263,41 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
     if norm <= tolerance and corrector.radius_indices is not None and not np.all(u[corrector.radius_indices] > 0):
         return None, iterations, norm  # crossed the axis: not a membrane, cut the step
     return (u if norm <= tolerance else None), iterations, norm
+
+
+CONTRACTION = 1.0  # a Newton step longer than this times the one before ends the iteration
+
+
+def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> tuple[np.ndarray | None, int]:
+    """Newton on the hyperplane, one step of the CasADi rootfinder a call.
+
+    Returns ``(u, iterations)``, with ``iterations`` the Jacobian evaluations as the
+    rootfinder counts them (the steps, and the final test of the residual); ``(None,
+    iterations)`` for a non-finite iterate; and ``(u, -iterations)``, the last iterate
+    before it, if the iteration diverges: a step longer than ``CONTRACTION`` times the
+    step before it (the monotonicity test of Deuflhard's Newton methods, on the step
+    lengths).  Stopping there matters: a diverging plain
+    Newton at ``N = 6400`` reached residuals of ``1e19`` by its sixth step, where the
+    LU's pivoting filled in and one call took 3.7 s.  It returns the last iterate after
+    ``max_iter`` steps; the caller judges it by its residual.
+    """
+    solve = corrector.solve_call
+    u = np.array(guess, dtype=float)
+    previous = math.inf
+    for step in range(corrector.max_iter + 1):
+        new = solve(u, data)[0]
+        if solve.stats().get("success", False):  # converged at u: no step was taken
+            return new.copy(), step + 1
+        if step == corrector.max_iter:
+            return u, step + 1
+        if not np.all(np.isfinite(new)):
+            return None, step + 1
+        length = float(np.max(np.abs(new - u)))
+        if length > CONTRACTION * previous:
+            return u, -(step + 1)  # diverging: the last iterate, and a negative count
+        previous = length
+        u = new.copy()
+    return u, corrector.max_iter + 1
 
 
 def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray, base: np.ndarray, direction: np.ndarray,
