@@ -233,3 +233,21 @@ def test_fine_mesh_limit_is_located_and_converges():
         limits[n] = limit
     assert abs(limits[1600]["fluid_level"] - limits[400]["fluid_level"]) < 5e-4  # second order: 3.1e-4 measured
     assert abs(limits[1600]["volume_ratio"] - limits[400]["volume_ratio"]) < 5e-3
+
+
+def test_path_figure_legend_names_only_what_the_path_has(pressure_path):
+    from wrinkle_casadi.plotting import path_figure
+
+    def labels(branch) -> list[str]:
+        figure = path_figure(branch)
+        found = figure.axes[0].get_legend_handles_labels()[1]
+        import matplotlib.pyplot as plt
+
+        plt.close(figure)
+        return found
+
+    both = labels(pressure_path)  # past the pressure maximum: stable, then unstable
+    assert {"axisymmetrically stable", "unstable", "limit point"} <= set(both)
+    stable_only = follow(w.Membrane(w.Case(nodes=21, aspect=4, delta=1.2)), "pressure", to=0.5)
+    assert np.all(stable_only.negative_eigenvalues == 0)
+    assert labels(stable_only) == ["axisymmetrically stable"]

@@ -89,6 +89,14 @@ def plot_profile(result: Result, path: str, title: str | None = None) -> str:
 
 def plot_path(branch, path: str, title: str | None = None) -> str:
     """Equilibrium path (limit and bifurcation points marked) and the wrinkled extent along it."""
+    fig = path_figure(branch, title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def path_figure(branch, title: str | None = None):
+    """The Matplotlib figure of :func:`plot_path` (left: the path; right: the wrinkled bands)."""
     a = branch.arrays
     parametric = branch.control in PARAMETER_LABELS
     fluid = branch.control.startswith("fluid") or (parametric and branch.fixed_load.get("kind") == "fluid-level")
@@ -109,8 +117,10 @@ def plot_path(branch, path: str, title: str | None = None) -> str:
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.8))
     stable = a["negative_eigenvalues"] == 0
     ax.plot(volume, load_y, "-", color="0.6", lw=1, zorder=1)
-    ax.plot(volume[stable], load_y[stable], "o", ms=3, color="tab:blue", label="axisymmetrically stable")
-    ax.plot(volume[~stable], load_y[~stable], "o", ms=3, mfc="none", color="tab:red", label="unstable")
+    if np.any(stable):  # a legend entry only for what the path has
+        ax.plot(volume[stable], load_y[stable], "o", ms=3, color="tab:blue", label="axisymmetrically stable")
+    if np.any(~stable):
+        ax.plot(volume[~stable], load_y[~stable], "o", ms=3, mfc="none", color="tab:red", label="unstable")
     for k, limit in enumerate(branch.limit_points):
         ax.plot(*xy(limit), "k^", ms=9, label="limit point" if k == 0 else None)
     for k, bif in enumerate(branch.bifurcation_points):
@@ -153,6 +163,4 @@ def plot_path(branch, path: str, title: str | None = None) -> str:
     fig.suptitle(title or f"L = {case['aspect']:g}, {shape}, {stretch}, end {case['end']}; "
                  f"{len(branch) - 1} steps, {branch.termination}", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return fig
