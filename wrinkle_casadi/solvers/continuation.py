@@ -271,33 +271,35 @@ CONTRACTION = 1.0  # a Newton step longer than this times the one before ends th
 def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> tuple[np.ndarray | None, int]:
     """Newton on the hyperplane, one step of the CasADi rootfinder a call.
 
-    Returns ``(u, iterations)``, with ``iterations`` the Jacobian evaluations as the
-    rootfinder counts them (the steps, and the final test of the residual); ``(None,
-    iterations)`` for a non-finite iterate; and ``(u, -iterations)``, the last iterate
-    before it, if the iteration diverges: a step longer than ``CONTRACTION`` times the
-    step before it (the monotonicity test of Deuflhard's Newton methods, on the step
-    lengths).  Stopping there matters: a diverging plain
-    Newton at ``N = 6400`` reached residuals of ``1e19`` by its sixth step, where the
-    LU's pivoting filled in and one call took 3.7 s.  It returns the last iterate after
-    ``max_iter`` steps; the caller judges it by its residual.
+    Each call evaluates the bordered Jacobian and residual at ``u`` and, unless the
+    residual is within the tolerance, takes one Newton step.  Returns:
+
+    * ``(u, iterations)``: converged at ``u``, or the last iterate after ``max_iter``
+      steps (the caller judges it by its residual); ``iterations`` counts the calls,
+      as the rootfinder counts its iterations (the steps and the final residual test);
+    * ``(None, iterations)``: a non-finite iterate;
+    * ``(u, -iterations)``: diverging, ``u`` the iterate before the step that grew.  A
+      step longer than ``CONTRACTION`` times the one before ends the iteration (the
+      monotonicity test of Deuflhard's Newton methods, on the step lengths).  Without
+      it a diverging Newton at ``N = 6400`` reached residuals of ``1e19`` by its sixth
+      step, where the LU's pivoting filled in and one call took 3.7 s.
     """
     solve = corrector.solve_call
     u = np.array(guess, dtype=float)
     previous = math.inf
-    for step in range(corrector.max_iter + 1):
+    for step in range(corrector.max_iter):
         new = solve(u, data)[0]
         if solve.stats().get("success", False):  # converged at u: no step was taken
             return new.copy(), step + 1
-        if step == corrector.max_iter:
-            return u, step + 1
         if not np.all(np.isfinite(new)):
             return None, step + 1
         length = float(np.max(np.abs(new - u)))
         if length > CONTRACTION * previous:
-            return u, -(step + 1)  # diverging: the last iterate, and a negative count
+            return u, -(step + 1)
         previous = length
         u = new.copy()
-    return u, corrector.max_iter + 1
+    new = solve(u, data)[0]  # the residual test after the last step
+    return (new.copy() if solve.stats().get("success", False) else u), corrector.max_iter + 1
 
 
 def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray, base: np.ndarray, direction: np.ndarray,
