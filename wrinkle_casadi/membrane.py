@@ -38,6 +38,9 @@ log = logging.getLogger(__name__)
 CONTROL_OF_LOAD = {"pressure": "pressure", "volume-ratio": "volume",
                    "fluid-level": "fluid-level", "fluid-volume-ratio": "fluid-volume"}
 SOLVERS = ("newton", "ipopt")
+# Ipopt under fluid-volume control starts from the level guess capped at these fractions
+# of the top position, in turn, until one start converges (Membrane.equilibrium)
+LEVEL_GUESS_CAPS = (1.0, 0.9, 0.5)
 
 
 def versions() -> dict[str, str]:
@@ -166,10 +169,12 @@ class Membrane:
             return np.concatenate([x, [0.0]])
         return x.copy()
 
-    def _level_guess(self, fluid_volume: float, y: np.ndarray) -> np.ndarray:
+    def _level_guess(self, fluid_volume: float, y: np.ndarray, highest: float = 1.0) -> np.ndarray:
+        """``y`` with the level of ``fluid_volume`` in a cylinder of the bottom radius, at most
+        ``highest`` times the top position."""
         guess = y.copy()
         level = fluid_volume / (np.pi * self.prestretch.bottom_radius**2)
-        guess[-1] = min(level, self.prestretch.top_position)
+        guess[-1] = min(level, highest * self.prestretch.top_position)
         return guess
 
     # ------------------------------------------------------------------ solving
@@ -211,13 +216,23 @@ class Membrane:
                         if control == "pressure" and load.value > 0 else "")
                 raise ConvergenceError(f"no equilibrium at {load.kind} = {load.value:g}{hint}: {exc}") from exc
             return control, y, target, stats.to_dict()
-        if control == "fluid-volume":
-            start = self._level_guess(load.value * self.prestretch_volume, start)
-        try:
-            y, solver_stats = ipopt_solve(self.problem, control, start, target, options)
-        except ConvergenceError as exc:
-            raise ConvergenceError(f"no minimum at {load.kind} = {load.value:g}: {exc}") from exc
-        return control, y, target, solver_stats
+        # fluid volume: the first level guess, then two lower ones.  A guess at the top is
+        # where the fluid volume stops depending on the level (its gradient in the level
+        # vanishes and Ipopt's restoration reported an infeasible problem at Vf/Vpre = 1);
+        # beyond Vf/Vpre ~ 1.5 which start converges varies erratically with the guess
+        caps = LEVEL_GUESS_CAPS if control == "fluid-volume" else (None,)
+        error = None
+        for attempt, cap in enumerate(caps, 1):
+            first = self._level_guess(load.value * self.prestretch_volume, start, cap) if cap else start
+            try:
+                y, solver_stats = ipopt_solve(self.problem, control, first, target, options)
+            except ConvergenceError as exc:
+                error = exc
+                continue
+            solver_stats["starts"] = attempt
+            return control, y, target, solver_stats
+        tried = f" (from {len(caps)} starting levels)" if len(caps) > 1 else ""
+        raise ConvergenceError(f"no minimum at {load.kind} = {load.value:g}{tried}: {error}") from error
 
     # ------------------------------------------------------------------ results
     def effective_parameters(self, control: str, y: np.ndarray, parameters: np.ndarray) -> np.ndarray:
