@@ -160,7 +160,27 @@ def test_a_diverging_full_newton_iteration_is_stopped_at_once():
     data = corrector.data(np.zeros(1), np.ones(1), np.array([0.0, 0.0]), np.array([0.0, 1.0]), np.ones(2), 1.0)
     u, iterations = newton_steps(corrector, np.array([5.0, 1.0]), data)
     assert iterations == -2 and abs(u[0]) > 3.0  # stopped on the first growing step
-    u, iterations, norm = solve_on_hyperplane(corrector, np.array([5.0, 1.0]), data, 1e-10)
+    u, iterations, norm = solve_on_hyperplane(corrector, np.array([5.0, 1.0]), data)
     assert u is None and np.isfinite(norm) and norm > 0.1
-    u, iterations, norm = solve_on_hyperplane(corrector, np.array([1.2, 1.0]), data, 1e-10)
+    u, iterations, norm = solve_on_hyperplane(corrector, np.array([1.2, 1.0]), data)
     assert u is not None and abs(u[0] - np.tan(1.0)) < 1e-10 and 2 <= iterations <= 6
+
+
+def test_a_newton_step_into_nan_is_halved_back(monkeypatch):
+    """log(y) = 1 from y = 12: the first full step lands at y = -5.8, where log is NaN.
+
+    CasADi's rootfinder reports success there (its norm skips NaN entries); the corrector
+    halves the step back to y = 3.1 and converges to e.  Without the halving the step
+    is lost as a non-finite residual.
+    """
+    from wrinkle_casadi.solvers import continuation
+    from wrinkle_casadi.solvers.continuation import build_corrector, solve_on_hyperplane
+
+    y, p = ca.MX.sym("y", 1), ca.MX.sym("p", 1)
+    corrector = build_corrector(ResidualSystem(ca.Function("log", [y, p], [ca.log(y) - p])), "x")
+    data = corrector.data(np.zeros(1), np.ones(1), np.array([0.0, 0.0]), np.array([0.0, 1.0]), np.ones(2), 1.0)
+    u, iterations, norm = solve_on_hyperplane(corrector, np.array([12.0, 1.0]), data)
+    assert u is not None and abs(u[0] - np.e) < 1e-10 and norm <= 1e-10
+    monkeypatch.setattr(continuation, "NAN_HALVINGS", 0)
+    u, _, norm = solve_on_hyperplane(corrector, np.array([12.0, 1.0]), data)
+    assert u is None and np.isnan(norm)

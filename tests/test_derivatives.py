@@ -296,3 +296,23 @@ def test_hand_written_numpy_residual_equals_the_symbolic_one(radius, seed):
                         top_radius=problem.parameter(params, "top_radius"),
                         top_position=problem.parameter(params, "top_position"))
     np.testing.assert_allclose(hand, ours, rtol=0, atol=1e-12 * np.max(np.abs(ours)))
+
+
+@pytest.mark.parametrize("layout", ["inflation", "prestretch"])
+@pytest.mark.parametrize("control", ["pressure", "volume", "fluid-level", "fluid-volume"])
+def test_tangent_system_is_the_jacobian_residual_and_load_derivative(layout, control):
+    """One function for the bordered system's pieces, on both layouts and all controls."""
+    from wrinkle_casadi.discretisation.problem import Layout
+
+    case = wrinkle_casadi.Case(nodes=11, aspect=4, delta=1.3, fluid_density=0.2)
+    problem = Problem(case, Layout(layout, False))
+    y = 1.0 + 0.05 * np.random.default_rng(3).standard_normal(problem.jacobian_function(control).size1_in(0))
+    params = problem.parameters(pressure=0.4, level=2.0, volume=20.0, fluid_volume=5.0)
+    direction = np.zeros(problem.parameter_size)
+    direction[problem.parameter_layout["pressure"]] = 1.0
+    direction[problem.parameter_layout["level"]] = 0.5
+    j, r, d = problem.tangent_system_function(control)(y, params, direction)
+    j_ref, r_ref = problem.jacobian_function(control)(y, params)
+    d_ref = problem.load_derivative_function(control)(y, params, direction)
+    assert float(ca.norm_inf(j - j_ref)) == 0 and float(ca.norm_inf(r - r_ref)) == 0
+    assert float(ca.norm_inf(d - d_ref)) <= 1e-14 * (1 + float(ca.norm_inf(d_ref)))

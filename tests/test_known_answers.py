@@ -186,8 +186,9 @@ def _cases():
                                  w.Load("pressure", 0.4)),
         "fluid-level-M0.5": (w.Case(nodes=41, **fluid), w.Load("fluid-level", 6.0)),
         "fluid-volume-M0.5": (w.Case(nodes=41, **fluid), w.Load("fluid-volume-ratio", 0.8)),
-        # as much fluid as the pre-stretched tube holds: Ipopt's first level guess must stay
-        # below the top, where the fluid volume stops depending on the level
+        # as much fluid as the pre-stretched tube holds: Ipopt's first level guess is the
+        # top, where the fluid volume stops depending on the level, and the second start
+        # (0.9 of the top) converges
         "fluid-volume-full-M0.5": (w.Case(nodes=81, **fluid), w.Load("fluid-volume-ratio", 1.0)),
     }
 

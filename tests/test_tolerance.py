@@ -75,3 +75,28 @@ def test_a_tolerance_the_user_gives_is_kept_exactly(stiff):
     with pytest.raises(w.ConvergenceError, match="tolerance 1.0e-10"):
         stiff.solve(w.Load("fluid-level", 4.0), options={"tolerance": 1e-10})
     assert stiff.solve(w.Load("fluid-level", 4.0), options={"tolerance": 1e-8}).residual_norm <= 1e-8
+
+
+def test_parameter_continuation_gets_the_raised_tolerance(stiff):
+    """Its ResidualSystem carries the membrane's floor (it ended at once before)."""
+    from wrinkle_casadi.parametric import follow_parameter
+
+    branch = follow_parameter(stiff, "M", w.Load("fluid-level", 4.0), to=0.6, max_steps=3)
+    assert len(branch.loads) == 4 and branch.termination == "max steps"
+
+
+def test_chord_searches_keep_the_path_tolerance():
+    from wrinkle_casadi.path import load_direction
+    from wrinkle_casadi.solvers.continuation import ChordSearch, PathPoint, arclength_weights
+
+    membrane = w.Membrane(w.Case(nodes=21, aspect=4, delta=1.2))
+    base, direction = load_direction(membrane, "pressure")
+    y = membrane.start("pressure")
+    a, b = PathPoint(np.append(y, 0.0), 0.0, 0, 0.1, 0.0), PathPoint(np.append(y, 0.1), 0.1, 0, 0.1, 0.0)
+    weights = arclength_weights(y.size)
+    given = ChordSearch(membrane.problem, "pressure", a, b, base, direction, weights, 1e-12)
+    default = ChordSearch(membrane.problem, "pressure", a, b, base, direction, weights)
+    assert given.corrector.tolerance == 1e-12 and default.corrector.tolerance == 1e-10
+    u, _ = given.point(0.05)
+    residual = np.asarray(membrane.problem.residual_function("pressure")(u[:-1], base + u[-1] * direction))
+    assert np.max(np.abs(residual)) <= 1e-12

@@ -220,10 +220,13 @@ class Membrane:
         # where the fluid volume stops depending on the level (its gradient in the level
         # vanishes and Ipopt's restoration reported an infeasible problem at Vf/Vpre = 1);
         # beyond Vf/Vpre ~ 1.5 which start converges varies erratically with the guess
-        caps = LEVEL_GUESS_CAPS if control == "fluid-volume" else (None,)
+        if control == "fluid-volume":  # distinct starts only (a low guess is below every cap)
+            starts = [self._level_guess(load.value * self.prestretch_volume, start, cap) for cap in LEVEL_GUESS_CAPS]
+            starts = [g for k, g in enumerate(starts) if all(g[-1] != h[-1] for h in starts[:k])]
+        else:
+            starts = [start]
         error = None
-        for attempt, cap in enumerate(caps, 1):
-            first = self._level_guess(load.value * self.prestretch_volume, start, cap) if cap else start
+        for attempt, first in enumerate(starts, 1):
             try:
                 y, solver_stats = ipopt_solve(self.problem, control, first, target, options)
             except ConvergenceError as exc:
@@ -231,7 +234,7 @@ class Membrane:
                 continue
             solver_stats["starts"] = attempt
             return control, y, target, solver_stats
-        tried = f" (from {len(caps)} starting levels)" if len(caps) > 1 else ""
+        tried = f" (from {len(starts)} starting levels)" if len(starts) > 1 else ""
         raise ConvergenceError(f"no minimum at {load.kind} = {load.value:g}{tried}: {error}") from error
 
     # ------------------------------------------------------------------ results

@@ -105,7 +105,8 @@ class ParametricSystem:
         full = ca.vertcat(*entries)
         # the symbolic residual (differentiable), also when the membrane solves with compiled kernels
         residual = problem.symbolic_functions(self.control)[0](y, full)
-        self.system = ResidualSystem(ca.Function("parametric_residual", [unknowns, q], [ca.vertcat(residual, equations)]))
+        self.system = ResidualSystem(ca.Function("parametric_residual", [unknowns, q], [ca.vertcat(residual, equations)]),
+                                     residual_floor=problem.residual_floor)
         self.full_parameters = ca.Function("full_parameters", [unknowns, q], [full, prestretch_volume])
 
     def start(self) -> tuple[np.ndarray, np.ndarray]:

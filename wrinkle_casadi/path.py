@@ -184,7 +184,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     start_load = history[-1].load
     if to is not None and to <= start_load:
         raise InputError(f"--to must be above the path's start {start_load:g} for control {control}, got {to:g}")
-    tolerance = (options or {}).get("tolerance", 1e-10)
+    tolerance = (options or {}).get("tolerance")  # None: the default, raised above the rounding floor
     collected = [point_quantities(membrane, control, p.u, base, direction) for p in history]
     accepted: list[PathPoint] = list(history)
 

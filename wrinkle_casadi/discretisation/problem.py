@@ -401,7 +401,7 @@ class Problem:
                 self.symbolic_functions(control)
             else:
                 jacobian, derivative = self.jacobian_function(control), self.load_derivative_function(control)
-                y = ca.MX.sym("y", self.size)
+                y = ca.MX.sym("y", jacobian.size1_in(0))  # the volume controls have one more unknown
                 params, direction = ca.MX.sym("parameters", self.parameter_size), ca.MX.sym("direction", self.parameter_size)
                 j, r = jacobian(y, params)
                 self.cache[key] = ca.Function(f"tangent_system_{control.replace('-', '_')}", [y, params, direction],

@@ -11,13 +11,13 @@ The path is ``u(s) = (y(s), load(s))``.  Each step
        [ R(y, P(load))                 ]        [ J_y      R_load ]
        [ t . W (u - u_last) - ds       ]  with  [ (W t)^T         ]  as its exact Jacobian,
 
-   built once and called once per step (all step data are parameters), with full
-   Newton steps (at most 6); if they leave the domain (a NaN), the step is corrected
-   again with CasADi's backtracking line search;
+   built once; a path step calls it one full Newton step at a time (at most 6), stops a
+   diverging iteration, and halves a step back from where the residual is not finite
+   (:func:`newton_steps`);
 3. checks the residual itself, adapts ``ds`` to the corrector's effort (target 4
    iterations; factor between 0.5 and 2) and halves it on failure down to ``ds_min``;
-   a NaN or infinity in the residual or Jacobian that the line search cannot avoid
-   either ends the path at once (``non-finite residual``), keeping every converged point.
+   a NaN or infinity in the residual or Jacobian that the halving cannot avoid ends the
+   path at once (``non-finite residual``), keeping every converged point.
 
 The weights ``W`` are ``1/n`` on the ``n`` unknowns and ``1/load_scale^2`` on the load,
 so the arclength does not grow with the mesh or with the units of the load.  ``P(load) = base + load * direction`` is affine; everything
@@ -41,7 +41,8 @@ from .newton import accepted_residual, newton_rootfinder, solve_tolerance
 # max_iter 6: a corrector needing more is on a step too long, and halving the step is
 # cheaper than more iterations (AUTO's default is 5).  No line search: from the
 # predictor full Newton steps converge, and where they do not, backtracking only spends
-# residual evaluations (up to eight an iteration at N = 1600) before the step is halved
+# residual evaluations (up to eight an iteration at N = 1600) before the step is halved;
+# CasADi's line search also cannot see NaN (its norm skips them), see newton_steps
 CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 6, "linear_solver": "csparse", "target_iterations": 4,
                          "line_search": False}
 SEARCH_MAX_ITER = 20  # corrector iterations of a point on a chord (limit, bifurcation and event searches)
@@ -61,7 +62,7 @@ class ResidualSystem:
     (1, 1)
     """
 
-    def __init__(self, residual: ca.Function, jacobian: ca.Function | None = None):
+    def __init__(self, residual: ca.Function, jacobian: ca.Function | None = None, residual_floor: float = 0.0):
         if residual.n_in() != 2 or residual.n_out() != 1:
             raise ValueError("residual must be a Function (y, parameters) -> residual")
         self.size = residual.size1_in(0)
@@ -78,6 +79,8 @@ class ResidualSystem:
         self._load_derivative = ca.Function("load_derivative", [y, params, direction],
                                             [ca.jtimes(residual(y, params), params, direction)])
         self.cache: dict = {}
+        # rounding floor of the residual (see Problem.residual_floor): raises the default tolerance
+        self.residual_floor = float(residual_floor)
 
     def residual_function(self, control: str | None = None) -> ca.Function:
         return self._residual
@@ -232,14 +235,14 @@ class Trace:
     message: str = ""
 
 
-def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarray,
-                        tolerance: float) -> tuple[np.ndarray | None, int, float]:
+def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarray
+                        ) -> tuple[np.ndarray | None, int, float]:
     """One corrector solve; ``(u, iterations, residual norm)`` or ``(None, ...)`` on failure.
 
-    The residual must be at most ``tolerance``, or the corrector's own stopping tolerance
-    if that is larger (raised above the rounding floor of a fine mesh).
+    The residual must be at most the corrector's tolerance (the one its rootfinder stops
+    at: the user's, or the default raised above the rounding floor of a fine mesh).
     """
-    tolerance = max(tolerance, corrector.tolerance)
+    tolerance = corrector.tolerance
     solve = corrector.solve_call
     try:
         if corrector.max_iter:
@@ -266,6 +269,7 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
 
 
 CONTRACTION = 1.0  # a Newton step longer than this times the one before ends the iteration
+NAN_HALVINGS = 8  # halvings of a Newton step back from where the residual is not finite
 
 
 def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> tuple[np.ndarray | None, int]:
@@ -275,31 +279,49 @@ def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> t
     residual is within the tolerance, takes one Newton step.  Returns:
 
     * ``(u, iterations)``: converged at ``u``, or the last iterate after ``max_iter``
-      steps (the caller judges it by its residual); ``iterations`` counts the calls,
-      as the rootfinder counts its iterations (the steps and the final residual test);
-    * ``(None, iterations)``: a non-finite iterate;
+      steps (the caller judges it by its residual); ``iterations`` counts the Jacobian
+      evaluations, as the rootfinder counts its iterations;
+    * ``(None, iterations)``: no finite residual could be kept;
     * ``(u, -iterations)``: diverging, ``u`` the iterate before the step that grew.  A
       step longer than ``CONTRACTION`` times the one before ends the iteration (the
       monotonicity test of Deuflhard's Newton methods, on the step lengths).  Without
       it a diverging Newton at ``N = 6400`` reached residuals of ``1e19`` by its sixth
       step, where the LU's pivoting filled in and one call took 3.7 s.
+
+    A step that lands where the residual is not finite (a stretch through zero) is
+    halved back towards the iterate it came from, up to ``NAN_HALVINGS`` times.  This is
+    done here because CasADi's own convergence test and line search take the infinity
+    norm without NaN entries: at a point where the residual is NaN the rootfinder
+    reports success.
     """
-    solve = corrector.solve_call
+    solve, residual = corrector.solve_call, corrector.residual_call
     u = np.array(guess, dtype=float)
+    before: np.ndarray | None = None  # the iterate u came from
     previous = math.inf
     for step in range(corrector.max_iter):
         new = solve(u, data)[0]
-        if solve.stats().get("success", False):  # converged at u: no step was taken
-            return new.copy(), step + 1
-        if not np.all(np.isfinite(new)):
+        converged = bool(solve.stats().get("success", False))
+        # a finite step means a finite residual and Jacobian at u (a NaN would reach the
+        # step through the solve), so only a success or a non-finite step needs a look
+        if not converged and np.all(np.isfinite(new)):
+            length = float(np.max(np.abs(new - u)))
+            if length > CONTRACTION * previous:
+                return u, -(step + 1)
+            previous, before, u = length, u, new.copy()
+            continue
+        if np.all(np.isfinite(residual(u, data)[0])):
+            # converged (no step was taken), or a singular Jacobian at a finite residual
+            return (new.copy() if converged else None), step + 1
+        if before is None:  # the guess itself has a non-finite residual
             return None, step + 1
-        length = float(np.max(np.abs(new - u)))
-        if length > CONTRACTION * previous:
-            return u, -(step + 1)
-        previous = length
-        u = new.copy()
-    new = solve(u, data)[0]  # the residual test after the last step
-    return (new.copy() if solve.stats().get("success", False) else u), corrector.max_iter + 1
+        for _ in range(NAN_HALVINGS):
+            u = before + 0.5 * (u - before)
+            if np.all(np.isfinite(residual(u, data)[0])):
+                break
+        else:
+            return None, step + 1
+        previous = float(np.max(np.abs(u - before)))
+    return u, corrector.max_iter + 1
 
 
 def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray, base: np.ndarray, direction: np.ndarray,
@@ -333,9 +355,6 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
     if hasattr(problem, "check_direction"):
         problem.check_direction(direction)
     corrector = build_corrector(problem, control, options)  # the user's options: a given tolerance is kept
-    # full Newton steps first; where they leave the domain (NaN), the same step again with
-    # CasADi's backtracking line search, which keeps the iterates where the residual is finite
-    guarded = build_corrector(problem, control, {**(options or {}), "line_search": True})
     n = corrector.size
     weights = arclength_weights(n, load_scale)
     u0 = np.concatenate([np.asarray(start, dtype=float), [start_load]])
@@ -360,10 +379,7 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
                     t = first_tangent(problem, control, last.u, base, direction, weights, sign)
                     u_pred = last.u + ds * t
             data = corrector.data(base, direction, last.u, t, weights, ds)
-            u, iterations, norm = solve_on_hyperplane(corrector, u_pred, data, opts["tolerance"])
-            if u is None and not np.isfinite(norm) and guarded is not corrector:
-                u, more, norm = solve_on_hyperplane(guarded, u_pred, data, opts["tolerance"])
-                iterations += more
+            u, iterations, norm = solve_on_hyperplane(corrector, u_pred, data)
             if u is None:
                 if not np.isfinite(norm):  # caught at once: a NaN is never a trial to retry
                     termination = "non-finite residual"
@@ -407,12 +423,15 @@ class ChordSearch:
     """Points on the hyperplane through ``a`` normal to the chord ``a -> b`` (for locating)."""
 
     def __init__(self, problem, control: str, a: PathPoint, b: PathPoint, base: np.ndarray, direction: np.ndarray,
-                 weights: np.ndarray, tolerance: float = 1e-10):
+                 weights: np.ndarray, tolerance: float | None = None):
         # its guesses lie on a chord (across a fold, far from the curve): more iterations
         # than a path step, which halves its step instead, and the line search (without
         # it the limit of the delta = 1 tube, a slack corner, was not located)
-        self.corrector = build_corrector(problem, control, {"max_iter": SEARCH_MAX_ITER, "line_search": True})
-        self.a, self.base, self.direction, self.weights, self.tolerance = a, base, direction, weights, tolerance
+        options = {"max_iter": SEARCH_MAX_ITER, "line_search": True}
+        if tolerance is not None:  # the path's own tolerance, kept as given
+            options["tolerance"] = tolerance
+        self.corrector = build_corrector(problem, control, options)
+        self.a, self.base, self.direction, self.weights = a, base, direction, weights
         chord = b.u - a.u
         self.length = weighted_norm(chord, weights)
         self.t = chord / self.length
@@ -421,9 +440,9 @@ class ChordSearch:
     def point(self, sigma: float) -> tuple[np.ndarray | None, np.ndarray]:
         data = self.corrector.data(self.base, self.direction, self.a.u, self.t, self.weights, sigma)
         guess = self.last + (sigma - weighted_norm(self.last - self.a.u, self.weights)) * self.t
-        u, _, _ = solve_on_hyperplane(self.corrector, guess, data, self.tolerance)
+        u, _, _ = solve_on_hyperplane(self.corrector, guess, data)
         if u is None:  # second try from the straight chord
-            u, _, _ = solve_on_hyperplane(self.corrector, self.a.u + sigma * self.t, data, self.tolerance)
+            u, _, _ = solve_on_hyperplane(self.corrector, self.a.u + sigma * self.t, data)
         if u is not None:
             self.last = u
         return u, data

@@ -55,9 +55,13 @@ def negative_eigenvalues(matrix: ca.DM) -> int:
         x = solver.solve(matrix, rhs)
     except RuntimeError:
         return _fallback(matrix)
-    scale = float(ca.norm_inf(matrix)) * float(ca.norm_inf(x)) + float(ca.norm_inf(rhs))
-    error = float(ca.norm_inf(ca.mtimes(matrix, x) - rhs))
-    if not (np.isfinite(error) and np.isfinite(scale)) or error > BACKWARD_ERROR * scale:
+    # in NumPy: CasADi's norm_inf skips NaN entries
+    solution, residual = np.array(x).ravel(), np.array(ca.mtimes(matrix, x) - rhs).ravel()
+    if not (np.all(np.isfinite(solution)) and np.all(np.isfinite(residual))):
+        return _fallback(matrix)
+    # the matrix's entries are finite (checked above), so its norm is
+    scale = float(ca.norm_inf(matrix)) * float(np.max(np.abs(solution))) + float(np.max(np.abs(np.array(rhs))))
+    if float(np.max(np.abs(residual))) > BACKWARD_ERROR * scale:
         return _fallback(matrix)
     return int(solver.neig(matrix))
 
