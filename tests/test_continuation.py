@@ -184,3 +184,21 @@ def test_a_newton_step_into_nan_is_halved_back(monkeypatch):
     monkeypatch.setattr(continuation, "NAN_HALVINGS", 0)
     u, _, norm = solve_on_hyperplane(corrector, np.array([12.0, 1.0]), data)
     assert u is None and np.isnan(norm)
+
+
+def test_a_singular_bordered_jacobian_is_a_failed_step_not_a_nan():
+    """y^3 = load on the hyperplane load = 0.5: at y = 0 the bordered Jacobian is singular.
+
+    Started at y = 0 with the load on the hyperplane at 0.5, Newton must solve with a
+    singular matrix (CSparse refuses it): a failed step with a finite residual, which the
+    path halves, not a 'non-finite residual' that ends it.
+    """
+    from wrinkle_casadi.solvers.continuation import build_corrector, newton_steps, solve_on_hyperplane
+
+    y, p = ca.MX.sym("y", 1), ca.MX.sym("p", 1)
+    corrector = build_corrector(ResidualSystem(ca.Function("cube", [y, p], [y**3 - p])), "x")
+    data = corrector.data(np.zeros(1), np.ones(1), np.array([0.0, 0.0]), np.array([0.0, 1.0]), np.ones(2), 0.5)
+    u, iterations = newton_steps(corrector, np.array([0.0, 0.5]), data)  # J_y = 3 y^2 = 0 there
+    assert iterations < 0 and u is not None and np.all(np.isfinite(u))
+    u, _, norm = solve_on_hyperplane(corrector, np.array([0.0, 0.5]), data)
+    assert u is None and norm == pytest.approx(0.5)

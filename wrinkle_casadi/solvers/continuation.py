@@ -282,7 +282,8 @@ def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> t
       steps (the caller judges it by its residual); ``iterations`` counts the Jacobian
       evaluations, as the rootfinder counts its iterations;
     * ``(None, iterations)``: no finite residual could be kept;
-    * ``(u, -iterations)``: diverging, ``u`` the iterate before the step that grew.  A
+    * ``(u, -iterations)``: a failed step, to be halved: the Jacobian at ``u`` is
+      singular, or the iteration diverges, ``u`` the iterate before the step that grew.  A
       step longer than ``CONTRACTION`` times the one before ends the iteration (the
       monotonicity test of Deuflhard's Newton methods, on the step lengths).  Without
       it a diverging Newton at ``N = 6400`` reached residuals of ``1e19`` by its sixth
@@ -299,8 +300,11 @@ def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> t
     before: np.ndarray | None = None  # the iterate u came from
     previous = math.inf
     for step in range(corrector.max_iter):
-        new = solve(u, data)[0]
-        converged = bool(solve.stats().get("success", False))
+        try:
+            new = solve(u, data)[0]
+            converged = bool(solve.stats().get("success", False))
+        except RuntimeError:  # CSparse refuses a singular matrix
+            new, converged = np.full_like(u, np.nan), False
         # a finite step means a finite residual and Jacobian at u (a NaN would reach the
         # step through the solve), so only a success or a non-finite step needs a look
         if not converged and np.all(np.isfinite(new)):
@@ -310,8 +314,11 @@ def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> t
             previous, before, u = length, u, new.copy()
             continue
         if np.all(np.isfinite(residual(u, data)[0])):
-            # converged (no step was taken), or a singular Jacobian at a finite residual
-            return (new.copy() if converged else None), step + 1
+            if converged:  # no step was taken
+                return new.copy(), step + 1
+            # a singular bordered Jacobian at a finite residual (a bifurcation point on the
+            # hyperplane): a failed step like a diverging one, to be halved
+            return u, -(step + 1)
         if before is None:  # the guess itself has a non-finite residual
             return None, step + 1
         for _ in range(NAN_HALVINGS):
