@@ -334,9 +334,9 @@ def main(argv=None) -> dict:
              "Reference fluid case (fluid-level control, past the limit to V/Vpre = 10)": (fluid, "fluid-level")}
     rows = {name: [per_size(make, control, n, args.repeats) for n in args.sizes]
             for name, (make, control) in cases.items()}
-    small, large = (400, 1600) if not args.quick else (50, 100)
-    ratios = {name: interleaved_ratio(make, control, small, large, max(5, 3 * args.repeats))
-              for name, (make, control) in cases.items()} if {small, large} <= set(args.sizes) else {}
+    # the target's ratio (N = 1600 over N = 400), only when both sizes are benchmarked
+    ratios = {name: interleaved_ratio(make, control, 400, 1600, max(5, 3 * args.repeats))
+              for name, (make, control) in cases.items()} if {400, 1600} <= set(args.sizes) else {}
     base = [baselines(n, args.repeats, fd=n <= 400) for n in args.baseline_sizes]
     write_report(args.out, rows, base, args.repeats, ratios)
     print(open(args.out, encoding="utf-8").read())
