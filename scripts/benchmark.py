@@ -258,6 +258,8 @@ def targets_table(rows: dict, base: list[dict], ratios: dict | None = None) -> l
             speedup = fd / b["timings"]["ours, arclength, compiled"]
             lines.append(f"| at least {TARGETS['speedup']:g}x faster than the SciPy finite-difference path "
                          f"(N = 400) | {speedup:.0f}x | {status(speedup >= TARGETS['speedup'])} |")
+    if len(lines) == 4:  # the targets are set at N = 400 and 1600, which this run left out
+        return lines[:2] + ["The targets are set at N = 400 and 1600; this run did not include them.", ""]
     return lines + [""]
 
 

@@ -65,3 +65,9 @@ def test_alternating_ratio_wins_over_the_tables(bench):
     """The tables say 5.00 (not met); the median of alternating runs says 4.20 (met)."""
     text = "\n".join(bench.targets_table(tables(1.5, 7.5, 0.2), base(10.0, 0.2), {"gas": 4.2, "fluid": 4.3}))
     assert "| 4.20 (gas), 4.30 (fluid) | met |" in text and "5.00" not in text
+
+
+def test_a_run_without_the_target_sizes_says_so(bench):
+    small = {"gas": [row(50, 0.3, 0.05)], "fluid": [row(50, 0.3, 0.05)]}
+    text = "\n".join(bench.targets_table(small, []))
+    assert "did not include them" in text and "| met |" not in text and "not met" not in text
