@@ -149,6 +149,10 @@ def test_cli_path_to_in_volume_ratio(capsys):
     (["--control", "fluid-level"], "needs a positive fluid_density"),
     (["--max-radius", "-1"], "--max-radius must be positive"),
     (["--to", "nan"], "--to must be finite"),
+    (["--max-volume-step", "0"], "--max-volume-step must be positive, got 0.0"),
+    (["--max-volume-step", "inf"], "--max-volume-step must be finite"),
+    (["--max-volume-step", "0.5", "--control", "delta", "--pressure", "0.5"],
+     "--max-volume-step applies to a load path, not to --control delta"),
 ])
 def test_cli_path_bad_input(argv, message, capsys):
     from wrinkle_casadi.cli import main
@@ -251,3 +255,16 @@ def test_path_figure_legend_names_only_what_the_path_has(pressure_path):
     stable_only = follow(w.Membrane(w.Case(nodes=21, aspect=4, delta=1.2)), "pressure", to=0.5)
     assert np.all(stable_only.negative_eigenvalues == 0)
     assert labels(stable_only) == ["axisymmetrically stable"]
+
+
+def test_max_volume_step_resolves_the_flat_part_of_a_level_path():
+    """Near its level maximum the path is flat: arclength steps cover a wide range of V."""
+    membrane = w.Membrane(w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2))
+    coarse = follow(membrane, "fluid-level", max_volume_ratio=10.0)
+    fine = follow(membrane, "fluid-level", max_volume_ratio=10.0, max_volume_step=0.25)
+    assert np.max(np.diff(coarse.volume_ratio)) > 2.0  # the gap the option closes
+    assert np.max(np.abs(np.diff(fine.volume_ratio))) <= 2 * 0.25 + 1e-9  # steps grow by at most 2
+    [a], [b] = coarse.limit_points, fine.limit_points
+    assert a["located"] and b["located"] and abs(a["fluid_level"] - b["fluid_level"]) < 1e-9
+    with pytest.raises(w.InputError, match="max_volume_step must be a positive number"):
+        follow(membrane, "fluid-level", max_volume_step=-1.0)

@@ -113,6 +113,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--max-radius", type=float, help="end when the largest radius reaches this bound")
     run.add_argument("--max-steps", type=_integer("max-steps", 1), default=200, help="most steps (default 200)")
     run.add_argument("--ds", type=float, default=0.05, help="first arclength step (default 0.05)")
+    run.add_argument("--max-volume-step", type=float, help="largest change of V/Vpre between points "
+                     "(resolves the flat part of a pressure or level path; a load path only; off by default)")
     run.add_argument("--compiled", action="store_true", help="compiled C kernels (cached; needs gcc)")
     run.add_argument("--out", metavar="FILE.npz", help="write the branch (.npz with JSON metadata)")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
@@ -264,13 +266,15 @@ def cmd_path(args: argparse.Namespace) -> int:
     load = build_load(options) if parametric else None
     case, notes = build_case(options)
     control = args.control or ("fluid-level" if case.fluid_density is not None else "pressure")
-    for name in ("ds", "max_volume_ratio", "max_radius", "to"):
+    for name in ("ds", "max_volume_ratio", "max_radius", "to", "max_volume_step"):
         value = getattr(args, name)
         if value is not None and not math.isfinite(value):
             raise InputError(f"--{name.replace('_', '-')} must be finite, got {value!r}")
     if args.ds <= 0:
         raise InputError(f"--ds must be positive, got {args.ds!r}")
-    for name in ("max_volume_ratio", "max_radius"):
+    if args.max_volume_step is not None and parametric:
+        raise InputError(f"--max-volume-step applies to a load path, not to --control {args.control}")
+    for name in ("max_volume_ratio", "max_radius", "max_volume_step"):
         value = getattr(args, name)
         if value is not None and value <= 0:
             raise InputError(f"--{name.replace('_', '-')} must be positive, got {value!r}")
@@ -299,7 +303,7 @@ def cmd_path(args: argparse.Namespace) -> int:
 
         branch = follow_parameter(membrane, control, load, to=to, **bounds)
     else:
-        branch = follow(membrane, control, to=to, **bounds)
+        branch = follow(membrane, control, to=to, max_volume_step=args.max_volume_step, **bounds)
     if progress:
         print(file=sys.stderr)
     if args.out:

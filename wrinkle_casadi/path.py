@@ -134,14 +134,18 @@ def _summary_of_point(q: dict) -> dict:
 def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = None,
            max_volume_ratio: float | None = None, max_radius: float | None = None, max_steps: int = 200,
            ds: float = 0.05, ds_max: float = 1.0, options: dict | None = None, progress=None,
-           restart: tuple[Branch, int] | None = None) -> Branch:
+           restart: tuple[Branch, int] | None = None, max_volume_step: float | None = None) -> Branch:
     """Trace the equilibrium path of ``membrane`` under ``control``.
 
     Starts from the pre-stretched state, or with ``restart=(branch, k)`` from point ``k``
     of a stored branch of the same case and control (the predictor history and step
     length are restored, so the path continues as if it had not stopped).  ``ds`` is the
     first arclength step and ``ds_max`` caps it (a smaller cap resolves close pairs of
-    limit points, e.g. near a cusp).  The path ends
+    limit points, e.g. near a cusp).  ``max_volume_step`` caps the change of ``V/Vpre``
+    between points instead (the next step is scaled down after a step that changed it by
+    more; steps still grow by at most 2): under pressure or level control the path is
+    flat near its limit point, where a few arclength steps cover a wide range of
+    volumes.  The path ends
     at the first of: the load reaching ``to`` (``reached target``; the last point is
     exactly there), a bound (``bound``), ``max_steps`` (``max steps``), a corrector that
     fails below the minimum step (``step too small``, or ``non-finite residual``), Ctrl-C
@@ -151,6 +155,8 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         raise InputError(f"control must be one of {', '.join(CONTROLS)}, got {control!r}")
     if control.startswith("fluid") and membrane.case.fluid_density is None:
         raise InputError(f"a {control} path needs a positive fluid_density, got none")
+    if max_volume_step is not None and not (np.isfinite(max_volume_step) and max_volume_step > 0):
+        raise InputError(f"max_volume_step must be a positive number (a change of V/Vpre), got {max_volume_step!r}")
     began = time.perf_counter()
     problem = membrane.problem
     base, direction = load_direction(membrane, control)
@@ -209,9 +215,14 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
             progress(len(collected) - 1, q)
         return bound_reached(q, max_volume_ratio, max_radius)
 
+    def step_cap(point: PathPoint) -> float | None:
+        """The next step's bound that keeps the change of V/Vpre near ``max_volume_step``."""
+        change = abs(collected[-1]["volume_ratio"] - collected[-2]["volume_ratio"])
+        return (point.s - accepted[-2].s) * max_volume_step / change if change > 0 else None
+
     raw = trace(problem, control, history[-1].u[:-1], start_load, base, direction, ds=ds, ds_max=ds_max,
-                max_steps=max_steps,
-                options=options, monitor=monitor, load_scale=load_scale(membrane, control), history=history)
+                max_steps=max_steps, options=options, monitor=monitor, load_scale=load_scale(membrane, control),
+                history=history, step_cap=step_cap if max_volume_step is not None else None)
     points = accepted
     path_seconds = time.perf_counter() - began
     negatives = [membrane.negative_eigenvalues(control, p.u[:-1], base + p.load * direction) for p in points]

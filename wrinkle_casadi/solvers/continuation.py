@@ -350,11 +350,12 @@ def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray
 def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, start_load: float, base: np.ndarray,
           direction: np.ndarray, *, ds: float = 0.05, ds_min: float = 1e-7, ds_max: float = 1.0,
           max_steps: int = 200, increasing: bool = True, options: dict | None = None,
-          history: list[PathPoint] | None = None, monitor=None, load_scale: float = 1.0) -> Trace:
+          history: list[PathPoint] | None = None, monitor=None, load_scale: float = 1.0, step_cap=None) -> Trace:
     """Follow the path from a converged ``start`` (unknowns) at ``start_load``.
 
     ``monitor(point)`` is called at each accepted point and may return a termination
-    reason (a string) to stop.  ``history`` (earlier points, oldest first, ending with the
+    reason (a string) to stop.  ``step_cap(point)``, called after it, may return an upper
+    bound on the next step length (or ``None``).  ``history`` (earlier points, oldest first, ending with the
     start) lets a restarted path use the same predictor as the original.
     A ``KeyboardInterrupt`` ends the path with reason ``interrupted``, keeping all points.
     """
@@ -408,6 +409,9 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
                 break
             factor = min(2.0, max(0.5, opts["target_iterations"] / max(iterations, 1)))
             ds = min(ds_max, ds * factor)
+            cap = step_cap(point) if step_cap else None
+            if cap is not None:
+                ds = max(min(ds, cap), ds_min)
     except KeyboardInterrupt:
         termination, message = "interrupted", "interrupted by the user"
     return Trace(points, termination, message)
