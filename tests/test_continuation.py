@@ -158,7 +158,7 @@ def test_a_diverging_full_newton_iteration_is_stopped_at_once():
     assert corrector.max_iter == 6  # the path corrector takes one CasADi Newton step a call
     # the hyperplane load = 1 (normal along the load), so y must solve atan(y) = 1
     data = corrector.data(np.zeros(1), np.ones(1), np.array([0.0, 0.0]), np.array([0.0, 1.0]), np.ones(2), 1.0)
-    u, iterations = newton_steps(corrector, np.array([5.0, 1.0]), data)
+    u, iterations, _ = newton_steps(corrector, np.array([5.0, 1.0]), data)
     assert iterations == -2 and abs(u[0]) > 3.0  # stopped on the first growing step
     u, iterations, norm = solve_on_hyperplane(corrector, np.array([5.0, 1.0]), data)
     assert u is None and np.isfinite(norm) and norm > 0.1
@@ -198,7 +198,7 @@ def test_a_singular_bordered_jacobian_is_a_failed_step_not_a_nan():
     y, p = ca.MX.sym("y", 1), ca.MX.sym("p", 1)
     corrector = build_corrector(ResidualSystem(ca.Function("cube", [y, p], [y**3 - p])), "x")
     data = corrector.data(np.zeros(1), np.ones(1), np.array([0.0, 0.0]), np.array([0.0, 1.0]), np.ones(2), 0.5)
-    u, iterations = newton_steps(corrector, np.array([0.0, 0.5]), data)  # J_y = 3 y^2 = 0 there
+    u, iterations, _ = newton_steps(corrector, np.array([0.0, 0.5]), data)  # J_y = 3 y^2 = 0 there
     assert iterations < 0 and u is not None and np.all(np.isfinite(u))
     u, _, norm = solve_on_hyperplane(corrector, np.array([0.0, 0.5]), data)
     assert u is None and norm == pytest.approx(0.5)

@@ -240,49 +240,56 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
     """One corrector solve; ``(u, iterations, residual norm)`` or ``(None, ...)`` on failure.
 
     The residual must be at most the corrector's tolerance (the one its rootfinder stops
-    at: the user's, or the default raised above the rounding floor of a fine mesh).
+    at: the user's, or the default raised above the rounding floor of a fine mesh).  A
+    failed step has a finite norm (the caller halves it); a NaN norm means no finite
+    residual was found.
     """
-    tolerance = corrector.tolerance
-    solve = corrector.solve_call
+    residual = None
     try:
         if corrector.max_iter:
-            u, iterations = newton_steps(corrector, guess, data)
-            if iterations < 0:  # diverged: a failed step, to be halved (its residual is finite)
-                g = corrector.residual_call(u, data)[0]
-                return None, -iterations, float(np.max(np.abs(g))) if np.all(np.isfinite(g)) else math.inf
+            u, iterations, residual = newton_steps(corrector, guess, data)
         else:
+            solve = corrector.solve_call
             u = solve(guess, data)[0].copy()
             iterations = int(solve.stats().get("iter_count", 0))
+            if solve.return_code != 0:
+                u = None
     except RuntimeError:
         return None, 0, float("nan")
-    if u is None or solve.return_code != 0:
+    failed, iterations = iterations < 0, abs(iterations)
+    if u is None or not np.all(np.isfinite(u)):
         return None, iterations, float("nan")
-    if not np.all(np.isfinite(u)):
+    if residual is None:
+        residual = corrector.residual_call(u, data)[0]
+    if not np.all(np.isfinite(residual)):
         return None, iterations, float("nan")
-    g = corrector.residual_call(u, data)[0]
-    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(u))):
-        return None, iterations, float("nan")
-    norm = float(np.max(np.abs(g)))
-    if norm <= tolerance and corrector.radius_indices is not None and not np.all(u[corrector.radius_indices] > 0):
+    norm = float(np.max(np.abs(residual)))
+    if failed:  # diverging, or a singular Jacobian: a step to be halved
+        return None, iterations, norm
+    if norm <= corrector.tolerance and corrector.radius_indices is not None \
+            and not np.all(u[corrector.radius_indices] > 0):
         return None, iterations, norm  # crossed the axis: not a membrane, cut the step
-    return (u if norm <= tolerance else None), iterations, norm
+    return (u if norm <= corrector.tolerance else None), iterations, norm
 
 
 CONTRACTION = 1.0  # a Newton step longer than this times the one before ends the iteration
 NAN_HALVINGS = 8  # halvings of a Newton step back from where the residual is not finite
 
 
-def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> tuple[np.ndarray | None, int]:
+def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray
+                 ) -> tuple[np.ndarray | None, int, np.ndarray | None]:
     """Newton on the hyperplane, one step of the CasADi rootfinder a call.
 
     Each call evaluates the bordered Jacobian and residual at ``u`` and, unless the
-    residual is within the tolerance, takes one Newton step.  Returns:
+    residual is within the tolerance, takes one Newton step.  Returns
+    ``(u, iterations, residual)``, the residual at ``u`` where it was evaluated here (at
+    convergence), else ``None``:
 
-    * ``(u, iterations)``: converged at ``u``, or the last iterate after ``max_iter``
-      steps (the caller judges it by its residual); ``iterations`` counts the Jacobian
-      evaluations, as the rootfinder counts its iterations;
-    * ``(None, iterations)``: no finite residual could be kept;
-    * ``(u, -iterations)``: a failed step, to be halved: the Jacobian at ``u`` is
+    * ``(u, iterations, ...)``: converged at ``u``, or the last iterate after
+      ``max_iter`` steps (the caller judges it by its residual); ``iterations`` counts the
+      Jacobian evaluations, as the rootfinder counts its iterations;
+    * ``(None, iterations, None)``: no finite residual could be kept;
+    * ``(u, -iterations, None)``: a failed step, to be halved: the Jacobian at ``u`` is
       singular, or the iteration diverges, ``u`` the iterate before the step that grew.  A
       step longer than ``CONTRACTION`` times the one before ends the iteration (the
       monotonicity test of Deuflhard's Newton methods, on the step lengths).  Without
@@ -310,25 +317,26 @@ def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray) -> t
         if not converged and np.all(np.isfinite(new)):
             length = float(np.max(np.abs(new - u)))
             if length > CONTRACTION * previous:
-                return u, -(step + 1)
+                return u, -(step + 1), None
             previous, before, u = length, u, new.copy()
             continue
-        if np.all(np.isfinite(residual(u, data)[0])):
+        at_u = residual(u, data)[0]
+        if np.all(np.isfinite(at_u)):
             if converged:  # no step was taken
-                return new.copy(), step + 1
+                return new.copy(), step + 1, at_u.copy()
             # a singular bordered Jacobian at a finite residual (a bifurcation point on the
             # hyperplane): a failed step like a diverging one, to be halved
-            return u, -(step + 1)
+            return u, -(step + 1), None
         if before is None:  # the guess itself has a non-finite residual
-            return None, step + 1
+            return None, step + 1, None
         for _ in range(NAN_HALVINGS):
             u = before + 0.5 * (u - before)
             if np.all(np.isfinite(residual(u, data)[0])):
                 break
         else:
-            return None, step + 1
+            return None, step + 1, None
         previous = float(np.max(np.abs(u - before)))
-    return u, corrector.max_iter + 1
+    return u, corrector.max_iter + 1, None
 
 
 def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray, base: np.ndarray, direction: np.ndarray,
