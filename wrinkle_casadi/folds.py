@@ -47,7 +47,7 @@ from .membrane import Membrane, versions
 from .parametric import CASE_PARAMETERS, RANGES, ParametricSystem
 from .path import follow, load_direction
 from .results.branch import Branch
-from .results.files import read_npz, write_npz
+from .results.files import ArrayAttributes, read_npz, write_npz
 from .solvers.continuation import (
     ChordSearch,
     PathPoint,
@@ -190,7 +190,7 @@ def solve_fixed(system: ResidualSystem, guess: np.ndarray, parameters: np.ndarra
 
 # ---------------------------------------------------------------------------- the result
 @dataclass
-class FoldCurve:
+class FoldCurve(ArrayAttributes):
     """A traced fold curve: per-point parameter, limit pressure, ``V/Vpre`` and kind, NumPy only.
 
     ``cusps`` are the located turning points of the parameter (where a maximum and a
@@ -211,12 +211,6 @@ class FoldCurve:
 
     def __len__(self) -> int:
         return int(self.arrays["value"].size)
-
-    def __getattr__(self, name: str) -> Any:
-        arrays = self.__dict__.get("arrays", {})
-        if name in arrays:
-            return arrays[name]
-        raise AttributeError(name)
 
     @property
     def cusp(self) -> dict | None:

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .files import read_npz, write_npz
+from .files import ArrayAttributes, read_npz, write_npz
 
 FORMAT = "wrinkle_casadi.branch/1"
 ARRAYS = ("load", "pressure", "volume_ratio", "fluid_level", "top_position", "max_radius",
@@ -19,7 +19,7 @@ ARRAYS = ("load", "pressure", "volume_ratio", "fluid_level", "top_position", "ma
 
 
 @dataclass
-class Branch:
+class Branch(ArrayAttributes):
     """Points of a path (index ``k``) and what was found along it."""
 
     case: dict
@@ -43,12 +43,6 @@ class Branch:
 
     def __len__(self) -> int:
         return int(self.arrays["load"].size)
-
-    def __getattr__(self, name: str) -> Any:
-        arrays = self.__dict__.get("arrays", {})
-        if name in arrays:
-            return arrays[name]
-        raise AttributeError(name)
 
     def path_points(self) -> list:
         """The points as continuation ``PathPoint`` objects (for a restart)."""

@@ -68,3 +68,13 @@ def read_npz(path: str, kind: str, file_format: str, required: tuple[str, ...] =
     if saved != __version__:
         warnings.warn(f"{path!r} was written by wrinkle_casadi {saved}, this is {__version__}", stacklevel=3)
     return metadata, arrays
+
+
+class ArrayAttributes:
+    """``obj.name`` for every entry of ``obj.arrays`` (branches and fold curves)."""
+
+    def __getattr__(self, name: str):
+        arrays = self.__dict__.get("arrays", {})
+        if name in arrays:
+            return arrays[name]
+        raise AttributeError(name)
