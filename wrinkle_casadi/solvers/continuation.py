@@ -52,7 +52,8 @@ class ResidualSystem:
     """Any residual ``R(y, parameters)`` (a CasADi Function) as a continuation system.
 
     The continuation needs only ``residual_function``, ``jacobian_function`` (exact,
-    sparse; ``casadi.jacobian`` unless given), ``parameter_size`` and a ``cache``; a
+    sparse; ``casadi.jacobian`` unless given), ``load_derivative_function`` and
+    ``tangent_system_function`` (built from them), ``parameter_size`` and a ``cache``; a
     :class:`~wrinkle_casadi.discretisation.problem.Problem` provides the same.
 
     >>> import casadi as ca
@@ -78,6 +79,9 @@ class ResidualSystem:
         y = ca.MX.sym("y", self.size)
         self._load_derivative = ca.Function("load_derivative", [y, params, direction],
                                             [ca.jtimes(residual(y, params), params, direction)])
+        j, r = jacobian(y, params)
+        self._tangent_system = ca.Function("tangent_system", [y, params, direction],
+                                           [j, r, self._load_derivative(y, params, direction)])
         self.cache: dict = {}
         # rounding floor of the residual (see Problem.residual_floor): raises the default tolerance
         self.residual_floor = float(residual_floor)
@@ -90,6 +94,10 @@ class ResidualSystem:
 
     def load_derivative_function(self, control: str | None = None) -> ca.Function:
         return self._load_derivative
+
+    def tangent_system_function(self, control: str | None = None) -> ca.Function:
+        """``(y, parameters, direction) -> (J, R, dR/dload)``, as for a Problem."""
+        return self._tangent_system
 
 
 @dataclass
@@ -127,12 +135,6 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
         residual = symbolic(control)[0]
     else:
         residual = problem.residual_function(control)
-    tangent_system = getattr(problem, "tangent_system_function", None)
-    if tangent_system is not None:  # J_y, R and R_load from one pass of the Hessian kernel
-        pieces = tangent_system(control)
-    else:
-        jacobian, load_derivative = problem.jacobian_function(control), problem.load_derivative_function(control)
-        pieces = None
     n = residual.size1_in(0)
     m = problem.parameter_size
     u = ca.MX.sym("u", n + 1)
@@ -148,10 +150,8 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     # each piece from its own function, so that the residual alone stays cheap
     arc = ca.dot(weights * tangent, u - anchor) - ds
     g = ca.vertcat(residual(y, params), arc)  # the residual alone (line search): gradient kernel only
-    if pieces is not None:
-        j_y, r_y, r_load = pieces(y, params, direction)
-    else:
-        (j_y, r_y), r_load = jacobian(y, params), load_derivative(y, params, direction)
+    # J_y, R and R_load from one pass of the Hessian kernel
+    j_y, r_y, r_load = problem.tangent_system_function(control)(y, params, direction)
     j = ca.vertcat(ca.horzcat(j_y, r_load), (weights * tangent).T)
     tag = control.replace("-", "_")
     g_fun = ca.Function(f"bordered_residual_{tag}", [u, data], [g], ["u", "data"], ["residual"])
@@ -345,8 +345,8 @@ def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray
     n = u.size - 1
     y, load = u[:n], u[n]
     params = base + load * direction
-    j = problem.jacobian_function(control)(y, params)[0]
-    r_load = np.asarray(problem.load_derivative_function(control)(y, params, direction)).ravel()
+    j, _, r_load = problem.tangent_system_function(control)(y, params, direction)
+    r_load = np.asarray(r_load).ravel()
     try:
         dy = np.asarray(ca.solve(j, ca.DM(-r_load), "csparse")).ravel()
     except RuntimeError as exc:
