@@ -255,6 +255,11 @@ def test_path_figure_legend_names_only_what_the_path_has(pressure_path):
     stable_only = follow(w.Membrane(w.Case(nodes=21, aspect=4, delta=1.2)), "pressure", to=0.5)
     assert np.all(stable_only.negative_eigenvalues == 0)
     assert labels(stable_only) == ["axisymmetrically stable"]
+    figure = path_figure(stable_only)  # no band anywhere: said, on the path's own axis
+    left, right = figure.axes[:2]
+    assert [t.get_text() for t in right.texts] == ["no wrinkled element on this path"]
+    assert right.get_xlim() == left.get_xlim()
+    __import__("matplotlib.pyplot").pyplot.close(figure)
 
 
 def test_max_volume_step_resolves_the_flat_part_of_a_level_path():

@@ -154,6 +154,10 @@ def path_figure(branch, title: str | None = None):
     bx.grid(alpha=0.3)
     if seen:
         bx.legend(fontsize=8)
+    else:  # an empty panel would look like a failed plot, on an unrelated axis
+        bx.set_xlim(ax.get_xlim())
+        bx.text(0.5, 0.5, "no wrinkled element on this path", transform=bx.transAxes, ha="center", va="center",
+                fontsize=9, color="0.4")
     case = branch.case
     thickness = case["thickness"]
     shape = f"M = {thickness['M']:g}" if thickness.get("kind") == "linear" else f"thickness {thickness.get('kind')}"
