@@ -1,0 +1,81 @@
+"""One sweep at a time in an output folder (``.sweep.lock``), and its run settings (``sweep.json``)."""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any
+
+from ..errors import InputError
+from .spec import Sweep
+from .store import _write_atomic
+
+STATE = "sweep.json"
+LOCK = ".sweep.lock"
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+class _Lock:
+    """``outdir/.sweep.lock``: one sweep at a time in an output folder (stale locks are taken over)."""
+
+    def __init__(self, outdir: str):
+        self.path = os.path.join(outdir, LOCK)
+        self.held = False
+
+    def __enter__(self) -> "_Lock":
+        for _ in range(2):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                try:
+                    with open(self.path) as handle:
+                        pid = int(handle.read().strip() or 0)
+                except (OSError, ValueError):
+                    pid = 0
+                if pid and pid != os.getpid() and _pid_alive(pid):
+                    raise InputError(f"another sweep (process {pid}) is running in --outdir "
+                                     f"{os.path.dirname(self.path)!r}; wait for it or use another folder") from None
+                try:
+                    os.unlink(self.path)  # stale
+                except FileNotFoundError:
+                    pass
+                continue
+            with os.fdopen(fd, "w") as handle:
+                handle.write(str(os.getpid()))
+            self.held = True
+            return self
+        raise InputError(f"cannot take the lock {self.path!r}")
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.held:
+            try:
+                os.unlink(self.path)
+            except FileNotFoundError:
+                pass
+
+
+def _check_state(sweep: Sweep, outdir: str) -> None:
+    path = os.path.join(outdir, STATE)
+    state = {"format": "wrinkle_casadi.sweep/1", "run": sweep.fingerprint()}
+    if os.path.exists(path):
+        try:
+            with open(path) as handle:
+                stored = json.load(handle)
+        except (OSError, json.JSONDecodeError):
+            stored = None
+        if stored is not None and stored.get("run") != state["run"]:
+            old, new = stored.get("run", {}), state["run"]
+            changed = ", ".join(f"{k} {old.get(k)!r} -> {new.get(k)!r}" for k in sorted(set(old) | set(new))
+                                if old.get(k) != new.get(k))
+            raise InputError(f"--outdir {outdir!r} holds a sweep with other [run] settings ({changed}); "
+                             "use another --outdir")
+    _write_atomic(path, json.dumps(state, indent=1) + "\n")

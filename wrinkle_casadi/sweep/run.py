@@ -1,0 +1,132 @@
+"""A sweep run: the unfinished cases found, computed by an executor, the summary written."""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import InputError
+from .executors import _import_dask, _run_dask, _run_pool, _run_serial, default_workers
+from .lock import _check_state, _Lock
+from .progress import Progress
+from .rows import summary_columns
+from .spec import Sweep, load_spec, parse_spec
+from .store import SUMMARY, _clean_temporaries, _prepare, case_file, finished_row, write_summary
+
+
+@dataclass
+class SweepReport:
+    """What a run did; ``rows`` are the summary rows in case order."""
+
+    outdir: str
+    summary: str
+    columns: list[str]
+    rows: list[dict[str, Any]]
+    computed: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)  # finished by an earlier run
+    failed: dict[str, str] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)  # per computed case, in its worker
+    processes: dict[str, int] = field(default_factory=dict)  # process id of the worker of each computed case
+    wall_seconds: float = 0.0
+    workers: int | str = 1
+
+    @property
+    def cases(self) -> int:
+        return len(self.rows)
+
+
+def run_sweep(spec: str | os.PathLike | Sweep | dict, outdir: str | os.PathLike, *, workers: int | None = None,
+              scheduler: Any = None, progress: Progress | None = None) -> SweepReport:
+    """Compute every unfinished case of ``spec`` and write ``outdir/summary.csv``.
+
+    ``spec`` is a sweep file, a :class:`Sweep` or a dictionary of its tables.
+    ``workers`` local processes (default: the CPUs available; ``1`` runs in this
+    process); or ``scheduler``, a Dask scheduler address (or a ``distributed.Client``).
+    ``progress(done, total, failed, case_id, status)`` is called once at the start
+    (``case_id`` ``None``) and after each case.  A case that fails is a ``failed: ...``
+    row.  Ctrl-C (``KeyboardInterrupt``): the workers are stopped, the finished cases
+    stay saved, the summary is written with the other cases as ``not run``, and the
+    ``KeyboardInterrupt`` is raised again.
+    """
+    began = time.perf_counter()
+    if isinstance(spec, Sweep):
+        sweep = spec
+    elif isinstance(spec, dict):
+        sweep = parse_spec(spec)
+    else:
+        sweep = load_spec(spec)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise InputError(f"workers must be an integer >= 1, got {workers!r}")
+    if workers is not None and scheduler is not None:
+        raise InputError("give --workers (local processes) or --scheduler (Dask), not both")
+    if scheduler is not None:
+        _import_dask()  # before anything is written
+    outdir = os.fspath(outdir)
+    _prepare(outdir)
+    files = os.path.abspath(outdir)  # workers (Dask) may run in another folder
+    columns = summary_columns(sweep)
+    summary = os.path.join(outdir, SUMMARY)
+    with _Lock(outdir):
+        _check_state(sweep, outdir)
+        _clean_temporaries(outdir)
+        report = SweepReport(outdir=outdir, summary=summary, columns=columns, rows=[])
+        rows: dict[str, dict[str, Any]] = {}
+        tasks = []
+        for case in sweep.cases:
+            path = case_file(files, case)
+            row = finished_row(sweep, case, path)
+            if row is not None:
+                rows[case.id] = row
+                report.skipped.append(case.id)
+            else:
+                tasks.append({"id": case.id, "kind": sweep.kind, "options": case.options, "run": sweep.run,
+                              "file": path, "at": [list(a) for a in sweep.at]})
+        total = len(sweep.cases)
+        if progress:
+            progress(len(rows), total, 0, None, "start")
+
+        def finish(outcome: dict[str, Any]) -> None:
+            ident = outcome["id"]
+            if outcome["status"] == "done":
+                rows[ident] = outcome["row"]
+                report.computed.append(ident)
+                report.seconds[ident] = outcome["seconds"]
+                report.processes[ident] = outcome.get("pid", 0)
+            else:
+                rows[ident] = {"termination": f"failed: {outcome['reason']}"}
+                report.failed[ident] = outcome["reason"]
+            if progress:
+                progress(len(rows), total, len(report.failed), ident, outcome["status"])
+
+        count = default_workers() if workers is None else workers
+        count = max(1, min(count, len(tasks)))
+        report.workers = "dask" if scheduler is not None else count
+        try:
+            if not tasks:
+                pass
+            elif scheduler is not None:
+                _run_dask(tasks, scheduler, finish)
+            elif count == 1:
+                _run_serial(tasks, finish)
+            else:
+                _run_pool(tasks, count, finish)
+        except KeyboardInterrupt:
+            report.rows = _ordered_rows(sweep, rows)
+            write_summary(summary, columns, report.rows)
+            _clean_temporaries(outdir)
+            raise
+        report.rows = _ordered_rows(sweep, rows)
+        write_summary(summary, columns, report.rows)
+    report.wall_seconds = time.perf_counter() - began
+    return report
+
+
+def _ordered_rows(sweep: Sweep, rows: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for case in sweep.cases:
+        row = {"case": case.id, **case.parameters}
+        row.update(rows.get(case.id, {"termination": "not run"}))
+        out.append(row)
+    return out

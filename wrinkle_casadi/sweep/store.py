@@ -1,0 +1,129 @@
+"""The output folder: case files, finished cases, ``summary.csv`` written atomically."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import logging
+import math
+import os
+import tempfile
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..config import build_case, build_load
+from ..errors import InputError, ResultFileError
+from ..results.branch import Branch
+from ..results.result import Result
+from .rows import result_columns
+from .spec import Sweep, SweepCase, _control
+
+log = logging.getLogger(__name__)
+
+SUMMARY = "summary.csv"
+CASES = "cases"
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (float, np.floating)):
+        return "" if math.isnan(value) else repr(float(value))
+    if isinstance(value, np.integer):
+        return str(int(value))
+    return str(value)
+
+
+def write_summary(path: str, columns: Sequence[str], rows: Sequence[dict[str, Any]]) -> str:
+    """Write the CSV table atomically (temporary file, then rename); returns ``path``."""
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([_cell(row.get(c)) for c in columns])
+    _write_atomic(path, text.getvalue())
+    return path
+
+
+def read_summary(path: str) -> list[dict[str, str]]:
+    """The rows of a ``summary.csv`` as dictionaries of strings."""
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def _write_atomic(path: str, text: str) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp", prefix=".summary-")
+    try:
+        with os.fdopen(fd, "w", newline="") as handle:
+            handle.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # a table to share: the permissions of an ordinary file
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def case_file(outdir: str, case: SweepCase) -> str:
+    return os.path.join(outdir, CASES, f"{case.id}.npz")
+
+
+def _expected(sweep: Sweep, case: SweepCase) -> tuple[dict, str | dict, str]:
+    built, _ = build_case(case.options)
+    expected_case = json.loads(json.dumps(built.to_dict()))
+    if sweep.kind == "solve":
+        return expected_case, build_load(case.options).to_dict(), case.options["solver"]
+    return expected_case, _control(sweep.run, built.fluid_density), ""
+
+
+def finished_row(sweep: Sweep, case: SweepCase, path: str) -> dict[str, Any] | None:
+    """The summary row of ``case`` from its file, or ``None`` if it has to be computed.
+
+    Finished means: the file exists and loads, holds the same case, and the same control
+    (paths, not interrupted) or the same load and solver (solves).
+    """
+    if not os.path.exists(path):
+        return None
+    try:
+        obj: Branch | Result = Branch.load(path) if sweep.kind == "path" else Result.load(path)
+    except ResultFileError as exc:
+        log.info("case %s is recomputed: %s", case.id, exc)
+        return None
+    expected_case, expected, solver = _expected(sweep, case)
+    if obj.case != expected_case:
+        log.info("case %s is recomputed: its file holds another case", case.id)
+        return None
+    if sweep.kind == "path":
+        if obj.control != expected or obj.termination == "interrupted" or obj.fixed_load:
+            return None
+    elif obj.loading != expected or obj.solver != solver:
+        return None
+    return result_columns(obj, sweep.kind, sweep.at)
+
+
+def _prepare(outdir: str) -> None:
+    folder = os.path.join(outdir, CASES)
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--outdir {outdir!r} cannot be created: {exc.strerror}") from None
+    if not os.access(folder, os.W_OK) or not os.access(outdir, os.W_OK):
+        raise InputError(f"--outdir {outdir!r} is not writable")
+
+
+def _clean_temporaries(outdir: str) -> None:
+    """Remove half-written ``.npz.tmp`` files of workers that were stopped (under the lock)."""
+    folder = os.path.join(outdir, CASES)
+    for name in os.listdir(folder):
+        if name.endswith(".npz.tmp"):
+            try:
+                os.unlink(os.path.join(folder, name))
+            except OSError:
+                pass

@@ -1,0 +1,76 @@
+"""One case in a worker: build its membrane, compute it, save its file, return its row.
+
+The computing modules (and so CasADi) are imported inside :func:`_compute`, in the worker.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import time
+from typing import Any
+
+from ..config import build_case, build_load
+from ..errors import WrinkleError
+from ..results.branch import Branch
+from ..results.result import Result
+from .rows import result_columns
+from .spec import _control
+
+log = logging.getLogger(__name__)
+
+
+def _one_line(exc: BaseException) -> str:
+    """The message on one line; the exception's type is added unless it is one of ours."""
+    text = " ".join(str(exc).split())
+    if isinstance(exc, WrinkleError) and text:
+        return text
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _compute(task: dict[str, Any]) -> Branch | Result:
+    """The branch or result of one case (imports CasADi)."""
+    from ..membrane import Membrane
+
+    options, run = task["options"], task["run"]
+    case, _ = build_case(options)
+    membrane = Membrane(case, compiled=run["compiled"])
+    if task["kind"] == "solve":
+        return membrane.solve(build_load(options), options["solver"])
+    from ..path import follow
+
+    control = _control(run, case.fluid_density)
+    to = run["to"]
+    if to is not None and control in ("volume", "fluid-volume"):
+        to = to * membrane.prestretch_volume
+    branch = follow(membrane, control, to=to, max_volume_ratio=run["max_volume_ratio"],
+                    max_radius=run["max_radius"], max_steps=run["max_steps"], ds=run["ds"])
+    if branch.termination == "interrupted":  # Ctrl-C inside the path: the case is not finished
+        raise KeyboardInterrupt
+    return branch
+
+
+def run_case(task: dict[str, Any]) -> dict[str, Any]:
+    """Compute one case, save its file and return its summary row (runs in a worker).
+
+    ``task`` is a plain dictionary (id, kind, options, run, file, at), so it can be sent
+    to a process or a Dask worker; the worker builds its own membrane.  Any error becomes
+    ``{"status": "failed", "reason": ...}``; only Ctrl-C propagates.
+    """
+    began = time.perf_counter()
+    out: dict[str, Any] = {"id": task["id"], "pid": os.getpid()}
+    try:
+        obj = _compute(task)
+        obj.save(task["file"], overwrite=True)
+        out.update(status="done", row=result_columns(obj, task["kind"], [tuple(a) for a in task["at"]]))
+    except Exception as exc:  # noqa: BLE001 - a failed case is a row, never the end of the sweep
+        log.debug("case %s failed", task["id"], exc_info=True)
+        out.update(status="failed", reason=_one_line(exc))
+    out["seconds"] = time.perf_counter() - began
+    return out
+
+
+def _worker_init() -> None:
+    """Local workers ignore Ctrl-C: the parent stops them and keeps what is saved."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
