@@ -270,7 +270,9 @@ def test_load_derivative_equals_forward_mode(control, end):
     residual = problem.residual_function(control)
     ys, ps, ds = ca.MX.sym("y", y.size), ca.MX.sym("p", params.size), ca.MX.sym("d", params.size)
     forward = ca.Function("forward", [ys, ps, ds], [ca.jtimes(residual(ys, ps), ps, ds)])
-    for name in ("pressure", "level", "force", "volume", "fluid_volume"):
+    expected = ("pressure", "level", "volume", "fluid_volume") + (("force",) if end == "axial-force" else ())
+    assert set(problem.load_entries) == set(expected)
+    for name in problem.load_entries:
         direction = np.zeros(params.size)
         direction[problem.parameter_layout[name]] = 1.0
         ours = np.array(problem.load_derivative_function(control)(y, params, direction)).ravel()

@@ -23,14 +23,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .errors import InputError, check_finite
+from .model.controls import LOAD_KINDS, Control, control_of
 from .model.material import Material, MooneyRivlin, material_from_dict
 from .model.names import ENERGIES, SWITCHES
 from .model.thickness import Thickness, UniformThickness, thickness_from_dict
 
 PRESTRETCH_MODES = ("relaxed", "standard")
 END_CONDITIONS = ("fixed", "axial-force")
-LOAD_KINDS = ("pressure", "volume-ratio", "fluid-level", "fluid-volume-ratio")
-FLUID_LOADS = ("fluid-level", "fluid-volume-ratio")
 
 
 def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
@@ -160,15 +159,17 @@ class Load:
     def __post_init__(self) -> None:
         _choice("load kind", self.kind, LOAD_KINDS)
         value = check_finite(self.kind, self.value)
-        if self.kind in ("volume-ratio", "fluid-volume-ratio") and value <= 0:
-            raise InputError(f"{self.kind} must be positive (relative to the pre-stretched volume), got {self.value!r}")
-        if self.kind == "fluid-level" and value < 0:
-            raise InputError(f"fluid-level must be >= 0 (height above the bottom end), got {self.value!r}")
+        self.control.check_value(value, self.value)
         object.__setattr__(self, "value", value)
 
     @property
+    def control(self) -> Control:
+        """The control this load selects (:mod:`wrinkle_casadi.model.controls`)."""
+        return control_of(self.kind)
+
+    @property
     def is_fluid(self) -> bool:
-        return self.kind in FLUID_LOADS
+        return self.control.fluid
 
     def check_against(self, case: Case) -> None:
         """Raise :class:`InputError` if the case cannot carry this load."""

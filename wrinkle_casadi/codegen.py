@@ -27,12 +27,13 @@ import subprocess
 import casadi as ca
 import numpy as np
 
-from .case import Load
 from .discretisation.compiled import build, compiler, generate
 from .errors import InputError
 from .membrane import Membrane, versions
+from .model.controls import CONTROLS as CONTROL_REGISTRY
+from .model.controls import Control, control_of
 
-CONTROLS = ("pressure", "volume", "fluid-level", "fluid-volume")
+CONTROLS = tuple(CONTROL_REGISTRY)
 BUILD_LINE = "gcc -O2 -o check main.c wrinkle.c -lm"
 
 MEANING = {
@@ -52,32 +53,25 @@ MEANING = {
 }
 
 
-def _unknown_names(membrane: Membrane, control: str) -> list[str]:
+def _unknown_names(membrane: Membrane, control: Control) -> list[str]:
     names = []
     for dof in membrane.problem.free:
         node, component = divmod(int(dof), 2)
         names.append(f"{'rz'[component]}_{node}")
-    if control == "volume":
-        names.append("p")
-    elif control == "fluid-volume":
-        names.append("zw")
+    if control.constrained:
+        names.append(control.unknown_symbol)
     return names
 
 
-def reference_input(membrane: Membrane, control: str) -> tuple[np.ndarray, np.ndarray]:
+def reference_input(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, np.ndarray]:
     """The pre-stretched state, with a moderate load (residual not zero)."""
+    control = control_of(control)
+    vpre, top = membrane.prestretch_volume, membrane.prestretch.top_position
+    moderate = {"pressure": 0.1, "level": 0.5 * top, "volume": 1.1 * vpre, "fluid_volume": 0.5 * vpre}
     y = membrane.start(control)
-    vpre = membrane.prestretch_volume
-    if control == "pressure":
-        params = membrane.parameters(pressure=0.1)
-    elif control == "fluid-level":
-        params = membrane.parameters(level=0.5 * membrane.prestretch.top_position)
-    elif control == "volume":
-        params = membrane.parameters(volume=1.1 * vpre)
-        y[-1] = 0.1
-    else:
-        params = membrane.parameters(fluid_volume=0.5 * vpre)
-        y[-1] = 0.5 * membrane.prestretch.top_position
+    params = membrane.parameters(**{control.parameter: moderate[control.parameter]})
+    if control.constrained:
+        y[-1] = moderate[control.unknown]
     return y, params
 
 
@@ -124,7 +118,7 @@ int main(void) {{
 """
 
 
-def export(membrane: Membrane, control: str, folder: str, *, compile: bool = False, samples: int = 5,
+def export(membrane: Membrane, control: str | Control, folder: str, *, compile: bool = False, samples: int = 5,
            seed: int = 0) -> dict:
     """Write the C code, manifest and check program of ``control`` into ``folder``.
 
@@ -133,10 +127,9 @@ def export(membrane: Membrane, control: str, folder: str, *, compile: bool = Fal
     in-memory one on ``samples`` random inputs (the largest relative difference is in
     ``manifest["compiled_check"]``) and builds and runs the check program.
     """
-    if control not in CONTROLS:
-        raise InputError(f"control must be one of {', '.join(CONTROLS)}, got {control!r}")
-    if control.startswith("fluid") and membrane.case.fluid_density is None:
-        raise InputError(f"a {control} export needs a positive fluid_density, got none")
+    control = control_of(control)
+    if control.fluid and membrane.case.fluid_density is None:
+        raise InputError(f"a {control.name} export needs a positive fluid_density, got none")
     os.makedirs(folder, exist_ok=True)
     problem = membrane.problem
     functions = [problem.residual_function(control), problem.band_function(control),
@@ -152,7 +145,7 @@ def export(membrane: Membrane, control: str, folder: str, *, compile: bool = Fal
         handle.write(MAIN_C.format(function=functions[0].name(), build=BUILD_LINE, n=y.size))
     manifest = {
         "format": "wrinkle_casadi.codegen/1",
-        "control": control,
+        "control": control.name,
         "case": membrane.case.to_dict(),
         "versions": versions(),
         "files": {"source": "wrinkle.c", "header": "wrinkle.h", "check_program": "main.c", "reference": "reference.h"},
@@ -201,9 +194,3 @@ def run_check_program(folder: str) -> float:
     out = subprocess.run([exe], capture_output=True, text=True, check=True)
     return float(out.stdout.strip())
 
-
-def export_case(case, control: str, folder: str, compile: bool = False) -> dict:
-    """:func:`export` for a :class:`~wrinkle_casadi.case.Case` (builds the membrane)."""
-    if isinstance(control, Load):
-        raise InputError("control must be a name (pressure, volume, fluid-level, fluid-volume), not a Load")
-    return export(Membrane(case), control, folder, compile=compile)

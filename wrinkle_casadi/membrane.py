@@ -27,6 +27,7 @@ from .case import Case, Load
 from .discretisation.prestretch import PrestretchedState, relaxed_prestretch
 from .discretisation.problem import Layout, Problem
 from .errors import ConvergenceError, InputError
+from .model.controls import Control, control_of
 from .results.result import Result, stability_summary
 from .results.wrinkles import classify, wrinkled_intervals
 from .solvers.inertia import negative_eigenvalues as count_inertia
@@ -35,12 +36,7 @@ from .solvers.newton import step_to
 
 log = logging.getLogger(__name__)
 
-CONTROL_OF_LOAD = {"pressure": "pressure", "volume-ratio": "volume",
-                   "fluid-level": "fluid-level", "fluid-volume-ratio": "fluid-volume"}
 SOLVERS = ("newton", "ipopt")
-# Ipopt under fluid-volume control starts from the level guess capped at these fractions
-# of the top position, in turn, until one start converges (Membrane.equilibrium)
-LEVEL_GUESS_CAPS = (1.0, 0.9, 0.5)
 
 
 def versions() -> dict[str, str]:
@@ -134,13 +130,11 @@ class Membrane:
         self.case = case
         self.problem = Problem(case, compiled=compiled)
         self.prestretch = prestretched_state(case, self.problem)
-        force = 0.0
-        if case.end == "axial-force":
-            force = self.prestretch.force if case.axial_force is None else case.axial_force
-        self.axial_force = force
+        self.support_values = self.problem.support.defaults(case, self.prestretch.force,
+                                                            self.prestretch.top_position)
         self.base_parameters = self.problem.parameters(
             bottom_radius=self.prestretch.bottom_radius, top_radius=self.prestretch.top_radius,
-            top_position=self.prestretch.top_position, force=force)
+            top_position=self.prestretch.top_position, **self.support_values)
         self.build_seconds = time.perf_counter() - began
 
     @property
@@ -153,28 +147,20 @@ class Membrane:
 
     def load_parameters(self, load: Load, fraction: float = 1.0) -> np.ndarray:
         """Parameters with ``fraction`` of the way from the pre-stretched state to ``load``."""
-        vpre = self.prestretch_volume
-        if load.kind == "pressure":
-            return self.parameters(pressure=fraction * load.value)
-        if load.kind == "fluid-level":
-            return self.parameters(level=fraction * load.value)
-        if load.kind == "volume-ratio":
-            return self.parameters(volume=vpre * (1 + fraction * (load.value - 1)))
-        return self.parameters(fluid_volume=fraction * load.value * vpre)
+        control = control_of(load.kind)
+        return self.parameters(**{control.parameter: control.load_value(load.value, fraction, self.prestretch_volume)})
 
-    def start(self, control: str) -> np.ndarray:
-        """Unknowns of ``control`` at the pre-stretched state."""
+    def start(self, control: str | Control) -> np.ndarray:
+        """Unknowns of ``control`` at the pre-stretched state (an extra unknown at 0)."""
         x = self.prestretch.nodes[self.problem.free]
-        if control in ("volume", "fluid-volume"):
-            return np.concatenate([x, [0.0]])
-        return x.copy()
+        return np.concatenate([x, np.zeros(control_of(control).constraints)])
 
-    def _level_guess(self, fluid_volume: float, y: np.ndarray, highest: float = 1.0) -> np.ndarray:
-        """``y`` with the level of ``fluid_volume`` in a cylinder of the bottom radius, at most
-        ``highest`` times the top position."""
-        guess = y.copy()
-        level = fluid_volume / (np.pi * self.prestretch.bottom_radius**2)
-        guess[-1] = min(level, highest * self.prestretch.top_position)
+    def first_guess(self, control: str | Control, target: float, y: np.ndarray, cap: float = 1.0) -> np.ndarray:
+        """``y`` with the control's unknown set to its first value for the parameter value ``target``."""
+        control = control_of(control)
+        guess = np.array(y, dtype=float)
+        if control.constrained:
+            guess[-1] = control.first_unknown(target, self.prestretch.bottom_radius, self.prestretch.top_position, cap)
         return guess
 
     # ------------------------------------------------------------------ solving
@@ -200,31 +186,30 @@ class Membrane:
         load.check_against(self.case)
         if solver not in SOLVERS:
             raise InputError(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}")
-        control = CONTROL_OF_LOAD[load.kind]
+        control = control_of(load.kind)
         start = self.start(control)
         target = self.load_parameters(load)
-        if solver == "newton":
-            def level_guess(t: float, y: np.ndarray) -> np.ndarray:
-                return self._level_guess(t * load.value * self.prestretch_volume, y)
 
-            first_guess = level_guess if control == "fluid-volume" else None
+        def guess_at(t: float, y: np.ndarray, cap: float = 1.0) -> np.ndarray:
+            parameter = control.load_value(load.value, t, self.prestretch_volume)
+            return self.first_guess(control, parameter, y, cap)
+
+        if solver == "newton":
             try:
                 y, stats = step_to(self.problem, control, start, lambda t: self.load_parameters(load, t),
-                                   options=options, first_guess=first_guess)
+                                   options=options, first_guess=guess_at if control.constrained else None)
             except ConvergenceError as exc:
                 hint = (" (above the limit pressure? try volume control)"
-                        if control == "pressure" and load.value > 0 else "")
+                        if control.parameter == "pressure" and load.value > 0 else "")
                 raise ConvergenceError(f"no equilibrium at {load.kind} = {load.value:g}{hint}: {exc}") from exc
-            return control, y, target, stats.to_dict()
-        # fluid volume: the first level guess, then two lower ones.  A guess at the top is
-        # where the fluid volume stops depending on the level (its gradient in the level
-        # vanishes and Ipopt's restoration reported an infeasible problem at Vf/Vpre = 1);
-        # beyond Vf/Vpre ~ 1.5 which start converges varies erratically with the guess
-        if control == "fluid-volume":  # distinct starts only (a low guess is below every cap)
-            starts = [self._level_guess(load.value * self.prestretch_volume, start, cap) for cap in LEVEL_GUESS_CAPS]
-            starts = [g for k, g in enumerate(starts) if all(g[-1] != h[-1] for h in starts[:k])]
-        else:
-            starts = [start]
+            return control.name, y, target, stats.to_dict()
+        # an unknown level: the first guess, then lower ones.  A guess at the top is where
+        # the fluid volume stops depending on the level (its gradient in the level vanishes
+        # and Ipopt's restoration reported an infeasible problem at Vf/Vpre = 1); beyond
+        # Vf/Vpre ~ 1.5 which start converges varies erratically with the guess.  Distinct
+        # starts only (a low guess is below every cap)
+        starts = [guess_at(1.0, start, cap) for cap in control.caps]
+        starts = [g for k, g in enumerate(starts) if all(g[-1] != h[-1] for h in starts[:k])]
         error = None
         for attempt, first in enumerate(starts, 1):
             try:
@@ -233,17 +218,26 @@ class Membrane:
                 error = exc
                 continue
             solver_stats["starts"] = attempt
-            return control, y, target, solver_stats
+            return control.name, y, target, solver_stats
         tried = f" (from {len(starts)} starting levels)" if len(starts) > 1 else ""
         raise ConvergenceError(f"no minimum at {load.kind} = {load.value:g}{tried}: {error}") from error
 
+    @property
+    def axial_force(self) -> float:
+        """The support's force on the top disk in the pre-stretched state (0 for a fixed top)."""
+        force = self.applied_force(self.prestretch.top_position)
+        return 0.0 if force is None else force
+
+    def applied_force(self, top_position: float) -> float | None:
+        """The support's force on the top disk at ``top_position`` (``None``: a reaction)."""
+        return self.problem.support.applied_force(top_position, self.support_values)
+
     # ------------------------------------------------------------------ results
-    def effective_parameters(self, control: str, y: np.ndarray, parameters: np.ndarray) -> np.ndarray:
-        """Parameters with the unknown pressure or level of a volume control filled in."""
-        if control == "volume":
-            return self._with(parameters, pressure=y[-1])
-        if control == "fluid-volume":
-            return self._with(parameters, level=y[-1])
+    def effective_parameters(self, control: str | Control, y: np.ndarray, parameters: np.ndarray) -> np.ndarray:
+        """Parameters with the control's unknown (the pressure or level of a volume control) filled in."""
+        control = control_of(control)
+        if control.constrained:
+            return self._with(parameters, **{control.unknown: y[-1]})
         return parameters
 
     def _with(self, parameters: np.ndarray, **values: Any) -> np.ndarray:
@@ -253,16 +247,18 @@ class Membrane:
             out[self.problem.parameter_layout[name]] = value
         return out
 
-    def negative_eigenvalues(self, control: str, y: np.ndarray, parameters: np.ndarray) -> int:
+    def negative_eigenvalues(self, control: str | Control, y: np.ndarray, parameters: np.ndarray) -> int:
         """Negative eigenvalues of the Hessian (on the constraint's tangent space for volume control)."""
+        control = control_of(control)
         count = count_inertia(self.problem.jacobian_function(control)(y, parameters)[0])
-        return count - 1 if control in ("volume", "fluid-volume") else count
+        return count - control.constraints
 
     def result(self, control: str, y: np.ndarray, parameters: np.ndarray, solver: str = "newton",
                solver_stats: dict | None = None, load: Load | None = None) -> Result:
         """Assemble the NumPy :class:`Result` of the unknowns ``y``."""
         began = time.perf_counter()
         problem = self.problem
+        control = control_of(control)
         n = problem.size
         effective = self.effective_parameters(control, y, parameters)
         out = problem.energy(y[:n], effective)
@@ -277,23 +273,24 @@ class Membrane:
         }
         fluid = self.case.fluid_density is not None
         level = problem.parameter(effective, "level")
-        if control != "fluid-volume" and not fluid:
+        if not control.fluid and not fluid:
             level_out, fluid_volume_out = None, None
         else:
             level_out, fluid_volume_out = level, float(fluid_volume[0])
         residual = problem.residual_function(control)(y, parameters)
         residual_norm = float(np.max(np.abs(np.asarray(residual)))) if n else 0.0
         negative = self.negative_eigenvalues(control, y, parameters)
-        force = self.axial_force if self.case.end == "axial-force" else top_force(problem, nodes_v, effective)
+        force = self.applied_force(nodes_v[-1])
+        force = top_force(problem, nodes_v, effective) if force is None else force
         result = Result(
-            case=self.case.to_dict(), loading=(load.to_dict() if load else {"kind": control}), solver=solver,
+            case=self.case.to_dict(), loading=(load.to_dict() if load else {"kind": control.name}), solver=solver,
             converged=True, elements=elements,
             nodes={"Z": problem.grid.copy(), "r": r, "z": z, "r_prestretch": self.prestretch.nodes[0::2].copy(),
                    "z_prestretch": self.prestretch.nodes[1::2].copy()},
             pressure=problem.parameter(effective, "pressure"), volume=float(volume[0]),
             prestretch_volume=self.prestretch_volume, fluid_level=level_out, fluid_volume=fluid_volume_out,
             energy=float(internal[0]), axial_force=force, residual_norm=residual_norm,
-            wrinkled=wrinkled_intervals(l1, l2, problem.grid), stability=stability_summary(negative, control),
+            wrinkled=wrinkled_intervals(l1, l2, problem.grid), stability=stability_summary(negative, control.name),
             solver_stats=dict(solver_stats or {}), timing={}, versions=versions(),
         )
         result.solver_stats["potential"] = float(potential[0])

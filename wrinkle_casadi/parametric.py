@@ -29,7 +29,8 @@ import numpy as np
 from .case import Load
 from .discretisation.prestretch import uniform_tension_stretches
 from .errors import InputError
-from .membrane import CONTROL_OF_LOAD, Membrane, versions
+from .membrane import Membrane, versions
+from .model.controls import control_of
 from .model.material import MooneyRivlin, uniaxial_energy
 from .model.thickness import LinearThickness, UniformThickness
 from .path import bound_reached
@@ -61,11 +62,12 @@ class ParametricSystem:
                              f"{case.thickness.kind!r}")
         if not isinstance(case.material, MooneyRivlin):
             raise InputError("continuation in a case parameter needs the Mooney-Rivlin material")
-        if load.kind == "fluid-volume-ratio":
+        control = control_of(load.kind)
+        if control.fluid and control.constrained:
             raise InputError("continuation in a case parameter takes a pressure, volume-ratio or fluid-level load")
         load.check_against(case)
         self.membrane, self.load = membrane, load
-        self.control = CONTROL_OF_LOAD[load.kind]
+        self.control = control
         problem = membrane.problem
         n_y = problem.residual_function(self.control).size1_in(0)
         n_e = problem.elements
@@ -96,12 +98,8 @@ class ParametricSystem:
             entries[lay[name].start] = value
         for k in range(n_e):
             entries[lay["thickness"].start + k] = thickness[k]
-        if self.control == "pressure":
-            entries[lay["pressure"].start] = ca.MX(load.value)
-        elif self.control == "fluid-level":
-            entries[lay["level"].start] = ca.MX(load.value)
-        else:
-            entries[lay["volume"].start] = load.value * prestretch_volume
+        value = control.load_value(load.value, 1.0, 1.0)  # a volume ratio times Vpre, which follows q
+        entries[lay[control.parameter].start] = value * prestretch_volume if control.ratio else ca.MX(value)
         full = ca.vertcat(*entries)
         # the symbolic residual (differentiable), also when the membrane solves with compiled kernels
         residual = problem.symbolic_functions(self.control)[0](y, full)

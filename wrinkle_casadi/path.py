@@ -26,6 +26,8 @@ import numpy as np
 
 from .errors import ConvergenceError, InputError
 from .membrane import Membrane, versions
+from .model.controls import CONTROLS as CONTROL_REGISTRY
+from .model.controls import Control, control_of
 from .results.branch import Branch
 from .results.wrinkles import wrinkled_intervals
 from .solvers.continuation import (
@@ -43,35 +45,34 @@ from .solvers.continuation import (
 from .solvers.ipopt import ipopt_solve
 from .solvers.newton import newton_solve, solve_tolerance
 
-LOAD_ENTRY = {"pressure": "pressure", "volume": "volume", "fluid-level": "level", "fluid-volume": "fluid_volume"}
-CONTROLS = tuple(LOAD_ENTRY)
-FLUID_VOLUME_START = 1e-3  # Vf/Vpre where a fluid-volume path starts (zero fluid is a corner)
+CONTROLS = tuple(CONTROL_REGISTRY)
+FLUID_VOLUME_START = CONTROL_REGISTRY["fluid-volume"].path_start  # Vf/Vpre where a fluid-volume path starts
 
 
-def load_direction(membrane: Membrane, control: str) -> tuple[np.ndarray, np.ndarray]:
+def load_direction(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, np.ndarray]:
     """``(base, direction)`` with ``parameters(load) = base + load * direction``."""
+    entry = membrane.problem.parameter_layout[control_of(control).parameter]
     base = membrane.parameters()
     direction = np.zeros_like(base)
-    direction[membrane.problem.parameter_layout[LOAD_ENTRY[control]]] = 1.0
-    base[membrane.problem.parameter_layout[LOAD_ENTRY[control]]] = 0.0
+    direction[entry] = 1.0
+    base[entry] = 0.0
     return base, direction
 
 
-def load_scale(membrane: Membrane, control: str) -> float:
+def load_scale(membrane: Membrane, control: str | Control) -> float:
     """Scale of the load in the arclength metric: ``Vpre`` for volumes, 1 otherwise."""
-    return membrane.prestretch_volume if control in ("volume", "fluid-volume") else 1.0
+    return membrane.prestretch_volume if control_of(control).ratio else 1.0
 
 
-def path_start(membrane: Membrane, control: str) -> tuple[np.ndarray, float]:
-    """Converged unknowns and load where a path starts (the pre-stretched state)."""
-    if control == "volume":
-        return membrane.start(control), membrane.prestretch_volume
-    if control == "fluid-volume":  # zero fluid is a corner of the level equation: start just above it
-        fluid = FLUID_VOLUME_START * membrane.prestretch_volume
-        guess = membrane._level_guess(fluid, membrane.start(control))
-        y, _, _ = newton_solve(membrane.problem, control, guess, membrane.parameters(fluid_volume=fluid))
-        return y, fluid
-    return membrane.start(control), 0.0
+def path_start(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, float]:
+    """Converged unknowns and load where a path starts (the pre-stretched state, or just
+    above zero fluid, a corner of the level equation, for the fluid volume)."""
+    control = control_of(control)
+    load = control.load_value(control.path_start, 1.0, membrane.prestretch_volume)
+    y = membrane.first_guess(control, load, membrane.start(control))
+    if control.path_start_solve:
+        y, _, _ = newton_solve(membrane.problem, control, y, membrane.parameters(**{control.parameter: load}))
+    return y, load
 
 
 def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.ndarray,
@@ -151,10 +152,9 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     fails below the minimum step (``step too small``, or ``non-finite residual``), Ctrl-C
     (``interrupted``).  All converged points are kept.
     """
-    if control not in CONTROLS:
-        raise InputError(f"control must be one of {', '.join(CONTROLS)}, got {control!r}")
-    if control.startswith("fluid") and membrane.case.fluid_density is None:
-        raise InputError(f"a {control} path needs a positive fluid_density, got none")
+    control = control_of(control)
+    if control.fluid and membrane.case.fluid_density is None:
+        raise InputError(f"a {control.name} path needs a positive fluid_density, got none")
     if max_volume_step is not None and not (np.isfinite(max_volume_step) and max_volume_step > 0):
         raise InputError(f"max_volume_step must be a positive number (a change of V/Vpre), got {max_volume_step!r}")
     began = time.perf_counter()
@@ -163,7 +163,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     weights = arclength_weights(problem.residual_function(control).size1_in(0), load_scale(membrane, control))
     if restart is not None:
         stored, k = restart
-        if stored.case != membrane.case.to_dict() or stored.control != control:
+        if stored.case != membrane.case.to_dict() or stored.control != control.name:
             raise InputError("restart needs a branch of the same case and control")
         if not 0 <= k < len(stored):
             raise InputError(f"restart point must be in [0, {len(stored) - 1}], got {k}")
@@ -174,13 +174,12 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         start_parameters = base + load0 * direction
         start_residual = float(np.max(np.abs(np.asarray(problem.residual_function(control)(y0, start_parameters)))))
         if start_residual > solve_tolerance(options, CONTINUATION_DEFAULTS["tolerance"], problem):
-            case = membrane.case
-            if case.end == "axial-force" and abs(membrane.axial_force - membrane.prestretch.force) > 1e-12:
-                # released from the pre-stretch force, the unloaded tube has no unique state
+            conflict = problem.support.start_conflict(membrane.support_values, membrane.prestretch.force)
+            if conflict:  # the support's own values do not hold the pre-stretched state
                 raise ConvergenceError(
-                    f"the path cannot start: with end 'axial-force' the dead force {membrane.axial_force:g} differs "
-                    f"from the pre-stretch force {membrane.prestretch.force:g}, so the pre-stretched state (residual "
-                    f"{start_residual:.2e}) is not an equilibrium: solve at a small load first and restart from it")
+                    f"the path cannot start: with end {membrane.case.end!r} {conflict}, so the pre-stretched state "
+                    f"(residual {start_residual:.2e}) is not an equilibrium: solve at a small load first and restart "
+                    "from it")
             try:  # rounding on fine meshes: one Newton solve
                 y0 = newton_solve(problem, control, y0, start_parameters, options)[0]
             except ConvergenceError as exc:
@@ -189,7 +188,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         history = [PathPoint(np.append(y0, load0), 0.0, 0, ds, 0.0)]
     start_load = history[-1].load
     if to is not None and to <= start_load:
-        raise InputError(f"--to must be above the path's start {start_load:g} for control {control}, got {to:g}")
+        raise InputError(f"--to must be above the path's start {start_load:g} for control {control.name}, got {to:g}")
     tolerance = (options or {}).get("tolerance")  # None: the default, raised above the rounding floor
     collected = [point_quantities(membrane, control, p.u, base, direction) for p in history]
     accepted: list[PathPoint] = list(history)
@@ -279,7 +278,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     }
     for name in ("pressure", "volume_ratio", "fluid_level", "top_position", "max_radius", "r", "z"):
         arrays[name] = np.array([q[name] for q in collected])
-    return Branch(case=membrane.case.to_dict(), control=control, termination=raw.termination, message=raw.message,
+    return Branch(case=membrane.case.to_dict(), control=control.name, termination=raw.termination, message=raw.message,
                   arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
                   bifurcation_points=bifurcations, events=events,
                   timing={"build_s": membrane.build_seconds, "path_s": path_seconds,

@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .model.controls import control_of  # noqa: E402
 from .results.result import Result  # noqa: E402
 from .results.wrinkles import HOOP, MERIDIONAL, SLACK  # noqa: E402
 
@@ -99,7 +100,7 @@ def path_figure(branch, title: str | None = None):
     """The Matplotlib figure of :func:`plot_path` (left: the path; right: the wrinkled bands)."""
     a = branch.arrays
     parametric = branch.control in PARAMETER_LABELS
-    fluid = branch.control.startswith("fluid") or (parametric and branch.fixed_load.get("kind") == "fluid-level")
+    fluid = control_of(branch.fixed_load["kind"]).fluid if parametric else control_of(branch.control).fluid
     if parametric:  # the case parameter across, the volume ratio up
         volume, load_y = a["load"], a["volume_ratio"]
         xlabel, ylabel = PARAMETER_LABELS[branch.control], r"volume ratio $V/V_{pre}$"

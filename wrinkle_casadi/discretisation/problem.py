@@ -1,40 +1,32 @@
-r"""The discrete potential and its exact derivatives, as CasADi functions built once.
+r"""The discrete potential and its exact derivatives, assembled from terms, built once.
 
-Per element ``e`` between nodes ``i`` and ``i+1`` (``dZ`` its undeformed length)::
+The potential is the sum of the element terms of :mod:`wrinkle_casadi.model.terms`
+(membrane, gas, fluid) over the ``N`` elements and the node term of the top support
+(:mod:`wrinkle_casadi.model.supports`)::
 
-    lambda1_e = sqrt((r_{i+1} - r_i)^2 + (z_{i+1} - z_i)^2) / dZ
-    lambda2_e = (r_i + r_{i+1}) / 2,              h_e = h(Z_mid)
-    U_e  = 2 pi h_e W_R(lambda1_e, lambda2_e) dZ
-    V_e  = pi (z_{i+1} - z_i)(r_i^2 + r_i r_{i+1} + r_{i+1}^2) / 3          (frustum)
-    Fl_e = pi lambda2_e^2 [Q(zw - z_i) - Q(zw - z_{i+1})],  Q(s) = max(s, 0)^2 / 2
-    Vf_e = d Fl_e / d zw = pi lambda2_e^2 [max(zw - z_i, 0) - max(zw - z_{i+1}, 0)]
+    Pi(x; s) = sum_e sum_t E_t(q_e; h_e, dZ_e, s) + E_support(z_N; s)
 
-and the total potential ``Pi = sum U_e - p sum V_e - rho sum Fl_e - F z_N``.
+A control (:mod:`wrinkle_casadi.model.controls`) may turn one scalar parameter into an
+unknown ``xi`` and add its constraint, ``L(y) = Pi(x; s[unknown] = xi) + w xi target``.
+The residual is ``dL/dy``, the Jacobian its (symmetric, banded) Hessian, both exact.
 
-One SX element function is mapped over the elements, so the expression graph and the
-generated code stay small at any ``N``.  The unknowns are the free nodal values ordered
-node by node (``r_1, z_1, r_2, z_2, ...``), so the Hessian is banded.  Everything that
-changes between solves (loads, targets, smoothing width, material parameters, end
-values, thickness) is one symbolic parameter vector whose layout is
-:attr:`Problem.parameter_layout`.
+One SX element kernel (the summed terms with their gradient, Hessian and load
+derivatives in the element's four unknowns) is mapped over the elements, and one node
+kernel adds the two elements of each interior node into its residual entries and band
+columns, so the expression graph and the generated code stay small at any ``N``.  The
+unknowns are the free nodal values ordered node by node (``r_1, z_1, r_2, z_2, ...``),
+then ``xi``; the Jacobian is banded with half-width 3, plus one dense border for ``xi``.
+Which nodal values are free is a :class:`Layout`; the columns near the ends, where fixed
+values are left out and the support's node term enters, are gathered entry by entry, so
+any layout is assembled by the same code.
 
-Controls and their unknowns ``y`` (residual = gradient of a stationary function ``L``):
-
-==================  ===============  ================================================
-control             unknowns         ``L(y)``
-==================  ===============  ================================================
-``pressure``        ``x``            ``Pi(x)`` at the given ``p``
-``fluid-level``     ``x``            ``Pi(x)`` at the given ``zw``
-``volume``          ``x, p``         ``U - F z_N - p (V - V*)``
-``fluid-volume``    ``x, zw``        ``Pi(x, zw) + rho zw Vf*``
-==================  ===============  ================================================
-
-The Jacobian of every residual is symmetric (a Hessian of ``L``).
+Everything that changes between solves (loads, targets, smoothing width, material
+parameters, support parameters, end values, thickness) is one symbolic parameter vector
+whose layout is :attr:`Problem.parameter_layout`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -43,23 +35,21 @@ import casadi as ca
 import numpy as np
 
 from ..case import Case
-from ..model.relaxation import membrane_energy
+from ..model.controls import CONTROLS, Control, control_of
+from ..model.supports import SUPPORTS
+from ..model.terms import Element, FluidTerm, GasTerm, MembraneTerm
 from .buffered import BufferedCall
 
-CONTROLS = ("pressure", "volume", "fluid-level", "fluid-volume")
-
-SCALAR_PARAMETERS = ("pressure", "density", "level", "force", "volume", "fluid_volume", "width")
-# parameters along which load_derivative_function is exact (the continuation's loads)
-LOAD_ENTRIES = ("pressure", "level", "force", "volume", "fluid_volume")
+HALF_BAND = 3  # node-by-node unknowns: an element couples dofs at most 3 apart
 
 
 @dataclass(frozen=True)
 class Layout:
     """Which nodal values are unknown.
 
-    ``inflation``: ``r_0, z_0 = 0, r_N`` fixed, ``z_N`` fixed (``fixed`` end) or free
-    (``axial-force``).  ``prestretch``: ``z_0 = 0`` and ``z_N = delta L`` fixed, both end
-    radii free (the standard pre-stretch).
+    ``inflation``: ``r_0, z_0 = 0, r_N`` fixed, ``z_N`` fixed or free (``top_free``, as the
+    support says).  ``prestretch``: ``z_0 = 0`` and ``z_N = delta L`` fixed, both end radii
+    free (the standard pre-stretch).
     """
 
     kind: str
@@ -76,20 +66,6 @@ class Layout:
         return interior
 
 
-def element_terms(problem: "Problem", r0, z0, r1, z1, h, dz_ref, mat, width, level) -> tuple:
-    """``(internal, volume, fluid_work, fluid_volume, lambda1, lambda2)`` of one element (SX)."""
-    l1 = ca.sqrt((r1 - r0) ** 2 + (z1 - z0) ** 2) / dz_ref
-    l2 = (r0 + r1) / 2
-    parameters = tuple(mat[i] for i in range(mat.numel()))
-    w = membrane_energy(problem.case.material, l1, l2, parameters, problem.energy_kind, problem.case.switching, width)
-    internal = 2 * math.pi * h * w * dz_ref
-    volume = math.pi * (z1 - z0) * (r0**2 + r0 * r1 + r1**2) / 3
-    below0, below1 = ca.fmax(level - z0, 0), ca.fmax(level - z1, 0)
-    fluid_work = math.pi * l2**2 * (below0**2 - below1**2) / 2
-    fluid_volume = math.pi * l2**2 * (below0 - below1)
-    return internal, volume, fluid_work, fluid_volume, l1, l2
-
-
 class Problem:
     """CasADi functions of one case's discrete potential, built once.
 
@@ -98,21 +74,33 @@ class Problem:
     case : Case
         The membrane.
     layout : Layout, optional
-        Which nodal values are unknown; default from ``case.end``.
+        Which nodal values are unknown; default from the case's support.
     energy : str, optional
         Override ``case.energy`` (the standard pre-stretch uses ``"standard"``).
     compiled : bool, optional
         Evaluate residuals and Jacobians with compiled C kernels (generated by CasADi,
         built with the system compiler and cached on disk); raises
         :class:`~wrinkle_casadi.discretisation.compiled.CompilerError` without a compiler.
+
+    Attributes
+    ----------
+    terms : tuple
+        The element terms (membrane, gas, fluid).
+    support : object
+        The node term of the top disk.
+    load_entries : tuple of str
+        Parameter entries along which :meth:`load_derivative_function` is exact.
     """
 
     def __init__(self, case: Case, layout: Layout | None = None, energy: str | None = None,
                  compiled: bool = False):
         self.case = case
         self.compiled = compiled
-        self.layout = layout or Layout("inflation", case.end == "axial-force")
         self.energy_kind = energy or case.energy
+        self.support = SUPPORTS[case.end]
+        self.layout = layout or Layout("inflation", self.support.top_free)
+        self.membrane = MembraneTerm(case.material, self.energy_kind, case.switching)
+        self.terms = (self.membrane, GasTerm(), FluidTerm())
         n = case.elements
         self.elements = n
         self.grid = np.linspace(0.0, case.aspect, n + 1)
@@ -121,13 +109,21 @@ class Problem:
         self.thickness = np.asarray(case.thickness(self.midpoints / case.aspect), dtype=float)
         self.free = self.layout.free_dofs(n)
         self.size = int(self.free.size)
-        material_names = tuple(case.material.parameter_names)
-        names = SCALAR_PARAMETERS + material_names + ("bottom_radius", "top_radius", "top_position")
-        layout: dict[str, slice] = {name: slice(i, i + 1) for i, name in enumerate(names)}
-        layout["thickness"] = slice(len(names), len(names) + n)
-        self.parameter_layout = layout
+        gas, fluid = self.terms[1:]
+        names: list[str] = []
+        for group in (gas.parameters, fluid.parameters, self.support.parameters,
+                      *(c.parameters for c in CONTROLS.values()), self.membrane.parameters):
+            names += [name for name in group if name not in names]
+        self.scalar_names = tuple(names)
+        self.load_entries = tuple(
+            name for group in (gas.loads, fluid.loads, self.support.loads, *(c.parameters for c in CONTROLS.values()))
+            for name in group)
+        names += ["bottom_radius", "top_radius", "top_position"]
+        layout_map: dict[str, slice] = {name: slice(i, i + 1) for i, name in enumerate(names)}
+        layout_map["thickness"] = slice(len(names), len(names) + n)
+        self.parameter_layout = layout_map
         self.parameter_size = len(names) + n
-        self._material_names = material_names
+        self._material_names = tuple(case.material.parameter_names)
         self.cache: dict[Any, Any] = {}  # derived functions and solvers, built on first use
         self._build()
 
@@ -159,23 +155,41 @@ class Problem:
         value = np.asarray(vector)[self.parameter_layout[name]]
         return float(value[0]) if name != "thickness" else value.copy()
 
-    # ------------------------------------------------------------------ assembly
+    def _scalars(self, params: ca.MX, control: Control | None = None, unknown: ca.MX | None = None
+                 ) -> tuple[ca.MX, dict[str, ca.MX]]:
+        """The scalar parameters as a vector and by name, with a control's substitutions."""
+        entries = [params[self.parameter_layout[name].start] for name in self.scalar_names]
+        if control is not None:
+            for name, value in control.substitutions(unknown).items():
+                entries[self.scalar_names.index(name)] = value if isinstance(value, ca.MX) else ca.MX(value)
+        return ca.vertcat(*entries), dict(zip(self.scalar_names, entries))
+
+    # ------------------------------------------------------------------ the potential
+    def _element(self, symbols: list) -> tuple[Element, dict[str, ca.SX]]:
+        r0, z0, r1, z1, h, dz, scalars = symbols
+        return Element(r0, z0, r1, z1, h, dz), {name: scalars[k] for k, name in enumerate(self.scalar_names)}
+
+    def _element_symbols(self) -> list:
+        return [*(ca.SX.sym(name) for name in ("r0", "z0", "r1", "z1", "h", "dZ")),
+                ca.SX.sym("scalars", len(self.scalar_names))]
+
+    @cached_property
+    def quantity_names(self) -> tuple[str, ...]:
+        """The per-element values the terms report, in term order."""
+        return tuple(name for term in self.terms for name in term.quantities)
+
     def _element_function(self) -> ca.Function:
-        qe = ca.SX.sym("q_e", 4)
-        h = ca.SX.sym("h")
-        dz_ref = ca.SX.sym("dZ")
-        mat = ca.SX.sym("material", len(self._material_names))
-        width = ca.SX.sym("width")
-        level = ca.SX.sym("level")
-        internal, volume, fluid_work, fluid_volume, l1, l2 = element_terms(
-            self, qe[0], qe[1], qe[2], qe[3], h, dz_ref, mat, width, level)
-        return ca.Function(
-            "element",
-            [qe, h, dz_ref, mat, width, level],
-            [internal, volume, fluid_work, fluid_volume, l1, l2],
-            ["q_e", "h", "dZ", "material", "width", "level"],
-            ["internal", "volume", "fluid_work", "fluid_volume", "lambda1", "lambda2"],
-        )
+        """``(q_e, h, dZ, scalars) -> (energy, quantities..., lambda1, lambda2)`` of one element."""
+        symbols = self._element_symbols()
+        element, scalars = self._element(symbols)
+        energy, values = 0, {}
+        for term in self.terms:
+            e_t, v_t = term.evaluate(element, scalars)
+            energy = energy + e_t
+            values.update(v_t)
+        outputs = [energy, *(values[name] for name in self.quantity_names), element.lambda1, element.lambda2]
+        return ca.Function("element", symbols, outputs, ["r0", "z0", "r1", "z1", "h", "dZ", "scalars"],
+                           ["energy", *self.quantity_names, "lambda1", "lambda2"])
 
     def _nodal_vector(self, x: ca.MX, params: ca.MX) -> ca.MX:
         """Full node-interleaved ``[r_0, z_0, ..., r_N, z_N]`` from unknowns and parameters."""
@@ -199,32 +213,32 @@ class Problem:
                 dof += 1
         return ca.vertcat(*pieces)
 
+    def _lengths(self) -> tuple[ca.DM, bool]:
+        """``dZ`` (a scalar on a uniform grid, else a row) and whether it is shared."""
+        lengths = self.element_lengths
+        uniform = bool(np.allclose(lengths, lengths.mean(), rtol=1e-12, atol=0))
+        return (ca.DM(self.case.aspect / self.elements) if uniform else ca.DM(lengths).T), uniform
+
     def _build(self) -> None:
         n = self.elements
-        lay = self.parameter_layout
         x = ca.MX.sym("x", self.size)
         params = ca.MX.sym("parameters", self.parameter_size)
         q = self._nodal_vector(x, params)
+        scalars, named = self._scalars(params)
         nodes = ca.reshape(q, 2, n + 1)
-        qe = ca.vertcat(nodes[:, :n], nodes[:, 1:])
         element = self._element_function()
-        self.element_function = element
-        mapped = element.map(n, "serial")
-        mat = params[lay[self._material_names[0]].start : lay[self._material_names[-1]].stop] if self._material_names else ca.MX(0, 1)
-        outs = mapped(qe, params[lay["thickness"]].T, ca.DM(self.element_lengths).T, mat, params[lay["width"]], params[lay["level"]])
-        internal, volume, fluid_work, fluid_volume, l1, l2 = (ca.sum2(o) if k < 4 else o.T for k, o in enumerate(outs))
-        pressure, density, force = params[lay["pressure"]], params[lay["density"]], params[lay["force"]]
+        # the element lengths of the grid itself (the kernels share L/N on a uniform grid)
+        outs = element.map("elements", "serial", n, [6], [])(
+            nodes[0, :n], nodes[1, :n], nodes[0, 1:], nodes[1, 1:], params[self.parameter_layout["thickness"]].T,
+            ca.DM(self.element_lengths).T, scalars)
         top = q[2 * n + 1]
-        potential = internal - pressure * volume - density * fluid_work - force * top
+        potential = ca.sum2(outs[0]) + self.support.energy(top, named)
+        sums = [ca.sum2(o) for o in outs[1 : 1 + len(self.quantity_names)]]
+        l1, l2 = outs[-2].T, outs[-1].T
         self._x, self._params = x, params
-        self._symbols = dict(internal=internal, volume=volume, fluid_work=fluid_work,
-                             fluid_volume=fluid_volume, potential=potential, top=top)
         self.energy = ca.Function(
-            "energy", [x, params],
-            [potential, internal, volume, fluid_work, fluid_volume, q, l1, l2],
-            ["x", "parameters"],
-            ["potential", "internal", "volume", "fluid_work", "fluid_volume", "nodes", "lambda1", "lambda2"],
-        )
+            "energy", [x, params], [potential, *sums, q, l1, l2], ["x", "parameters"],
+            ["potential", *self.quantity_names, "nodes", "lambda1", "lambda2"])
 
     @property
     def stress_function(self) -> ca.Function:
@@ -235,49 +249,42 @@ class Problem:
         """
         if "stresses" not in self.cache:
             l1, l2 = ca.SX.sym("lambda1"), ca.SX.sym("lambda2")
-            mat = ca.SX.sym("material", len(self._material_names))
-            width = ca.SX.sym("width")
-            parameters = tuple(mat[i] for i in range(mat.numel()))
-            w = membrane_energy(self.case.material, l1, l2, parameters, self.energy_kind, self.case.switching, width)
-            element = ca.Function("element_stress", [l1, l2, mat, width], [w, ca.gradient(w, l1), ca.gradient(w, l2)])
+            own = [ca.SX.sym(name) for name in self.membrane.parameters]
+            w = self.membrane.density(l1, l2, dict(zip(self.membrane.parameters, own)))
+            element = ca.Function("element_stress", [l1, l2, *own], [w, ca.gradient(w, l1), ca.gradient(w, l2)])
             mapped = element.map(self.elements, "serial")
             a, b = ca.MX.sym("lambda1", 1, self.elements), ca.MX.sym("lambda2", 1, self.elements)
             params = ca.MX.sym("parameters", self.parameter_size)
-            lay = self.parameter_layout
-            names = self._material_names
-            mat_mx = params[lay[names[0]].start : lay[names[-1]].stop] if names else ca.MX(0, 1)
+            own_mx = [params[self.parameter_layout[name].start] for name in self.membrane.parameters]
             self.cache["stresses"] = ca.Function(
-                "stresses", [a, b, params], mapped(a, b, mat_mx, params[lay["width"]]),
-                ["lambda1", "lambda2", "parameters"], ["energy_density", "dW_dl1", "dW_dl2"],
-            )
+                "stresses", [a, b, params], mapped(a, b, *own_mx),
+                ["lambda1", "lambda2", "parameters"], ["energy_density", "dW_dl1", "dW_dl2"])
         return self.cache["stresses"]
 
     # ------------------------------------------------------------------ controls
-    def unknowns(self, control: str) -> tuple[ca.MX, ca.MX]:
+    def unknowns(self, control: str | Control) -> tuple[ca.MX, ca.MX]:
         """``(y, L)``: the unknowns of a control and the function whose gradient vanishes."""
-        s = self._symbols
+        ctrl = control_of(control)
         x, params = self._x, self._params
-        lay = self.parameter_layout
-        if control in ("pressure", "fluid-level"):
-            return x, s["potential"]
-        if control == "volume":
-            p = ca.MX.sym("p")
-            lagrangian = s["internal"] - params[lay["force"]] * s["top"] - p * (s["volume"] - params[lay["volume"]])
-            return ca.vertcat(x, p), lagrangian
-        if control == "fluid-volume":
-            zw = ca.MX.sym("zw")
-            # the potential again, with the level an unknown instead of a parameter
-            params_zw = ca.vertcat(params[: lay["level"].start], zw, params[lay["level"].stop :])
-            pot = self.energy(x, params_zw)[0]
-            density = params[lay["density"]]
-            return ca.vertcat(x, zw), pot + density * zw * params[lay["fluid_volume"]]
-        raise ValueError(f"control must be one of {CONTROLS}, got {control!r}")
+        if not ctrl.constrained:
+            return x, self.energy(x, params)[0]
+        xi = ca.MX.sym(ctrl.unknown_symbol)
+        pieces = [params[i] for i in range(self.parameter_size)]
+        for name, value in ctrl.substitutions(xi).items():
+            pieces[self.parameter_layout[name].start] = value if isinstance(value, ca.MX) else ca.MX(value)
+        substituted = ca.vertcat(*pieces)
+        _, named = self._scalars(params, ctrl, xi)
+        return ca.vertcat(x, xi), self.energy(x, substituted)[0] + ctrl.stationary_term(xi, named)
 
-    def residual_function(self, control: str) -> ca.Function:
+    def unknown_size(self, control: str | Control) -> int:
+        """Number of unknowns ``y`` of a control."""
+        return self.size + control_of(control).constraints
+
+    def residual_function(self, control: str | Control) -> ca.Function:
         """``residual(y, parameters)``: gradient of ``L`` with respect to the unknowns."""
         return self._functions(control)[0]
 
-    def jacobian_function(self, control: str) -> ca.Function:
+    def jacobian_function(self, control: str | Control) -> ca.Function:
         """``jacobian(y, parameters) -> (J, residual)``: the exact sparse Hessian of ``L``.
 
         ``J`` is symmetric; its pattern is the full band of half-width 3 (node-by-node
@@ -285,27 +292,39 @@ class Problem:
         """
         return self._functions(control)[1]
 
-    def band_function(self, control: str) -> ca.Function:
+    def band_function(self, control: str | Control) -> ca.Function:
         """``band(y, parameters) -> (band, border, corner, residual)``: the Jacobian in band storage.
 
         ``band[3 + d, j] = J[j + d, j]`` for ``d = -3..3`` (LAPACK-style, entries outside
         the matrix are zero); ``border`` is the last column above the corner for the
-        volume controls (empty otherwise), ``corner`` its diagonal entry.  Only dense
-        slices of mapped element outputs are used, so generated code stays small.
+        volume controls (empty otherwise), ``corner`` its diagonal entry.
         """
         return self._functions(control)[2]
 
-    def load_derivative_function(self, control: str) -> ca.Function:
+    def load_derivative_function(self, control: str | Control) -> ca.Function:
         """``load_derivative(y, parameters, direction)``: derivative of the residual along ``direction``.
 
         With ``parameters(load) = base + load * direction`` this is ``dR/d load``, the
-        border column of the continuation's bordered system, in closed form from the
-        kernels.  Only the entries ``LOAD_ENTRIES`` of ``direction`` are taken into account
-        (:meth:`check_direction`); other parameters are held fixed along a path.
+        border column of the continuation's bordered system, from the kernels' exact
+        derivatives.  Only the entries :attr:`load_entries` of ``direction`` are taken into
+        account (:meth:`check_direction`); other parameters are held fixed along a path.
         """
         return self._functions(control)[3]
 
-    def energy_call(self, control: str) -> BufferedCall:
+    def tangent_system_function(self, control: str | Control) -> ca.Function:
+        """``(y, parameters, direction) -> (J, residual, load derivative)`` from one kernel pass.
+
+        The three pieces of the continuation's bordered Jacobian, symbolic (not compiled).
+        """
+        self.symbolic_functions(control)
+        return self.cache[("tangent system", control_of(control).name)]
+
+    def export_energy_function(self, control: str | Control) -> ca.Function:
+        """``energy(y, parameters) -> (potential, quantities...)`` from the kernels."""
+        self.symbolic_functions(control)
+        return self.cache[("export energy", control_of(control).name)]
+
+    def energy_call(self, control: str | Control) -> BufferedCall:
         """:attr:`energy` as a :class:`BufferedCall` (compiled with ``control``'s kernels in compiled mode).
 
         For per-point quantities along a path: no NumPy/DM conversions, and in compiled
@@ -314,7 +333,7 @@ class Problem:
         key = ("energy call", self.compiled)
         if key not in self.cache:
             energy = self.energy
-            if self.compiled and self.layout.kind == "inflation":
+            if self.compiled:
                 self._functions(control)
                 energy = self.cache["compiled energy"]
             self.cache[key] = BufferedCall(energy)
@@ -335,10 +354,7 @@ class Problem:
         nodes = np.empty(2 * n + 2)
         nodes[0::2], nodes[1::2] = 1.0, self.case.delta * self.grid
         x = nodes[self.free]
-        params = self.parameters()
-        jacobian = (self.symbolic_functions("pressure")[1] if self.layout.kind == "inflation"
-                    else self.jacobian_function("pressure"))
-        j = jacobian(x, params)[0]
+        j = self.symbolic_functions("pressure")[1](x, self.parameters())[0]
         rows, cols = (np.asarray(v) for v in j.sparsity().get_triplet())
         row_sums = np.zeros(self.size)
         np.add.at(row_sums, rows, np.abs(np.array(j.nonzeros())) * np.abs(x[cols]))
@@ -356,68 +372,45 @@ class Problem:
         return float(np.min(radii)) if radii.size else float("inf")
 
     def check_direction(self, direction: np.ndarray) -> None:
-        """Raise ``ValueError`` if ``direction`` moves a parameter outside ``LOAD_ENTRIES``."""
+        """Raise ``ValueError`` if ``direction`` moves a parameter outside :attr:`load_entries`."""
         moving = [name for name, sl in self.parameter_layout.items()
-                  if name not in LOAD_ENTRIES and np.any(np.asarray(direction)[sl] != 0)]
+                  if name not in self.load_entries and np.any(np.asarray(direction)[sl] != 0)]
         if moving:
-            raise ValueError(f"a path may vary only {LOAD_ENTRIES}; the direction moves {moving}")
+            raise ValueError(f"a path may vary only {self.load_entries}; the direction moves {moving}")
 
-    def reference_functions(self, control: str) -> tuple[ca.Function, ca.Function]:
+    def reference_functions(self, control: str | Control) -> tuple[ca.Function, ca.Function]:
         """Residual and Jacobian by ``casadi.hessian`` of ``L`` (independent check of the assembly)."""
-        key = ("reference", control)
+        ctrl = control_of(control)
+        key = ("reference", ctrl.name)
         if key not in self.cache:
-            y, stationary = self.unknowns(control)
+            y, stationary = self.unknowns(ctrl)
             hessian, gradient = ca.hessian(stationary, y)
-            name = control.replace("-", "_")
+            name = ctrl.name.replace("-", "_")
             self.cache[key] = (
-                ca.Function(f"reference_residual_{name}", [y, self._params], [gradient], ["y", "parameters"], ["residual"]),
+                ca.Function(f"reference_residual_{name}", [y, self._params], [gradient], ["y", "parameters"],
+                            ["residual"]),
                 ca.Function(f"reference_jacobian_{name}", [y, self._params], [hessian, gradient],
                             ["y", "parameters"], ["jacobian", "residual"]),
             )
         return self.cache[key]
 
-    def _functions(self, control: str) -> tuple[ca.Function, ...]:
-        cache = self.cache
-        if control not in CONTROLS:
-            raise ValueError(f"control must be one of {CONTROLS}, got {control!r}")
-        if control not in cache:
-            if self.layout.kind != "inflation":
-                residual, jacobian = self.reference_functions(control)
-                cache[control] = (residual, jacobian, None, _load_derivative(residual))
-            else:
-                functions = self.symbolic_functions(control)
-                cache[control] = self._compiled(control, functions) if self.compiled else functions
-        return cache[control]
+    def _functions(self, control: str | Control) -> tuple[ca.Function, ...]:
+        ctrl = control_of(control)
+        if ctrl.name not in self.cache:
+            functions = self.symbolic_functions(ctrl)
+            self.cache[ctrl.name] = self._compiled(ctrl, functions) if self.compiled else functions
+        return self.cache[ctrl.name]
 
-    def tangent_system_function(self, control: str) -> ca.Function:
-        """``(y, parameters, direction) -> (J, residual, load derivative)`` from one kernel pass.
-
-        The three pieces of the continuation's bordered Jacobian, symbolic (not compiled):
-        evaluating them together costs one Hessian-kernel pass instead of three.
-        """
-        key = ("tangent system", control)
+    def symbolic_functions(self, control: str | Control) -> tuple:
+        """``(residual, jacobian, band, load_derivative)`` assembled from the kernels, before compilation."""
+        ctrl = control_of(control)
+        key = ("symbolic", ctrl.name)
         if key not in self.cache:
-            if self.layout.kind == "inflation":
-                self.symbolic_functions(control)
-            else:
-                jacobian, derivative = self.jacobian_function(control), self.load_derivative_function(control)
-                y = ca.MX.sym("y", jacobian.size1_in(0))  # the volume controls have one more unknown
-                params, direction = ca.MX.sym("parameters", self.parameter_size), ca.MX.sym("direction", self.parameter_size)
-                j, r = jacobian(y, params)
-                self.cache[key] = ca.Function(f"tangent_system_{control.replace('-', '_')}", [y, params, direction],
-                                              [j, r, derivative(y, params, direction)],
-                                              ["y", "parameters", "direction"], ["jacobian", "residual", "derivative"])
+            self.cache[key] = _Assembly(self, ctrl).functions()
         return self.cache[key]
 
-    def symbolic_functions(self, control: str) -> tuple:
-        """The kernel-assembled functions before compilation (for building larger compiled systems)."""
-        key = ("symbolic", control)
-        if key not in self.cache:
-            self.cache[key] = self._assembled_functions(control)
-        return self.cache[key]
-
-    def _compiled(self, control: str, functions: tuple) -> tuple[ca.Function, ca.Function, ca.Function]:
-        """Residual and band functions compiled; the sparse Jacobian rebuilt around the band."""
+    def _compiled(self, control: Control, functions: tuple) -> tuple[ca.Function, ...]:
+        """Residual, band and load derivative compiled; the sparse Jacobian rebuilt around the band."""
         from .compiled import compiled
 
         residual, _, band, load_derivative = functions
@@ -426,248 +419,358 @@ class Problem:
         y = ca.MX.sym("y", residual.size1_in(0))
         params = ca.MX.sym("parameters", self.parameter_size)
         band_v, border, corner, res = loaded[band.name()](y, params)
-        n = self.size
-        k_sparse = ca.MX(ca.Sparsity.banded(n, 3), _band_nonzeros(band_v, n))
-        if control in ("volume", "fluid-volume"):
-            jacobian = ca.vertcat(ca.horzcat(k_sparse, border), ca.horzcat(border.T, corner))
-        else:
-            jacobian = k_sparse
-        io = ["y", "parameters"]
+        jacobian = _bordered(ca.MX(ca.Sparsity.banded(self.size, HALF_BAND), _band_nonzeros(band_v, self.size)),
+                             border, corner, control.constrained)
+        name = control.name.replace("-", "_")
         return (loaded[residual.name()],
-                ca.Function(f"compiled_jacobian_{control.replace('-', '_')}", [y, params], [jacobian, res], io,
+                ca.Function(f"compiled_jacobian_{name}", [y, params], [jacobian, res], ["y", "parameters"],
                             ["jacobian", "residual"]),
                 loaded[band.name()], loaded[load_derivative.name()])
 
-    # ------------------------------------------------------------------ assembly from element kernels
-    def _kernel(self, hessian: bool = True) -> ca.Function:
-        """Element kernel: energy terms and the gradient and Hessian of ``Pi_e`` in ``q_e``.
 
-        Inputs and outputs are scalars, so mapped over the elements they are contiguous
-        ``1 x N`` rows and the assembly needs only contiguous slices.  Outputs:
-        ``internal, volume, fluid_work, fluid_volume``, the gradient ``g`` (4), the Hessian
-        ``H`` (16, column-major), the gradients of the volume (4) and of the fluid volume
-        (4) in ``q_e``, and ``d fluid_volume / d level``.
+# ---------------------------------------------------------------------- assembly from kernels
+class _Assembly:
+    """The residual, Jacobian, band and load derivative of one control, from the kernels."""
+
+    def __init__(self, problem: Problem, control: Control):
+        self.problem, self.control = problem, control
+
+    # ---------------------------------------------------------------- element kernel
+    def kernel(self, second: bool) -> ca.Function:
+        """Element kernel of the summed terms.
+
+        Outputs (scalars, so mapped over the elements each is a contiguous ``1 x N`` row):
+        the element's energy and quantities; the gradient ``g`` (4) in ``q_e``; with
+        ``second`` its Hessian ``H`` (16, column-major); for a control with an unknown
+        ``xi``, ``dE/dxi`` and with ``second`` the cross derivatives ``d g/d xi`` (4) and
+        ``d2E/dxi2``; with ``second`` the load derivatives ``d g/ds . direction`` (4) and
+        ``d (dE/dxi)/ds . direction``.
         """
-        key = ("kernel", hessian)
-        if key in self.cache:
-            return self.cache[key]
-        r0, z0, r1, z1 = (ca.SX.sym(n) for n in ("r0", "z0", "r1", "z1"))
-        qe = ca.vertcat(r0, z0, r1, z1)
-        h, dz_ref = ca.SX.sym("h"), ca.SX.sym("dZ")
-        mat = ca.SX.sym("material", len(self._material_names))
-        width, pressure, density, level = (ca.SX.sym(n) for n in ("width", "pressure", "density", "level"))
-        _, volume, fluid_work, fluid_volume, l1, l2 = element_terms(
-            self, r0, z0, r1, z1, h, dz_ref, mat, width, level)
-        # the relaxed energy is differentiated in the two stretches only (its branches are
-        # 2-D), then carried to q_e by the chain rule: l2 is linear in q_e, so
-        # H = c (W11 a a' + W12 (a b' + b a') + W22 b b' + W1 d2 l1), a = dl1, b = dl2
-        w, w1, w2, w11, w12, w22 = self._stretch_derivatives()(l1, l2, mat, width)
-        scale = 2 * math.pi * h * dz_ref
-        internal = scale * w
-        rest = -pressure * volume - density * fluid_work
-        d_l1, d_l2 = ca.gradient(l1, qe), ca.gradient(l2, qe)
-        grad = scale * (w1 * d_l1 + w2 * d_l2)
-        if hessian:
-            hess_rest, grad_rest = ca.hessian(rest, qe)
-            cross = w12 * (ca.mtimes(d_l1, d_l2.T) + ca.mtimes(d_l2, d_l1.T))
-            hess = scale * (w11 * ca.mtimes(d_l1, d_l1.T) + cross + w22 * ca.mtimes(d_l2, d_l2.T)
-                            + w1 * ca.hessian(l1, qe)[0]) + hess_rest
-        else:  # the residual alone: no second derivatives computed
-            grad_rest = ca.gradient(rest, qe)
-            hess = ca.SX.zeros(4, 4)
-        grad = grad + grad_rest
-        g_volume, g_fluid = ca.gradient(volume, qe), ca.gradient(fluid_volume, qe)
-        outputs = [internal, volume, fluid_work, fluid_volume]
-        outputs += [grad[a] for a in range(4)]
-        outputs += [hess[a, b] for b in range(4) for a in range(4)]
-        outputs += [g_volume[a] for a in range(4)] + [g_fluid[a] for a in range(4)]
-        outputs += [ca.gradient(fluid_volume, level)]
-        kernel = ca.Function("element_kernel" if hessian else "element_gradient_kernel",
-                             [r0, z0, r1, z1, h, dz_ref, mat, width, pressure, density, level], outputs)
-        self.cache[key] = kernel
+        problem, control = self.problem, self.control
+        key = ("kernel", control.unknown, second)
+        if key in problem.cache:
+            return problem.cache[key]
+        symbols = problem._element_symbols()
+        element, scalars = problem._element(symbols)
+        q = element.q
+        direction = ca.SX.sym("direction", len(problem.scalar_names))
+        moving = [name for name in problem.load_entries if name in scalars
+                  and name not in control.substitutions(None)]
+        energy, gradient, hessian = 0, ca.SX.zeros(4, 1), ca.SX.zeros(4, 4)
+        values: dict[str, ca.SX] = {}
+        xi = scalars[control.unknown] if control.unknown else None
+        g_xi, h_qxi, h_xixi = ca.SX(0), ca.SX.zeros(4, 1), ca.SX(0)
+        d_g, d_gxi = ca.SX.zeros(4, 1), ca.SX(0)
+        for term in problem.terms:
+            if hasattr(term, "derivatives"):
+                e_t, v_t, g_t, h_t = term.derivatives(element, scalars, second)
+            else:
+                e_t, v_t = term.evaluate(element, scalars)
+                if second:
+                    h_t, g_t = ca.hessian(e_t, q)
+                else:
+                    g_t, h_t = ca.gradient(e_t, q), None
+            values.update(v_t)
+            energy = energy + e_t
+            gradient = gradient + g_t
+            if second:
+                hessian = hessian + h_t
+            own = set(term.parameters)
+            if xi is not None and control.unknown in own:
+                g_xi = g_xi + ca.gradient(e_t, xi)
+                if second:
+                    h_qxi = h_qxi + ca.jacobian(g_t, xi)
+                    h_xixi = h_xixi + ca.hessian(e_t, xi)[0]
+            if second:
+                for name in moving:
+                    if name in own:
+                        d = direction[problem.scalar_names.index(name)]
+                        d_g = d_g + ca.jacobian(g_t, scalars[name]) * d
+                        if xi is not None and control.unknown in own:
+                            d_gxi = d_gxi + ca.jacobian(ca.gradient(e_t, xi), scalars[name]) * d
+        outputs = [energy, *(values[name] for name in problem.quantity_names)]
+        outputs += [gradient[a] for a in range(4)]
+        if second:
+            outputs += [hessian[a, b] for b in range(4) for a in range(4)]
+        if xi is not None:
+            outputs.append(g_xi)
+            if second:
+                outputs += [h_qxi[a] for a in range(4)] + [h_xixi]
+        if second:
+            outputs += [d_g[a] for a in range(4)]
+            if xi is not None:
+                outputs.append(d_gxi)
+        inputs = [*symbols, direction] if second else symbols
+        kernel = ca.Function("element_kernel" if second else "element_gradient_kernel", inputs, outputs)
+        problem.cache[key] = kernel
         return kernel
 
-    def _stretch_derivatives(self) -> ca.Function:
-        """``(l1, l2, material, width) -> (W, W1, W2, W11, W12, W22)`` of the element's energy law."""
-        key = "stretch derivatives"
-        if key not in self.cache:
-            l1, l2 = ca.SX.sym("l1"), ca.SX.sym("l2")
-            mat = ca.SX.sym("material", len(self._material_names))
-            width = ca.SX.sym("width")
-            parameters = tuple(mat[i] for i in range(mat.numel()))
-            w = membrane_energy(self.case.material, l1, l2, parameters, self.energy_kind, self.case.switching, width)
-            hess, grad = ca.hessian(w, ca.vertcat(l1, l2))
-            self.cache[key] = ca.Function("stretch_derivatives", [l1, l2, mat, width],
-                                          [w, grad[0], grad[1], hess[0, 0], hess[0, 1], hess[1, 1]])
-        return self.cache[key]
-
     @staticmethod
-    def _node_kernel() -> ca.Function:
+    def node_kernel(vectors: int, second: bool) -> ca.Function:
         """Interior node ``i`` from its left element ``i-1`` and right element ``i``.
 
-        Outputs the node's two residual entries, its two band columns (7 entries each,
-        ``d = -3..3``), and its entries of the volume and fluid-volume gradients.  The
-        inputs are scalars (left then right element, for g, H, gV, gVf in turn), so mapped
-        over the nodes they are contiguous slices of the element rows.
+        Inputs: for each of ``vectors`` 4-vectors of an element (gradient, cross
+        derivatives, load derivatives) its left then right entries, then (with
+        ``second``) the 16 Hessian entries of the left then the right element.  Outputs:
+        the node's two entries of each vector and, with ``second``, its two band columns
+        (7 entries each, ``d = -3..3``).
         """
-        sizes = (("g", 4), ("H", 16), ("gV", 4), ("gVf", 4))
-        left_in = {name: [ca.SX.sym(f"{name}_left_{k}") for k in range(n)] for name, n in sizes}
-        right_in = {name: [ca.SX.sym(f"{name}_right_{k}") for k in range(n)] for name, n in sizes}
-        gl, gr = ca.vertcat(*left_in["g"]), ca.vertcat(*right_in["g"])
-        hl, hr = ca.vertcat(*left_in["H"]), ca.vertcat(*right_in["H"])
-        vl, vr = ca.vertcat(*left_in["gV"]), ca.vertcat(*right_in["gV"])
-        fl, fr = ca.vertcat(*left_in["gVf"]), ca.vertcat(*right_in["gVf"])
-        inputs = [v for name, _ in sizes for v in left_in[name] + right_in[name]]
+        left = [[ca.SX.sym(f"v{v}_left_{k}") for k in range(4)] for v in range(vectors)]
+        right = [[ca.SX.sym(f"v{v}_right_{k}") for k in range(4)] for v in range(vectors)]
+        inputs = [s for v in range(vectors) for s in left[v] + right[v]]
+        outputs = [ca.vertcat(left[v][2] + right[v][0], left[v][3] + right[v][1]) for v in range(vectors)]
+        if second:
+            hl = [ca.SX.sym(f"H_left_{k}") for k in range(16)]
+            hr = [ca.SX.sym(f"H_right_{k}") for k in range(16)]
+            inputs += hl + hr
 
-        def left(a: int, b: int) -> ca.SX:
-            return hl[a + 4 * b]
+            def lh(a: int, b: int) -> ca.SX:
+                return hl[a + 4 * b]
 
-        def right(a: int, b: int) -> ca.SX:
-            return hr[a + 4 * b]
+            def rh(a: int, b: int) -> ca.SX:
+                return hr[a + 4 * b]
 
-        zero = ca.SX(0)
-        column_r = [zero, left(0, 2), left(1, 2), left(2, 2) + right(0, 0), left(3, 2) + right(1, 0),
-                    right(2, 0), right(3, 0)]
-        column_z = [left(0, 3), left(1, 3), left(2, 3) + right(0, 1), left(3, 3) + right(1, 1), right(2, 1),
-                    right(3, 1), zero]
-        return ca.Function(
-            "node_kernel", inputs,
-            [gl[2:4] + gr[0:2], ca.densify(ca.vertcat(*column_r, *column_z)), vl[2:4] + vr[0:2], fl[2:4] + fr[0:2]],
-            [str(v) for v in inputs], ["residual", "band_columns", "volume_gradient", "fluid_volume_gradient"],
-        )
+            zero = ca.SX(0)
+            column_r = [zero, lh(0, 2), lh(1, 2), lh(2, 2) + rh(0, 0), lh(3, 2) + rh(1, 0), rh(2, 0), rh(3, 0)]
+            column_z = [lh(0, 3), lh(1, 3), lh(2, 3) + rh(0, 1), lh(3, 3) + rh(1, 1), rh(2, 1), rh(3, 1), zero]
+            outputs.append(ca.densify(ca.vertcat(*column_r, *column_z)))
+        return ca.Function("node_kernel" if second else "node_gradient_kernel", inputs, outputs,
+                           [str(s) for s in inputs], [f"out{k}" for k in range(len(outputs))])
 
-    def _assembled_functions(self, control: str) -> tuple[ca.Function, ...]:
-        """Residual (gradient kernel), Jacobian and band (Hessian kernel), load derivative."""
-        residual_only = self._assembled(control, hessian=False)
-        full = self._assembled(control, hessian=True)
-        return (residual_only[0], full[1], full[2], full[3])
+    # ---------------------------------------------------------------- assembly
+    def assemble(self, second: bool) -> dict[str, Any]:
+        """The symbolic pieces of one control; ``second`` adds Jacobian and load derivative."""
+        problem, control = self.problem, self.control
+        n_el = problem.elements
+        params = ca.MX.sym("parameters", problem.parameter_size)
+        y = ca.MX.sym("y", problem.unknown_size(control))
+        x = y[: problem.size]
+        xi = y[problem.size] if control.constrained else None
+        scalars, _ = problem._scalars(params, control, xi)
+        q = problem._nodal_vector(x, params)
+        nodes = ca.reshape(q, 2, n_el + 1)
+        dz, uniform = problem._lengths()
+        direction = ca.MX.sym("direction", problem.parameter_size)
+        d_scalars = ca.vertcat(*(direction[problem.parameter_layout[name].start] for name in problem.scalar_names))
+        shared = [5, 6, 7] if uniform else [6, 7]
+        inputs = [nodes[0, :n_el], nodes[1, :n_el], nodes[0, 1:], nodes[1, 1:],
+                  params[problem.parameter_layout["thickness"]].T, dz, scalars]
+        if second:
+            inputs.append(d_scalars)
+        else:
+            shared = shared[:-1]
+        out = list(self.kernel(second).map("elements", "serial", n_el, shared, [])(*inputs))
+        energy = ca.sum2(out.pop(0))
+        quantities = [ca.sum2(out.pop(0)) for _ in problem.quantity_names]
+        take = lambda k: [out.pop(0) for _ in range(k)]  # noqa: E731
+        blocks = {"g": take(4)}
+        if second:
+            blocks["H"] = take(16)
+        if xi is not None:
+            g_xi = ca.sum2(out.pop(0))
+            if second:
+                blocks["border"] = take(4)
+                corner = ca.sum2(out.pop(0))
+        if second:
+            blocks["derivative"] = take(4)
+            if xi is not None:
+                d_xi = ca.sum2(out.pop(0))
 
-    def _assembled(self, control: str, hessian: bool) -> tuple[ca.Function, ...]:
-        n_el = self.elements
-        lay = self.parameter_layout
-        params = ca.MX.sym("parameters", self.parameter_size)
-        extra = control in ("volume", "fluid-volume")
-        y = ca.MX.sym("y", self.size + (1 if extra else 0))
-        x = y[: self.size]
-        pressure = y[self.size] if control == "volume" else params[lay["pressure"]]
-        level = y[self.size] if control == "fluid-volume" else params[lay["level"]]
-        # gas-volume control has no fluid (its L is U - F z_N - p (V - V*))
-        density = ca.MX(0.0) if control == "volume" else params[lay["density"]]
-        force = params[lay["force"]]
-        q = self._nodal_vector(x, params)
-        r_nodes, z_nodes = q[0 : 2 * n_el + 2 : 2].T, q[1 : 2 * n_el + 2 : 2].T
-        names = self._material_names
-        mat = params[lay[names[0]].start : lay[names[-1]].stop] if names else ca.MX(0, 1)
-        lengths = self.element_lengths
-        uniform = bool(np.allclose(lengths, lengths.mean(), rtol=1e-12, atol=0))
-        dz_ref = ca.DM(self.case.aspect / n_el) if uniform else ca.DM(lengths).T
-        # inputs 5 (dZ when uniform) and 6-10 (material, width, loads) are shared by all
-        # elements: passed once, not repeated, so no index arrays enter the generated code
-        shared = [5, 6, 7, 8, 9, 10] if uniform else [6, 7, 8, 9, 10]
-        out = self._kernel(hessian).map("elements", "serial", n_el, shared, [])(
-            r_nodes[:, :n_el], z_nodes[:, :n_el], r_nodes[:, 1:], z_nodes[:, 1:], params[lay["thickness"]].T, dz_ref,
-            mat, params[lay["width"]], pressure, density, level)
-        internal, volume, fluid_work, fluid_volume = (ca.sum2(o) for o in out[:4])
-        g, hess, g_volume, g_fluid = out[4:8], out[8:24], out[24:28], out[28:32]
-        d_fluid_d_level = ca.sum2(out[32])
+        # the support's node term and the control's stationary term: scalars of z_N and xi
+        top_dof = 2 * n_el + 1
+        node_term = self.global_kernel(second)(q[top_dof], scalars, *([d_scalars] if second else []))
+        support_energy, g_top, g_xi_global = node_term[0], node_term[1], node_term[2]
+        extras: dict[str, dict] = {"g": {top_dof: g_top}}
+        if second:
+            h_top, d_top, h_top_xi, h_xixi_global, d_xi_global = node_term[3:]
+            extras.update(H={(top_dof, top_dof): h_top}, derivative={top_dof: d_top}, border={top_dof: h_top_xi})
 
+        vector_names = [name for name in ("g", "border", "derivative") if name in blocks]
         node_inputs = []
-        for block in (g, hess, g_volume, g_fluid):
-            node_inputs += [o[:, : n_el - 1] for o in block] + [o[:, 1:] for o in block]
-        node = self._node_kernel().map(n_el - 1, "serial")(*node_inputs)
-        node_residual, band_columns, node_volume, node_fluid = node
-        band = ca.reshape(band_columns, 7, 2 * (n_el - 1))  # dense: the node kernel densifies
-        top_free = self.layout.top_free
-        last = n_el - 1
+        for name in vector_names:
+            node_inputs += [o[:, : n_el - 1] for o in blocks[name]] + [o[:, 1:] for o in blocks[name]]
+        if second:
+            node_inputs += [o[:, : n_el - 1] for o in blocks["H"]] + [o[:, 1:] for o in blocks["H"]]
+        node = self.node_kernel(len(vector_names), second).map(n_el - 1, "serial").call(node_inputs)
+        gathered = {name: self.gather_vector(blocks[name], ca.reshape(node[k], -1, 1), extras.get(name, {}))
+                    for k, name in enumerate(vector_names)}
+        pieces: dict[str, Any] = {"params": params, "y": y, "direction": direction, "q": q,
+                                  "potential": energy + support_energy, "quantities": quantities}
+        residual = gathered["g"]
+        if xi is not None:
+            residual = ca.vertcat(residual, g_xi + g_xi_global)
+        pieces["residual"] = residual
+        if second:
+            band = self.gather_band(blocks["H"], ca.reshape(node[-1], 7, 2 * (n_el - 1)), extras["H"])
+            pieces["band"] = ca.densify(band)
+            if xi is not None:
+                pieces["border"] = gathered["border"]
+                pieces["corner"] = corner + h_xixi_global
+                pieces["derivative"] = ca.vertcat(gathered["derivative"], d_xi + d_xi_global)
+            else:
+                pieces["border"], pieces["corner"] = ca.MX(0, 1), ca.MX(0, 1)
+                pieces["derivative"] = gathered["derivative"]
+        return pieces
 
-        def top_entry(block: list, k: int) -> ca.MX:  # z_N component of the last element
-            return block[k][:, last]
+    def global_kernel(self, second: bool) -> ca.Function:
+        """The terms outside the elements: the support's energy of ``z_N`` and ``w xi target``.
 
-        def with_top(vector: ca.MX, block: list, shift: ca.MX | None = None) -> ca.MX:
-            vector = ca.reshape(vector, -1, 1)
-            if not top_free:
-                return vector
-            entry = top_entry(block, 3)
-            return ca.vertcat(vector, entry if shift is None else entry + shift)
+        Inputs ``(z_N, scalars[, direction])``, the control's unknown being its entry of
+        ``scalars``.  Outputs: the support's energy, ``dE/dz_N``, ``dE/dxi``, and with
+        ``second`` ``d2E/dz_N2``, the load derivative of ``dE/dz_N``, ``d2E/dz_N dxi``,
+        ``d2E/dxi2`` and the load derivative of ``dE/dxi`` (zeros where a term is absent).
+        """
+        problem, control = self.problem, self.control
+        key = ("global kernel", control.name, second)
+        if key in problem.cache:
+            return problem.cache[key]
+        z = ca.SX.sym("z_N")
+        vector = ca.SX.sym("scalars", len(problem.scalar_names))
+        scalars = {name: vector[k] for k, name in enumerate(problem.scalar_names)}
+        direction = ca.SX.sym("direction", len(problem.scalar_names))
+        xi = scalars[control.unknown] if control.unknown else ca.SX.sym("unused")
+        support = ca.SX(problem.support.energy(z, scalars))
+        total = support + ca.SX(control.stationary_term(xi, scalars))
+        g_z, g_xi = ca.gradient(total, z), ca.gradient(total, xi)
+        outputs = [support, g_z, g_xi]
+        if second:
+            moving = [name for name in problem.load_entries if name not in control.substitutions(None)]
 
-        residual_x = with_top(node_residual, g, -force)
-        if top_free:
-            def h_last(a: int, b: int) -> ca.MX:
-                return hess[a + 4 * b][:, last]
+            def along(expression: ca.SX) -> ca.SX:
+                return sum((ca.jacobian(expression, scalars[name]) * direction[problem.scalar_names.index(name)]
+                            for name in moving), ca.SX(0))
 
-            nil = ca.MX(ca.DM(0.0))  # a dense zero: no sparsity pattern enters the code
-            r_last = ca.vertcat(band[:5, -2], h_last(3, 0), nil)
-            z_last = ca.vertcat(band[:4, -1], h_last(3, 1), nil, nil)
-            top = ca.vertcat(nil, h_last(0, 3), h_last(1, 3), h_last(3, 3), nil, nil, nil)
-            band = ca.horzcat(band[:, :-2], r_last, z_last, top)
-        if control == "volume":
-            border = -with_top(node_volume, g_volume)
-            corner = ca.MX(1, 1)
-            residual = ca.vertcat(residual_x, -(volume - params[lay["volume"]]))
-        elif control == "fluid-volume":
-            border = -density * with_top(node_fluid, g_fluid)
-            corner = -density * d_fluid_d_level
-            residual = ca.vertcat(residual_x, density * (params[lay["fluid_volume"]] - fluid_volume))
-        else:
-            border, corner, residual = ca.MX(0, 1), ca.MX(0, 1), residual_x
-        n = self.size
-        k_sparse = ca.MX(ca.Sparsity.banded(n, 3), _band_nonzeros(band, n))
-        if extra:
-            jacobian = ca.vertcat(ca.horzcat(k_sparse, border), ca.horzcat(border.T, corner))
-        else:
-            jacobian = k_sparse
-        potential = internal - pressure * volume - density * fluid_work - force * q[2 * n_el + 1]
-        name = control.replace("-", "_")
+            outputs += [ca.jacobian(g_z, z), along(g_z), ca.jacobian(g_z, xi), ca.jacobian(g_xi, xi), along(g_xi)]
+        inputs = [z, vector, direction] if second else [z, vector]
+        function = ca.Function("node_terms" if second else "node_terms_gradient", inputs, outputs)
+        problem.cache[key] = function
+        return function
+
+    def gather_vector(self, block: list[ca.MX], interior: ca.MX, extras: dict[int, Any]) -> ca.MX:
+        """A vector over the free dofs: interior nodes from the node kernel, end nodes from
+        their one element, plus the node term's entries ``extras`` (dof -> expression)."""
+        n_el = self.problem.elements
+        pieces = []
+        for run_start, run_stop in _runs(self.problem.free):
+            for dof in range(run_start, run_stop):
+                if dof < 2 or dof >= 2 * n_el or dof in extras:
+                    break
+            else:  # a run of interior dofs without node terms: one slice
+                pieces.append(interior[run_start - 2 : run_stop - 2])
+                continue
+            for dof in range(run_start, run_stop):
+                value = interior[dof - 2] if 2 <= dof < 2 * n_el else self.end_entry(block, dof)
+                extra = extras.get(dof)
+                pieces.append(value if extra is None else value + extra)
+        return ca.vertcat(*pieces)
+
+    def end_entry(self, block: list[ca.MX], dof: int) -> ca.MX:
+        """Entry ``dof`` of an end node from its one element's 4-vector ``block``."""
+        n_el = self.problem.elements
+        return block[dof][:, 0] if dof < 2 else block[dof - 2 * (n_el - 1)][:, n_el - 1]
+
+    def full_entry(self, hessian: list[ca.MX], interior: ca.MX, row: int, column: int) -> ca.MX | None:
+        """``J[row, column]`` over all nodal dofs (``None`` where no element couples them)."""
+        n_el = self.problem.elements
+        if abs(row - column) > HALF_BAND:
+            return None
+        if 2 <= column < 2 * n_el:
+            return interior[HALF_BAND + row - column, column - 2]
+        total = None
+        for e in (column // 2 - 1, column // 2):  # the elements of the column's node
+            local_row, local_column = row - 2 * e, column - 2 * e
+            if 0 <= e < n_el and 0 <= local_row < 4 and 0 <= local_column < 4:
+                entry = hessian[local_row + 4 * local_column][:, e]
+                total = entry if total is None else total + entry
+        return total
+
+    def gather_band(self, hessian: list[ca.MX], interior: ca.MX, extras: dict[tuple[int, int], Any]) -> ca.MX:
+        """Band storage over the free dofs; regular columns are slices of the node kernel's."""
+        free = self.problem.free
+        n = free.size
+        nil = ca.MX(ca.DM(0.0))  # a dense zero: no sparsity pattern enters the generated code
+
+        def regular(j: int) -> bool:
+            if j < HALF_BAND or j >= n - HALF_BAND:
+                return False
+            window = free[j - HALF_BAND : j + HALF_BAND + 1]
+            return bool(np.all(np.diff(window) == 1)) and 2 <= free[j] < 2 * self.problem.elements and not any(
+                int(free[j]) in key for key in extras)
+
+        columns, j = [], 0
+        while j < n:
+            if regular(j):
+                k = j
+                while k + 1 < n and regular(k + 1) and free[k + 1] == free[k] + 1:
+                    k += 1
+                columns.append(interior[:, int(free[j]) - 2 : int(free[k]) - 1])
+                j = k + 1
+                continue
+            entries = []
+            for d in range(-HALF_BAND, HALF_BAND + 1):
+                i = j + d
+                value = None
+                if 0 <= i < n:
+                    row, column = int(free[i]), int(free[j])
+                    value = self.full_entry(hessian, interior, row, column)
+                    extra = extras.get((row, column))
+                    if extra is not None:
+                        value = extra if value is None else value + extra
+                entries.append(nil if value is None else value)
+            columns.append(ca.vertcat(*entries))
+            j += 1
+        return ca.horzcat(*columns)
+
+    # ---------------------------------------------------------------- functions
+    def functions(self) -> tuple[ca.Function, ...]:
+        problem, control = self.problem, self.control
+        name = control.name.replace("-", "_")
         io = ["y", "parameters"]
-        if not hessian:  # the energy needs no second derivatives
-            self.cache[("export energy", control)] = ca.Function(
-                f"energy_{name}", [y, params], [potential, internal, volume, fluid_volume], io,
-                ["potential", "internal", "volume", "fluid_volume"])
-        band = ca.densify(band)
-        residual_function = ca.Function(f"residual_{name}", [y, params], [residual], io, ["residual"])
-        # d residual / d parameters along a direction on the load entries, in closed form:
-        # pressure -> -grad V, level -> -rho grad Vf, force -> -e_top, volume target -> e_last,
-        # fluid-volume target -> rho e_last (see LOAD_ENTRIES)
-        direction = ca.MX.sym("direction", self.parameter_size)
-        d_pressure, d_level, d_force = direction[lay["pressure"]], direction[lay["level"]], direction[lay["force"]]
-        d_force_part = (-d_force * ca.vertcat(ca.MX.zeros(self.size - 1, 1), 1) if top_free
-                        else ca.MX.zeros(self.size, 1))
-        if control == "volume":  # the pressure is an unknown and there is no fluid
-            d_x = ca.vertcat(d_force_part, direction[lay["volume"]])
-        elif control == "fluid-volume":  # the level is an unknown
-            d_x = ca.vertcat(d_force_part - d_pressure * with_top(node_volume, g_volume),
-                             density * direction[lay["fluid_volume"]])
-        else:
-            d_x = (d_force_part - d_pressure * with_top(node_volume, g_volume)
-                   - d_level * density * with_top(node_fluid, g_fluid))
-        load_derivative = ca.Function(f"load_derivative_{name}", [y, params, direction], [ca.densify(d_x)],
-                                      ["y", "parameters", "direction"], ["derivative"])
-        if hessian:  # the continuation's bordered system needs all three from one kernel pass
-            self.cache[("tangent system", control)] = ca.Function(
-                f"tangent_system_{name}", [y, params, direction], [jacobian, residual, ca.densify(d_x)],
-                ["y", "parameters", "direction"], ["jacobian", "residual", "derivative"])
+        first = self.assemble(second=False)
+        y, params = first["y"], first["params"]
+        residual = ca.Function(f"residual_{name}", [y, params], [first["residual"]], io, ["residual"])
+        problem.cache[("export energy", control.name)] = ca.Function(
+            f"energy_{name}", [y, params], [first["potential"], *first["quantities"]], io,
+            ["potential", *problem.quantity_names])
+        full = self.assemble(second=True)
+        y, params, direction = full["y"], full["params"], full["direction"]
+        k_sparse = ca.MX(ca.Sparsity.banded(problem.size, HALF_BAND), _band_nonzeros(full["band"], problem.size))
+        jacobian = _bordered(k_sparse, full["border"], full["corner"], control.constrained)
+        derivative = ca.densify(full["derivative"])
+        tangent = ca.Function(f"tangent_system_{name}", [y, params, direction],
+                              [jacobian, full["residual"], derivative],
+                              ["y", "parameters", "direction"], ["jacobian", "residual", "derivative"])
+        problem.cache[("tangent system", control.name)] = tangent
+        zero = ca.DM.zeros(problem.parameter_size)
+        at_rest = ca.substitute([jacobian, full["residual"], full["band"], ca.densify(full["border"]),
+                                 ca.densify(full["corner"])], [direction], [zero])
         return (
-            residual_function,
-            ca.Function(f"jacobian_{name}", [y, params], [jacobian, residual], io, ["jacobian", "residual"]),
-            ca.Function(f"band_{name}", [y, params], [band, ca.densify(border), ca.densify(corner), residual], io,
+            residual,
+            ca.Function(f"jacobian_{name}", [y, params], at_rest[:2], io, ["jacobian", "residual"]),
+            ca.Function(f"band_{name}", [y, params], [at_rest[2], at_rest[3], at_rest[4], at_rest[1]], io,
                         ["band", "border", "corner", "residual"]),
-            load_derivative,
+            ca.Function(f"load_derivative_{name}", [y, params, direction], [derivative],
+                        ["y", "parameters", "direction"], ["derivative"]),
         )
 
-    def export_energy_function(self, control: str) -> ca.Function:
-        """``energy(y, parameters) -> (potential, internal, volume, fluid_volume)`` from the kernels."""
-        self._functions(control)
-        return self.cache[("export energy", control)]
+
+def _runs(free: np.ndarray) -> list[tuple[int, int]]:
+    """Maximal runs ``[start, stop)`` of consecutive dofs in ``free``."""
+    runs, start = [], int(free[0]) if free.size else 0
+    for a, b in zip(free[:-1], free[1:]):
+        if b != a + 1:
+            runs.append((start, int(a) + 1))
+            start = int(b)
+    if free.size:
+        runs.append((start, int(free[-1]) + 1))
+    return runs
 
 
-def _load_derivative(residual: ca.Function) -> ca.Function:
-    """``(y, parameters, direction) -> dR/dparameters . direction`` of a residual Function."""
-    y = ca.MX.sym("y", residual.size1_in(0))
-    params = ca.MX.sym("parameters", residual.size1_in(1))
-    direction = ca.MX.sym("direction", residual.size1_in(1))
-    derivative = ca.jtimes(residual(y, params), params, direction)
-    return ca.Function(f"load_derivative_{residual.name()}", [y, params, direction], [derivative],
-                       ["y", "parameters", "direction"], ["derivative"])
+def _bordered(k_sparse: ca.MX, border: ca.MX, corner: ca.MX, constrained: bool) -> ca.MX:
+    """The Jacobian: the banded block, bordered by one row and column for a control's unknown."""
+    if not constrained:
+        return k_sparse
+    return ca.vertcat(ca.horzcat(k_sparse, border), ca.horzcat(border.T, corner))
 
 
 def _band_nonzeros(band: ca.MX, n: int) -> ca.MX:
@@ -678,3 +781,4 @@ def _band_nonzeros(band: ca.MX, n: int) -> ca.MX:
     head = [band[3:, 0], band[2:, 1], band[1:, 2]]
     tail = [band[:6, n - 3], band[:5, n - 2], band[:4, n - 1]]
     return ca.vertcat(*head, ca.reshape(band[:, 3 : n - 3], -1, 1), *tail)
+

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.controls import control_of
 from .files import read_npz, write_npz
 from .stability import AXISYMMETRIC_NOTE
 
@@ -158,6 +159,6 @@ class Result:
 
 def stability_summary(negative: int, control: str) -> dict:
     """The ``stability`` entry of a result."""
-    kind = "tangent space of the volume constraint" if control in ("volume", "fluid-volume") else "Hessian"
+    kind = "tangent space of the volume constraint" if control_of(control).constrained else "Hessian"
     return {"negative_eigenvalues": int(negative), "stable": negative == 0, "control": control,
             "of": kind, "note": AXISYMMETRIC_NOTE}

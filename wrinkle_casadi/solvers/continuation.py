@@ -36,7 +36,7 @@ from ..discretisation.buffered import BufferedCall
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
 from .inertia import negative_eigenvalues as count_inertia
-from .newton import accepted_residual, newton_rootfinder, solve_tolerance
+from .newton import accepted_residual, control_name, newton_rootfinder, solve_tolerance
 
 # max_iter 6: a corrector needing more is on a step too long, and halving the step is
 # cheaper than more iterations (AUTO's default is 5).  No line search: from the
@@ -126,7 +126,7 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
     opts = {**CONTINUATION_DEFAULTS, **(options or {})}
     opts["tolerance"] = solve_tolerance(options, CONTINUATION_DEFAULTS["tolerance"], problem)
-    key = ("corrector", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"], opts["line_search"])
+    key = ("corrector", control_name(control), opts["tolerance"], opts["max_iter"], opts["linear_solver"], opts["line_search"])
     if key in problem.cache:
         return problem.cache[key]
     symbolic = getattr(problem, "symbolic_functions", None)
@@ -153,7 +153,7 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
     # J_y, R and R_load from one pass of the Hessian kernel
     j_y, r_y, r_load = problem.tangent_system_function(control)(y, params, direction)
     j = ca.vertcat(ca.horzcat(j_y, r_load), (weights * tangent).T)
-    tag = control.replace("-", "_")
+    tag = control_name(control).replace("-", "_")
     g_fun = ca.Function(f"bordered_residual_{tag}", [u, data], [g], ["u", "data"], ["residual"])
     j_fun = ca.Function(f"bordered_jacobian_{tag}", [u, data], [j, ca.vertcat(r_y, arc)], ["u", "data"],
                         ["jacobian", "residual"])
@@ -531,10 +531,10 @@ def solve_at(system: Problem | ResidualSystem, control: str, guess: np.ndarray, 
              tolerance: float = 1e-10) -> np.ndarray | None:
     """Newton at fixed parameters from ``guess`` (cached rootfinder); ``None`` if it fails."""
     tolerance = accepted_residual(tolerance, system)
-    key = ("fixed-parameter newton", control, tolerance)
+    key = ("fixed-parameter newton", control_name(control), tolerance)
     if key not in system.cache:
         system.cache[key] = newton_rootfinder(
-            f"newton_fixed_{control.replace('-', '_')}", system.residual_function(control),
+            f"newton_fixed_{control_name(control).replace('-', '_')}", system.residual_function(control),
             system.jacobian_function(control), tolerance=tolerance, max_iter=30)
     try:
         y = np.asarray(system.cache[key](guess, parameters)).ravel()

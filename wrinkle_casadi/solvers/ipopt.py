@@ -1,15 +1,17 @@
 """Equilibria by energy minimisation with Ipopt (exact sparse Hessian of the Lagrangian).
 
-==================  ============================  ==========================  ============
-control             variables                     objective                   constraint
-==================  ============================  ==========================  ============
-``pressure``        ``x``                         ``Pi(x)``                   none
-``fluid-level``     ``x``                         ``Pi(x)``                   none
-``volume``          ``x``                         ``U - F z_N``               ``V = V*``
-``fluid-volume``    ``x, zw``                     ``U - F z_N + G(x, zw)``    ``Vf = Vf*``
-==================  ============================  ==========================  ============
+Each control (:mod:`wrinkle_casadi.model.controls`) names its formulation:
 
-``G = rho (zw Vf - Fl)`` is the gravitational potential of the fluid below the surface
+==================  ===========  ================  ===============================  ============
+control             formulation  variables         objective                        constraint
+==================  ===========  ================  ===============================  ============
+``pressure``        unconstr.    ``x``             ``Pi(x)``                        none
+``fluid-level``     unconstr.    ``x``             ``Pi(x)``                        none
+``volume``          multiplier   ``x``             ``Pi(x; p = 0) = U - F z_N``     ``V = V*``
+``fluid-volume``    variable     ``x, zw``         ``Pi(x; zw) + rho zw Vf``        ``Vf = Vf*``
+==================  ===========  ================  ===============================  ============
+
+``rho (zw Vf - Fl)`` is the gravitational potential of the fluid below the surface
 (exact for the discrete fluid terms when ``z`` increases along the meridian).  Under
 volume control the pressure is minus the multiplier of ``V = V*``; under fluid-volume
 control the level is a variable.  The answer is returned as the unknowns ``y`` of the
@@ -25,6 +27,7 @@ import numpy as np
 
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
+from ..model.controls import Control, control_of
 from .newton import check_physical, residual_norm, solve_tolerance
 
 # Ipopt stops with a tiny search direction when the tolerance is below what the
@@ -33,37 +36,44 @@ ACCEPTED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Search_Direction_B
 IPOPT_DEFAULTS = {"tolerance": 1e-9, "ipopt.tol": 1e-13, "ipopt.max_iter": 300}
 
 
-def nlp_solver(problem: Problem, control: str, options: dict | None = None) -> ca.Function:
-    """The cached Ipopt solver of a control."""
-    opts = {**IPOPT_DEFAULTS, **(options or {})}
-    ipopt_opts = {k: v for k, v in opts.items() if k.startswith("ipopt.")}
-    key = ("ipopt", control, tuple(sorted(ipopt_opts.items())))
-    if key in problem.cache:
-        return problem.cache[key]
+def formulation(problem: Problem, control: Control) -> tuple[ca.MX, ca.MX, ca.MX, ca.MX]:
+    """``(variables, parameters, objective, constraint)`` of a control (the module's table).
+
+    ``unconstrained``: minimise ``Pi``.  ``multiplier``: minimise ``Pi`` with the unknown
+    at 0 subject to ``quantity = target``.  ``variable``: minimise ``Pi - xi dPi/dxi`` over
+    ``(x, xi)`` subject to ``quantity = target``.
+    """
     x = ca.MX.sym("x", problem.size)
     params = ca.MX.sym("parameters", problem.parameter_size)
     lay = problem.parameter_layout
-    force, density = params[lay["force"]], params[lay["density"]]
-    if control in ("pressure", "fluid-level"):
-        variables = x
-        objective = problem.energy(x, params)[0]
-        constraint = ca.MX(0, 1)
-    elif control == "volume":
-        variables = x
-        _, internal, volume, *_ , nodes, _, _ = problem.energy(x, params)
-        objective = internal - force * nodes[-1]
-        constraint = volume - params[lay["volume"]]
-    elif control == "fluid-volume":
-        zw = ca.MX.sym("zw")
-        variables = ca.vertcat(x, zw)
-        with_level = ca.vertcat(params[: lay["level"].start], zw, params[lay["level"].stop :])
-        _, internal, _, fluid_work, fluid_volume, nodes, _, _ = problem.energy(x, with_level)
-        objective = internal - force * nodes[-1] + density * (zw * fluid_volume - fluid_work)
-        constraint = fluid_volume - params[lay["fluid_volume"]]
-    else:
-        raise ValueError(f"unknown control {control!r}")
+    names = problem.energy.name_out()
+    if not control.constrained:
+        return x, params, problem.energy(x, params)[0], ca.MX(0, 1)
+    xi = ca.MX.sym(control.unknown_symbol) if control.ipopt == "variable" else ca.MX(0.0)
+    pieces = [params[i] for i in range(problem.parameter_size)]
+    for name, value in control.substitutions(xi).items():
+        pieces[lay[name].start] = value if isinstance(value, ca.MX) else ca.MX(value)
+    out = problem.energy(x, ca.vertcat(*pieces))
+    potential, quantity = out[0], out[names.index(control.quantity)]
+    constraint = quantity - params[lay[control.parameter]]
+    if control.ipopt == "multiplier":
+        return x, params, potential, constraint
+    # Pi - xi dPi/dxi, with dPi/dxi = -w quantity
+    weight = params[lay[control.weight]] if control.weight else 1
+    return ca.vertcat(x, xi), params, potential + xi * weight * quantity, constraint
+
+
+def nlp_solver(problem: Problem, control: str | Control, options: dict | None = None) -> ca.Function:
+    """The cached Ipopt solver of a control."""
+    control = control_of(control)
+    opts = {**IPOPT_DEFAULTS, **(options or {})}
+    ipopt_opts = {k: v for k, v in opts.items() if k.startswith("ipopt.")}
+    key = ("ipopt", control.name, tuple(sorted(ipopt_opts.items())))
+    if key in problem.cache:
+        return problem.cache[key]
+    variables, params, objective, constraint = formulation(problem, control)
     solver = ca.nlpsol(
-        f"ipopt_{control.replace('-', '_')}", "ipopt",
+        f"ipopt_{control.name.replace('-', '_')}", "ipopt",
         {"x": variables, "p": params, "f": objective, "g": constraint},
         {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", **ipopt_opts},
     )
@@ -71,19 +81,20 @@ def nlp_solver(problem: Problem, control: str, options: dict | None = None) -> c
     return solver
 
 
-def ipopt_solve(problem: Problem, control: str, start: np.ndarray, parameters: np.ndarray,
+def ipopt_solve(problem: Problem, control: str | Control, start: np.ndarray, parameters: np.ndarray,
                 options: dict | None = None) -> tuple[np.ndarray, dict]:
     """Minimise from ``start`` (the unknowns ``y`` of ``control``); returns ``(y, stats)``.
 
     Raises :class:`ConvergenceError` if Ipopt fails or the equilibrium residual of the
     answer is above ``options["tolerance"]``.
     """
+    control = control_of(control)
     opts = {**IPOPT_DEFAULTS, **(options or {})}
     solver = nlp_solver(problem, control, opts)
     n = problem.size
     start = np.asarray(start, dtype=float)
-    x0 = start[: n + 1] if control == "fluid-volume" else start[:n]
-    bounds = {"lbg": 0.0, "ubg": 0.0} if control in ("volume", "fluid-volume") else {}
+    x0 = start[: n + 1] if control.ipopt == "variable" else start[:n]
+    bounds = {"lbg": 0.0, "ubg": 0.0} if control.constrained else {}
     lower = np.full(x0.size, -np.inf)
     lower[problem.radius_indices] = 0.0  # the meridian stays off the axis
     bounds["lbx"] = lower
@@ -95,7 +106,7 @@ def ipopt_solve(problem: Problem, control: str, start: np.ndarray, parameters: n
     seconds = time.perf_counter() - began
     st = solver.stats()
     variables = np.asarray(sol["x"]).ravel()
-    if control == "volume":
+    if control.ipopt == "multiplier":
         y = np.concatenate([variables, [-float(sol["lam_g"])]])
     else:
         y = variables

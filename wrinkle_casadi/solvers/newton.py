@@ -41,6 +41,11 @@ class NewtonStats:
                 "iterations": self.iterations, "seconds": self.seconds}
 
 
+def control_name(control) -> str:
+    """The name of a control object, or the string itself (a path parameter such as ``delta``)."""
+    return getattr(control, "name", control)
+
+
 FLOOR_FACTOR = 4.0  # the accepted residual stays this far above the estimated rounding floor
 
 
@@ -91,27 +96,27 @@ def newton_rootfinder(name: str, residual: ca.Function, jacobian: ca.Function, *
     return ca.rootfinder(name, "newton", residual, options)
 
 
-def rootfinder(problem: Problem, control: str, options: dict | None = None) -> ca.Function:
+def rootfinder(problem: Problem, control, options: dict | None = None) -> ca.Function:
     """The cached CasADi rootfinder of a control: ``solve(y0, parameters) -> y``."""
     opts = {**NEWTON_DEFAULTS, **(options or {})}
     opts["tolerance"] = solve_tolerance(options, NEWTON_DEFAULTS["tolerance"], problem)
-    key = ("rootfinder", control, opts["tolerance"], opts["max_iter"], opts["linear_solver"])
+    key = ("rootfinder", control_name(control), opts["tolerance"], opts["max_iter"], opts["linear_solver"])
     cache = problem.cache
     if key not in cache:
         cache[key] = newton_rootfinder(
-            f"newton_{control.replace('-', '_')}", problem.residual_function(control),
+            f"newton_{control_name(control).replace('-', '_')}", problem.residual_function(control),
             problem.jacobian_function(control), tolerance=opts["tolerance"], max_iter=opts["max_iter"],
             linear_solver=opts["linear_solver"])
     return cache[key]
 
 
-def residual_norm(problem: Problem, control: str, y: np.ndarray, parameters: np.ndarray) -> float:
+def residual_norm(problem: Problem, control, y: np.ndarray, parameters: np.ndarray) -> float:
     """Infinity norm of the residual (NaN if it is not finite)."""
     r = np.asarray(problem.residual_function(control)(y, parameters)).ravel()
     return float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else float("nan")
 
 
-def newton_solve(problem: Problem, control: str, start: np.ndarray, parameters: np.ndarray,
+def newton_solve(problem: Problem, control, start: np.ndarray, parameters: np.ndarray,
                  options: dict | None = None) -> tuple[np.ndarray, int, float]:
     """One Newton solve from ``start``; returns ``(y, iterations, residual norm)``.
 
@@ -148,7 +153,7 @@ def check_physical(problem: Problem, y: np.ndarray) -> None:
                                "it is not a physical state")
 
 
-def step_to(problem: Problem, control: str, start: np.ndarray,
+def step_to(problem: Problem, control, start: np.ndarray,
             parameters_at: Callable[[float], np.ndarray], *, first_step: float = 0.25,
             min_step: float = 1e-6, options: dict | None = None,
             first_guess: Callable[[float, np.ndarray], np.ndarray] | None = None,

@@ -10,6 +10,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..model.controls import measures
 from ..results.branch import Branch
 from ..results.result import Result
 from .spec import Sweep, _format_value
@@ -26,7 +27,7 @@ def _bands(intervals: list[dict]) -> dict[str, Any]:
 
 def _quantity(branch: Branch, name: str) -> np.ndarray:
     if name == "fluid_volume_ratio":
-        if branch.control != "fluid-volume":
+        if not measures(branch.control, "fluid_volume"):
             return np.full(len(branch), np.nan)
         return branch.arrays["load"] / branch.prestretch_volume
     return np.asarray(branch.arrays[name], dtype=float)

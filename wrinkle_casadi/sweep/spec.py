@@ -17,10 +17,12 @@ from typing import Any, Sequence
 
 from ..config import KNOWN_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key, read_toml
 from ..errors import InputError
+from ..model.controls import CONTROLS as CONTROL_REGISTRY
+from ..model.controls import control_of, default_control
 
 SECTIONS = ("base", "grid", "cases", "run")
 KINDS = ("path", "solve")
-CONTROLS = ("pressure", "volume", "fluid-level", "fluid-volume")  # path.CONTROLS (path needs CasADi)
+CONTROLS = tuple(CONTROL_REGISTRY)
 SOLVERS = ("newton", "ipopt")
 # named loads of a path: run key -> the quantity along the branch
 AT_KEYS = {"at_pressure": "pressure", "at_volume_ratio": "volume_ratio", "at_fluid_level": "fluid_level",
@@ -183,9 +185,10 @@ def _check_run(table: Any, where: str) -> tuple[str, dict[str, Any], tuple[tuple
         for value in values:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"{key} in {rwhere} must be a list of finite numbers, got {run[key]!r}")
-        if quantity == "fluid_volume_ratio" and out["control"] != "fluid-volume":
-            raise InputError(f"{key} in {rwhere} needs control = \"fluid-volume\" (the fluid volume is known "
-                             "only along a fluid-volume path)")
+        measured = [c.name for c in CONTROL_REGISTRY.values() if c.quantity == "fluid_volume"]
+        if quantity == "fluid_volume_ratio" and out["control"] not in measured:
+            raise InputError(f"{key} in {rwhere} needs control = \"{measured[0]}\" (the fluid volume is known "
+                             f"only along a {measured[0]} path)")
         if len(set(values)) != len(values):
             raise InputError(f"{key} in {rwhere} has repeated values: {run[key]!r}")
         at += [(quantity, float(v)) for v in values]
@@ -294,9 +297,9 @@ def parse_spec(data: dict[str, Any], source: str = "<dict>", folder: str | None 
                 if options["solver"] not in SOLVERS:
                     raise InputError(f"solver must be one of {', '.join(SOLVERS)}, got {options['solver']!r}")
             else:
-                control = run["control"] or ("fluid-level" if case.fluid_density is not None else "pressure")
-                if control.startswith("fluid") and case.fluid_density is None:
-                    raise InputError(f"a {control} path needs a positive fluid_density, got none")
+                control = control_of(_control(run, case.fluid_density))
+                if control.fluid and case.fluid_density is None:
+                    raise InputError(f"a {control.name} path needs a positive fluid_density, got none")
         except InputError as exc:
             raise InputError(f"{where}, case {ident}: {exc}") from None
         fluid = fluid or case.fluid_density is not None
@@ -314,4 +317,4 @@ def load_spec(path: str | os.PathLike) -> Sweep:
 
 
 def _control(sweep_run: dict[str, Any], fluid_density: float | None) -> str:
-    return sweep_run["control"] or ("fluid-level" if fluid_density is not None else "pressure")
+    return sweep_run["control"] or default_control(fluid_density is not None).name

@@ -13,6 +13,7 @@ from typing import Any
 
 from ..config import build_case, build_load
 from ..errors import WrinkleError
+from ..model.controls import control_of
 from ..results.branch import Branch
 from ..results.result import Result
 from .rows import result_columns
@@ -42,7 +43,7 @@ def _compute(task: dict[str, Any]) -> Branch | Result:
 
     control = _control(run, case.fluid_density)
     to = run["to"]
-    if to is not None and control in ("volume", "fluid-volume"):
+    if to is not None and control_of(control).ratio:
         to = to * membrane.prestretch_volume
     branch = follow(membrane, control, to=to, max_volume_ratio=run["max_volume_ratio"],
                     max_radius=run["max_radius"], max_steps=run["max_steps"], ds=run["ds"])

@@ -1,0 +1,170 @@
+r"""The terms of the discrete potential, each a pure CasADi expression.
+
+An *element term* is a function of one element's nodal values
+``q_e = (r_i, z_i, r_{i+1}, z_{i+1})``, its undeformed length ``dZ``, its midpoint
+thickness ``h`` and the scalar parameters ``s`` (a mapping from names to symbols)::
+
+    lambda1_e = sqrt((r_{i+1} - r_i)^2 + (z_{i+1} - z_i)^2) / dZ,   lambda2_e = (r_i + r_{i+1}) / 2
+
+    membrane   U_e  = 2 pi h W_R(lambda1_e, lambda2_e) dZ                    energy  U_e
+    gas        V_e  = pi (z_{i+1} - z_i)(r_i^2 + r_i r_{i+1} + r_{i+1}^2) / 3  energy -p V_e
+    fluid      Fl_e = pi lambda2_e^2 [Q(zw - z_i) - Q(zw - z_{i+1})]          energy -rho Fl_e
+               Vf_e = d Fl_e / d zw,  Q(s) = max(s, 0)^2 / 2
+
+Each term's ``evaluate`` gives its energy (a contribution to the potential ``Pi``) and
+the named quantities it reports (summed over the elements: ``internal``, ``volume``,
+``fluid_work``, ``fluid_volume``).  Node terms (the supports of the ends) are in
+:mod:`wrinkle_casadi.model.supports`.  The assembler
+(:mod:`wrinkle_casadi.discretisation.problem`) sums them and derives every residual,
+Jacobian and energy from the sum; a term that knows a cheaper exact second derivative
+provides ``derivatives(element, scalars, second) -> (energy, quantities, gradient,
+hessian)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping, Protocol
+
+import casadi as ca
+
+from .material import Material
+from .relaxation import membrane_energy
+
+
+@dataclass(frozen=True)
+class Element:
+    """One element's symbols: nodal values, undeformed length ``dz`` and thickness ``h``."""
+
+    r0: Any
+    z0: Any
+    r1: Any
+    z1: Any
+    h: Any
+    dz: Any
+
+    @property
+    def q(self) -> Any:
+        return ca.vertcat(self.r0, self.z0, self.r1, self.z1)
+
+    @property
+    def lambda1(self) -> Any:
+        """Meridional stretch."""
+        return ca.sqrt((self.r1 - self.r0) ** 2 + (self.z1 - self.z0) ** 2) / self.dz
+
+    @property
+    def lambda2(self) -> Any:
+        """Hoop stretch (the midpoint radius)."""
+        return (self.r0 + self.r1) / 2
+
+
+class ElementTerm(Protocol):
+    """Interface of an element term."""
+
+    name: str
+    parameters: tuple[str, ...]  # scalar parameter entries it reads
+    loads: tuple[str, ...]  # of those, the entries a path may move
+    quantities: tuple[str, ...]  # names of the per-element values it reports
+
+    def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
+        """``(energy, quantities)`` of one element."""
+        ...
+
+
+@dataclass(frozen=True)
+class MembraneTerm:
+    """Strain energy ``U_e = 2 pi h W_R dZ`` of the relaxed (or standard) energy law."""
+
+    material: Material
+    energy_kind: str = "relaxed"
+    switching: str = "exact"
+    name: str = "membrane"
+
+    @property
+    def parameters(self) -> tuple[str, ...]:
+        return ("width", *self.material.parameter_names)
+
+    loads: tuple[str, ...] = ()
+    quantities: tuple[str, ...] = ("internal",)
+
+    def density(self, l1: Any, l2: Any, scalars: Mapping[str, Any]) -> Any:
+        """The energy density ``W_R(l1, l2)`` (or ``W``)."""
+        parameters = tuple(scalars[name] for name in self.material.parameter_names)
+        return membrane_energy(self.material, l1, l2, parameters, self.energy_kind, self.switching, scalars["width"])
+
+    def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
+        energy = 2 * math.pi * element.h * self.density(element.lambda1, element.lambda2, scalars) * element.dz
+        return energy, {"internal": energy}
+
+    def derivatives(self, element: Element, scalars: Mapping[str, Any], second: bool
+                    ) -> tuple[Any, dict[str, Any], Any, Any]:
+        """``(U_e, quantities, dU_e/dq_e, d2U_e/dq_e2)`` by the chain rule through the two stretches.
+
+        The relaxed energy's branches are two-dimensional, so ``W`` is differentiated in
+        ``(l1, l2)`` only: with ``a = dl1/dq``, ``b = dl2/dq`` (``l2`` is linear in ``q``),
+        ``H = c (W11 a a' + W12 (a b' + b a') + W22 b b' + W1 d2l1/dq2)``, ``c = 2 pi h dZ``.
+        The second derivative is ``None`` unless ``second``.
+        """
+        l1s, l2s = ca.SX.sym("l1"), ca.SX.sym("l2")
+        names = self.parameters
+        inputs = [ca.SX.sym(name) for name in names]
+        w = self.density(l1s, l2s, dict(zip(names, inputs)))
+        hess, grad = ca.hessian(w, ca.vertcat(l1s, l2s))
+        law = ca.Function("stretch_derivatives", [l1s, l2s, *inputs],
+                          [w, grad[0], grad[1], hess[0, 0], hess[0, 1], hess[1, 1]])
+        q = element.q
+        l1, l2 = element.lambda1, element.lambda2
+        w, w1, w2, w11, w12, w22 = law(l1, l2, *(scalars[name] for name in names))
+        scale = 2 * math.pi * element.h * element.dz
+        a, b = ca.gradient(l1, q), ca.gradient(l2, q)
+        gradient = scale * (w1 * a + w2 * b)
+        energy = scale * w
+        if not second:
+            return energy, {"internal": energy}, gradient, None
+        cross = w12 * (ca.mtimes(a, b.T) + ca.mtimes(b, a.T))
+        hessian = scale * (w11 * ca.mtimes(a, a.T) + cross + w22 * ca.mtimes(b, b.T) + w1 * ca.hessian(l1, q)[0])
+        return energy, {"internal": energy}, gradient, hessian
+
+
+@dataclass(frozen=True)
+class GasTerm:
+    """Gas at pressure ``p``: energy ``-p V_e`` with the frustum volume ``V_e``."""
+
+    name: str = "gas"
+    parameters: tuple[str, ...] = ("pressure",)
+    loads: tuple[str, ...] = ("pressure",)
+    quantities: tuple[str, ...] = ("volume",)
+
+    @staticmethod
+    def volume(element: Element) -> Any:
+        r0, r1 = element.r0, element.r1
+        return math.pi * (element.z1 - element.z0) * (r0**2 + r0 * r1 + r1**2) / 3
+
+    def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
+        volume = self.volume(element)
+        return -scalars["pressure"] * volume, {"volume": volume}
+
+
+@dataclass(frozen=True)
+class FluidTerm:
+    """Fluid of weight ``rho`` up to the level ``zw``: energy ``-rho Fl_e``.
+
+    ``Fl_e`` integrates the head ``(zw - z)_+`` exactly along the element with the
+    midpoint radius, so the residual stays continuous as the surface crosses a node.
+    """
+
+    name: str = "fluid"
+    parameters: tuple[str, ...] = ("density", "level")
+    loads: tuple[str, ...] = ("level",)
+    quantities: tuple[str, ...] = ("fluid_work", "fluid_volume")
+
+    @staticmethod
+    def work_and_volume(element: Element, level: Any) -> tuple[Any, Any]:
+        below0, below1 = ca.fmax(level - element.z0, 0), ca.fmax(level - element.z1, 0)
+        area = math.pi * element.lambda2**2
+        return area * (below0**2 - below1**2) / 2, area * (below0 - below1)
+
+    def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
+        work, volume = self.work_and_volume(element, scalars["level"])
+        return -scalars["density"] * work, {"fluid_work": work, "fluid_volume": volume}
