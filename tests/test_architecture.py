@@ -63,7 +63,7 @@ def test_no_upward_imports(path):
 def test_results_and_case_need_no_casadi():
     light = [*PACKAGE.joinpath("results").glob("*.py"), PACKAGE / "case.py", PACKAGE / "errors.py",
              PACKAGE / "plotting.py", PACKAGE / "model" / "thickness.py", PACKAGE / "model" / "material.py",
-             PACKAGE / "model" / "names.py"]
+             PACKAGE / "model" / "names.py", PACKAGE / "model" / "controls.py", PACKAGE / "model" / "supports.py"]
     for path in light:
         assert "casadi" not in _all_imports(path), f"{path.name} imports casadi"
 
