@@ -1,4 +1,4 @@
-"""Residuals and Jacobians of the discrete potential against finite differences (MODEL.md 5, 7)."""
+"""Residuals and Jacobians of the discrete potential against finite differences (docs/theory.md sections 6 and 10)."""
 
 from __future__ import annotations
 
@@ -52,7 +52,7 @@ def unknowns_and_parameters(problem: Problem, control: str, radius: float, seed:
 
 
 def stationary_function(problem: Problem, control: str):
-    """Numeric ``L(y, parameters)`` of a control (MODEL / Problem docstring table)."""
+    """Numeric ``L(y, parameters)`` of a control (docs/theory.md section 6.2)."""
     if control in ("pressure", "fluid-level"):
         return lambda y, params: float(problem.energy(y, params)[0])
     y_sym, lagrangian = problem.unknowns(control)

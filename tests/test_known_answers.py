@@ -1,4 +1,4 @@
-"""Checks with known answers (MODEL.md section 11) and the consistency of the solvers.
+"""Checks with known answers (docs/verification.md) and the consistency of the solvers.
 
 * Long tubes far from their ends take the homogeneous solution: ``p = W2/(l1 l2)`` and,
   for closed ends free to slide (``F = 0``), also ``2 W1 = p l2^2`` (Haughton & Ogden

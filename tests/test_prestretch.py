@@ -1,4 +1,4 @@
-"""The pre-stretched state (MODEL.md sections 6 and 11, first check).
+"""The pre-stretched state (docs/theory.md section 8).
 
 Uniform thickness: both modes give the straight cylinder ``lambda1 = delta``,
 ``r = delta^-1/2``, zero hoop stress and ``p = 0``, an equilibrium of the case energy.

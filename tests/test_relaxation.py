@@ -1,4 +1,4 @@
-"""Relaxed (tension-field) energy W_R (MODEL.md section 4), exact and smooth switching."""
+"""Relaxed (tension-field) energy W_R (docs/theory.md section 5), exact and smooth switching."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Five of the paper's studies on a coarse mesh (21 nodes): files written, and physics that could fail.
 
-prestretch, medium, thickness, end_conditions, relaxed_vs_standard (MODEL section 10).
+prestretch, medium, thickness, end_conditions, relaxed_vs_standard (docs/studies.md).
 Each study runs once per module (about 15 s in all).
 """
 

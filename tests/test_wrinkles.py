@@ -1,4 +1,4 @@
-"""Wrinkled intervals located inside elements (MODEL.md section 8), on hand-made stretches."""
+"""Wrinkled intervals located inside elements (docs/theory.md section 13), on hand-made stretches."""
 
 from __future__ import annotations
 

@@ -59,7 +59,7 @@ def top_force(problem: Problem, nodes: np.ndarray, parameters: np.ndarray) -> fl
 
 
 def prestretched_state(case: Case, problem: Problem) -> PrestretchedState:
-    """Stage 1 of MODEL section 6, then the zero-load equilibrium of the case's energy.
+    """Stage 1 of the pre-stretch (``docs/theory.md`` section 8), then the zero-load equilibrium of the case's energy.
 
     The construction (uniform tension for ``relaxed``, the standard energy with free end
     radii for ``standard``) fixes the disks; if the case's own energy differs from the

@@ -2,7 +2,7 @@
 
 An implementation independent of CasADi, used as the baseline of the benchmarks
 (``scripts/benchmark.py``, with SciPy's solvers) and, in the tests, as a check of the
-symbolic residual.  Derivatives are derived by hand from MODEL sections 3, 4 and 7::
+symbolic residual.  Derivatives are derived by hand in ``docs/theory.md`` sections 3, 4, 5 and 10::
 
     dU_e/dq = 2 pi h_e dZ (W_R,1 dlambda1/dq + W_R,2 dlambda2/dq)
     dlambda1/dq = (-dr, -dz, dr, dz) / (lambda1 dZ^2),   dlambda2/dq = (1/2, 0, 1/2, 0)
@@ -17,7 +17,7 @@ from .model.names import TIE
 
 
 def relaxed_derivatives(l1: np.ndarray, l2: np.ndarray, alpha: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(dW_R/dl1, dW_R/dl2)`` of the Mooney-Rivlin relaxed energy (table of MODEL section 4)."""
+    """``(dW_R/dl1, dW_R/dl2)`` of the Mooney-Rivlin relaxed energy (the table of ``docs/theory.md`` section 5)."""
     tense = (l2 * l2 * l1 >= 1 - TIE) & (l1 * l1 * l2 >= 1 - TIE)
     hoop = ~tense & (l1 > 1) & (l2 * l2 * l1 < 1)
     meridional = ~tense & ~hoop & (l2 > 1) & (l1 * l1 * l2 < 1)

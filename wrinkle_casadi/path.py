@@ -1,4 +1,4 @@
-"""Equilibrium paths of a membrane by arclength continuation (MODEL section 9).
+"""Equilibrium paths of a membrane by arclength continuation (``docs/theory.md`` section 12).
 
 >>> import wrinkle_casadi as w
 >>> from wrinkle_casadi.path import follow

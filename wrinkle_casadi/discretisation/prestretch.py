@@ -1,4 +1,4 @@
-r"""The pre-stretched state: stage 1 of MODEL section 6.
+r"""The pre-stretched state: stage 1 (``docs/theory.md`` section 8).
 
 ``relaxed`` (default): every section carries the same axial force per unit undeformed
 circumference, ``h_e Wbar'(lambda1_e) = tau``, with ``tau`` chosen so that

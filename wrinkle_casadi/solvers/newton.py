@@ -12,7 +12,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import casadi as ca
@@ -34,7 +34,6 @@ class NewtonStats:
     failed_steps: int = 0
     iterations: int = 0
     seconds: float = 0.0
-    history: list[float] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {"solver": "newton", "steps": self.steps, "failed_steps": self.failed_steps,
@@ -180,7 +179,7 @@ def step_to(problem: Problem, control, start: np.ndarray,
         else:
             guess = y
         try:
-            y_new, iterations, norm = newton_solve(problem, control, guess, parameters_at(target), options)
+            y_new, iterations, _ = newton_solve(problem, control, guess, parameters_at(target), options)
         except ConvergenceError as exc:
             stats.failed_steps += 1
             step *= 0.5
@@ -195,7 +194,6 @@ def step_to(problem: Problem, control, start: np.ndarray,
         t, y = target, y_new
         stats.steps += 1
         stats.iterations += iterations
-        stats.history.append(norm)
         if iterations <= 4:
             step *= 1.5
     stats.seconds = time.perf_counter() - began

@@ -1,4 +1,4 @@
-"""The paper's studies (MODEL section 10), one module a question.
+"""The paper's studies (``docs/studies.md``), one module a question.
 
 Each module has ``NAME``, ``QUESTION`` (one line) and ``main(argv=None) -> dict``:
 it parses ``--outdir`` and ``--nodes`` (a coarse mesh for a quick run), computes, saves

@@ -9,7 +9,7 @@ does it bulge?
 
 Setup
 -----
-The COMSOL application model taken from the paper (MODEL section 1): a Mooney-Rivlin
+The COMSOL application model taken from the paper (``docs/theory.md`` section 1): a Mooney-Rivlin
 cylinder of radius ``A0 = 10 mm``, height ``L0 = 80 mm`` and mean thickness
 ``H0 = 0.1 mm``, thickness ``H0 (M + 2 (1 - M) Z/L0)`` with ``M = 0.5`` (thicker at the
 top), stretched axially by ``delta = 1.5`` (to 120 mm; uniform-tension pre-stretch), its

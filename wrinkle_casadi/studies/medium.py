@@ -8,7 +8,7 @@ and how does its extent change along the filling?
 
 Setup
 -----
-The reference case (MODEL section 1, the COMSOL model taken from the paper): ``L = 8``,
+The reference case (the COMSOL model taken from the paper, ``docs/theory.md`` section 1): ``L = 8``,
 linear thickness ``M = 0.5`` (``h = 0.5`` at the bottom, 1.5 at the top), Mooney-Rivlin
 ``alpha = 0.1``, pre-stretch ``delta = 1.5`` (relaxed), fixed ends, fluid weight
 ``rho g A0^2/(C1 H0) = 0.2``.  After the relaxed pre-stretch the whole membrane except
@@ -58,7 +58,7 @@ HOOP_COLOUR = "tab:red"
 
 
 def reference_case(nodes: int, **changes) -> w.Case:
-    """The reference case of the studies (MODEL section 1): L = 8, M = 0.5, delta = 1.5, rho = 0.2."""
+    """The reference case of the studies (``docs/theory.md`` section 1): L = 8, M = 0.5, delta = 1.5, rho = 0.2."""
     fields = dict(aspect=8.0, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2, nodes=nodes)
     fields.update(changes)
     return w.Case(**fields)

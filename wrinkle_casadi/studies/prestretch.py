@@ -9,7 +9,7 @@ thickness that varies along the tube (``M = 0.5``: half the mean thickness at th
 
 Setup
 -----
-The reference tube of MODEL section 1 (``L = 8``, Mooney-Rivlin ``alpha = 0.1``, fixed
+The reference tube (``docs/theory.md`` section 1) (``L = 8``, Mooney-Rivlin ``alpha = 0.1``, fixed
 ends, relaxed pre-stretch) with uniform thickness and with ``M = 0.5``, pre-stretched by
 ``delta`` in {1, 1.2, 1.5, 2, 2.5} (the paths drawn) and, to resolve the limit pressure
 as a function of ``delta``, also by 1.1, 1.4, 1.6 and 1.7.

@@ -14,7 +14,7 @@ The reference case ``L = 8``, ``M = 0.5``, ``delta = 1.5``, ``alpha = 0.1``, fix
 fluid ``rho = 0.2`` (the COMSOL water-filling model), computed twice: ``energy="relaxed"``
 and ``energy="standard"``.  Both start from the same relaxed pre-stretch construction
 (disks of radius ``Af = 0.686``, top at ``delta L = 12``); for the standard energy that
-state is re-equilibrated at zero load with the same disks (MODEL section 6), and it is not
+state is re-equilibrated at zero load with the same disks (``docs/theory.md`` section 8), and it is not
 straight: the hoop-compressed thick part bulges out.
 
 The load is the **fluid level** ``z_w`` (the same absolute load for both models), at

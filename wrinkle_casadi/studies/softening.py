@@ -2,7 +2,7 @@
 
 Question
 --------
-MODEL section 10 asks how wrinkling relates to stretch-induced softening and stiffening
+The paper asks how wrinkling relates to stretch-induced softening and stiffening
 along the equilibrium path, that is, to where the path's slope falls or rises.  Along
 each path we put the stiffness beside the wrinkled extent (the total length, in ``Z/L``,
 of the wrinkled intervals) and measure how they move together.
@@ -53,7 +53,7 @@ Numerical choices
   where the extent falls fastest against the volume where the stiffness rises fastest;
   the stiffness at which the band would vanish.
 
-Stability is axisymmetric only (MODEL section 8).
+Stability is axisymmetric only (``docs/theory.md`` section 13).
 """
 
 from __future__ import annotations

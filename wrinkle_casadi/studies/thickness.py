@@ -29,7 +29,7 @@ Numerical choices
   is at ``Vf/Vpre ~ 1.1``).
 * The pre-stretched state itself is drawn as the first point of each map: for ``M != 1``
   the whole membrane except its thinnest end is hoop-wrinkled there (the relaxed
-  pre-stretch, MODEL section 6).
+  pre-stretch, ``docs/theory.md`` section 8).
 """
 
 from __future__ import annotations
