@@ -56,7 +56,7 @@ from .solvers.continuation import (
     locate_limit,
     trace,
 )
-from .solvers.newton import newton_rootfinder
+from .solvers.newton import newton_rootfinder, solver_cache
 
 FORMAT = "wrinkle_casadi.fold_curve/1"
 ARRAYS = ("value", "pressure", "volume_ratio", "max_radius", "curvature", "kind", "arclength", "iterations",
@@ -177,11 +177,12 @@ def solve_fixed(system: ResidualSystem, guess: np.ndarray, parameters: np.ndarra
     quadratically, and the backtracking then stalls far from the solution.
     """
     key = ("fold newton", tolerance)
-    if key not in system.cache:
-        system.cache[key] = newton_rootfinder("fold_newton", system.residual_function(), system.jacobian_function(),
+    cache = solver_cache(system)
+    if key not in cache:
+        cache[key] = newton_rootfinder("fold_newton", system.residual_function(), system.jacobian_function(),
                                               tolerance=tolerance, max_iter=30, line_search=False)
     try:
-        u = np.asarray(system.cache[key](guess, parameters)).ravel()
+        u = np.asarray(cache[key](guess, parameters)).ravel()
     except RuntimeError:
         return None
     r = np.asarray(system.residual_function()(u, parameters)).ravel()

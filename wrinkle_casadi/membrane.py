@@ -164,8 +164,12 @@ class Membrane:
         return guess
 
     # ------------------------------------------------------------------ solving
-    def solve(self, load: Load, solver: str = "newton", options: dict | None = None) -> Result:
+    def solve(self, load: Load, solver: str = "newton", options: Any = None) -> Result:
         """Equilibrium under ``load`` by ``solver`` (``newton`` or ``ipopt``).
+
+        ``options`` are the solver's: :class:`~wrinkle_casadi.solvers.options.NewtonOptions`
+        or :class:`~wrinkle_casadi.solvers.options.IpoptOptions`, or a mapping of their
+        names (an unknown name is an :class:`InputError`).
 
         ``newton`` steps the load from the pre-stretched state, cutting steps on failure;
         ``ipopt`` minimises the energy from the pre-stretched state.  Raises
@@ -178,7 +182,7 @@ class Membrane:
         result.timing.update(build_s=self.build_seconds, solve_s=solve_seconds)
         return result
 
-    def equilibrium(self, load: Load, solver: str = "newton", options: dict | None = None
+    def equilibrium(self, load: Load, solver: str = "newton", options: Any = None
                     ) -> tuple[str, np.ndarray, np.ndarray, dict]:
         """``(control, unknowns, parameters, solver statistics)`` of the equilibrium under ``load``."""
         if not isinstance(load, Load):
@@ -298,6 +302,6 @@ class Membrane:
         return result
 
 
-def solve(case: Case, load: Load, solver: str = "newton", options: dict | None = None) -> Result:
+def solve(case: Case, load: Load, solver: str = "newton", options: Any = None) -> Result:
     """Build ``case`` and solve it under ``load``: ``Membrane(case).solve(load, solver)``."""
     return Membrane(case).solve(load, solver, options)

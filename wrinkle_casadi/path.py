@@ -31,7 +31,6 @@ from .model.controls import Control, control_of
 from .results.branch import Branch
 from .results.wrinkles import wrinkled_intervals
 from .solvers.continuation import (
-    CONTINUATION_DEFAULTS,
     ChordSearch,
     PathPoint,
     arclength_weights,
@@ -44,6 +43,7 @@ from .solvers.continuation import (
 )
 from .solvers.ipopt import ipopt_solve
 from .solvers.newton import newton_solve, solve_tolerance
+from .solvers.options import ContinuationOptions, IpoptOptions
 
 CONTROLS = tuple(CONTROL_REGISTRY)
 FLUID_VOLUME_START = CONTROL_REGISTRY["fluid-volume"].path_start  # Vf/Vpre where a fluid-volume path starts
@@ -134,7 +134,7 @@ def _summary_of_point(q: dict) -> dict:
 
 def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = None,
            max_volume_ratio: float | None = None, max_radius: float | None = None, max_steps: int = 200,
-           ds: float = 0.05, ds_max: float = 1.0, options: dict | None = None, progress=None,
+           ds: float = 0.05, ds_max: float = 1.0, options: ContinuationOptions | dict | None = None, progress=None,
            restart: tuple[Branch, int] | None = None, max_volume_step: float | None = None) -> Branch:
     """Trace the equilibrium path of ``membrane`` under ``control``.
 
@@ -153,6 +153,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     (``interrupted``).  All converged points are kept.
     """
     control = control_of(control)
+    options = ContinuationOptions.of(options)
     if control.fluid and membrane.case.fluid_density is None:
         raise InputError(f"a {control.name} path needs a positive fluid_density, got none")
     if max_volume_step is not None and not (np.isfinite(max_volume_step) and max_volume_step > 0):
@@ -173,7 +174,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         y0, load0 = path_start(membrane, control)
         start_parameters = base + load0 * direction
         start_residual = float(np.max(np.abs(np.asarray(problem.residual_function(control)(y0, start_parameters)))))
-        if start_residual > solve_tolerance(options, CONTINUATION_DEFAULTS["tolerance"], problem):
+        if start_residual > solve_tolerance(options, problem):
             conflict = problem.support.start_conflict(membrane.support_values, membrane.prestretch.force)
             if conflict:  # the support's own values do not hold the pre-stretched state
                 raise ConvergenceError(
@@ -181,7 +182,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                     f"(residual {start_residual:.2e}) is not an equilibrium: solve at a small load first and restart "
                     "from it")
             try:  # rounding on fine meshes: one Newton solve
-                y0 = newton_solve(problem, control, y0, start_parameters, options)[0]
+                y0 = newton_solve(problem, control, y0, start_parameters, options.newton())[0]
             except ConvergenceError as exc:
                 raise ConvergenceError(f"the path cannot start: the pre-stretched state has residual "
                                        f"{start_residual:.2e} and Newton could not repair it") from exc
@@ -189,7 +190,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     start_load = history[-1].load
     if to is not None and to <= start_load:
         raise InputError(f"--to must be above the path's start {start_load:g} for control {control.name}, got {to:g}")
-    tolerance = (options or {}).get("tolerance")  # None: the default, raised above the rounding floor
+    tolerance = options.tolerance  # None: the default, raised above the rounding floor
     collected = [point_quantities(membrane, control, p.u, base, direction) for p in history]
     accepted: list[PathPoint] = list(history)
 
@@ -200,7 +201,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
             w = (to - previous.load) / (point.load - previous.load)
             guess = (previous.u + w * (point.u - previous.u))[:-1]
             try:
-                y, _, norm = newton_solve(problem, control, guess, base + to * direction, options)
+                y, _, norm = newton_solve(problem, control, guess, base + to * direction, options.newton())
                 u = np.append(y, to)  # the target point, at its own arclength from the previous point
                 accepted[-1] = PathPoint(u, previous.s + weighted_norm(u - previous.u, weights), point.iterations,
                                          point.ds, norm)
@@ -287,7 +288,8 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                   prestretch_volume=membrane.prestretch_volume, versions=versions())
 
 
-def ipopt_volume_sequence(membrane: Membrane, volume_ratios: np.ndarray, options: dict | None = None) -> np.ndarray:
+def ipopt_volume_sequence(membrane: Membrane, volume_ratios: np.ndarray, options: IpoptOptions | dict | None = None
+                          ) -> np.ndarray:
     """The paper's other route: a sequence of Ipopt minimisations at prescribed volumes.
 
     Each minimisation of ``U - F z_N`` subject to ``V = V*`` starts from the previous

@@ -36,15 +36,15 @@ from ..discretisation.buffered import BufferedCall
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
 from .inertia import negative_eigenvalues as count_inertia
-from .newton import accepted_residual, control_name, newton_rootfinder, solve_tolerance
+from .newton import accepted_residual, control_name, newton_rootfinder, solve_tolerance, solver_cache
+from .options import ContinuationOptions
 
 # max_iter 6: a corrector needing more is on a step too long, and halving the step is
 # cheaper than more iterations (AUTO's default is 5).  No line search: from the
 # predictor full Newton steps converge, and where they do not, backtracking only spends
 # residual evaluations (up to eight an iteration at N = 1600) before the step is halved;
 # CasADi's line search also cannot see NaN (its norm skips them), see newton_steps
-CONTINUATION_DEFAULTS = {"tolerance": 1e-10, "max_iter": 6, "linear_solver": "csparse", "target_iterations": 4,
-                         "line_search": False}
+CONTINUATION_DEFAULTS = ContinuationOptions()
 SEARCH_MAX_ITER = 20  # corrector iterations of a point on a chord (limit, bifurcation and event searches)
 
 
@@ -53,7 +53,7 @@ class ResidualSystem:
 
     The continuation needs only ``residual_function``, ``jacobian_function`` (exact,
     sparse; ``casadi.jacobian`` unless given), ``load_derivative_function`` and
-    ``tangent_system_function`` (built from them), ``parameter_size`` and a ``cache``; a
+    ``tangent_system_function`` (built from them) and ``parameter_size``; a
     :class:`~wrinkle_casadi.discretisation.problem.Problem` provides the same.
 
     >>> import casadi as ca
@@ -82,7 +82,6 @@ class ResidualSystem:
         j, r = jacobian(y, params)
         self._tangent_system = ca.Function("tangent_system", [y, params, direction],
                                            [j, r, self._load_derivative(y, params, direction)])
-        self.cache: dict = {}
         # rounding floor of the residual (see Problem.residual_floor): raises the default tolerance
         self.residual_floor = float(residual_floor)
 
@@ -122,13 +121,15 @@ class Corrector:
         return np.concatenate([base, direction, anchor, tangent, weights, [ds]])
 
 
-def build_corrector(problem: Problem | ResidualSystem, control: str, options: dict | None = None) -> Corrector:
+def build_corrector(problem: Problem | ResidualSystem, control, options: ContinuationOptions | dict | None = None
+                    ) -> Corrector:
     """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
-    opts = {**CONTINUATION_DEFAULTS, **(options or {})}
-    opts["tolerance"] = solve_tolerance(options, CONTINUATION_DEFAULTS["tolerance"], problem)
-    key = ("corrector", control_name(control), opts["tolerance"], opts["max_iter"], opts["linear_solver"], opts["line_search"])
-    if key in problem.cache:
-        return problem.cache[key]
+    opts = ContinuationOptions.of(options)
+    tolerance = solve_tolerance(opts, problem)
+    key = ("corrector", control_name(control), tolerance, opts.max_iter, opts.linear_solver, opts.line_search)
+    cache = solver_cache(problem)
+    if key in cache:
+        return cache[key]
     symbolic = getattr(problem, "symbolic_functions", None)
     compiled = bool(getattr(problem, "compiled", False)) and symbolic is not None
     if compiled:  # build the bordered system from the symbolic kernels, then compile it whole
@@ -164,13 +165,13 @@ def build_corrector(problem: Problem | ResidualSystem, control: str, options: di
         g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
     # without the line search the rootfinder takes one Newton step a call, so that the loop
     # can stop an iteration that diverges (see newton_steps); with it, it iterates alone
-    stepwise = not opts["line_search"]
-    solver = newton_rootfinder(f"corrector_{tag}", g_fun, j_fun, tolerance=opts["tolerance"],
-                               max_iter=1 if stepwise else opts["max_iter"], linear_solver=opts["linear_solver"],
-                               line_search=opts["line_search"])
-    corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None), opts["tolerance"],
-                          opts["max_iter"] if stepwise else 0)
-    problem.cache[key] = corrector
+    stepwise = not opts.line_search
+    solver = newton_rootfinder(f"corrector_{tag}", g_fun, j_fun, tolerance=tolerance,
+                               max_iter=1 if stepwise else opts.max_iter, linear_solver=opts.linear_solver,
+                               line_search=opts.line_search)
+    corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None), tolerance,
+                          opts.max_iter if stepwise else 0)
+    cache[key] = corrector
     return corrector
 
 
@@ -367,10 +368,10 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
     start) lets a restarted path use the same predictor as the original.
     A ``KeyboardInterrupt`` ends the path with reason ``interrupted``, keeping all points.
     """
-    opts = {**CONTINUATION_DEFAULTS, **(options or {})}
+    opts = ContinuationOptions.of(options)
     if hasattr(problem, "check_direction"):
         problem.check_direction(direction)
-    corrector = build_corrector(problem, control, options)  # the user's options: a given tolerance is kept
+    corrector = build_corrector(problem, control, opts)  # the user's options: a given tolerance is kept
     n = corrector.size
     weights = arclength_weights(n, load_scale)
     u0 = np.concatenate([np.asarray(start, dtype=float), [start_load]])
@@ -415,7 +416,7 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
             if reason:
                 termination = reason
                 break
-            factor = min(2.0, max(0.5, opts["target_iterations"] / max(iterations, 1)))
+            factor = min(2.0, max(0.5, opts.target_iterations / max(iterations, 1)))
             ds = min(ds_max, ds * factor)
             cap = step_cap(point) if step_cap else None
             if cap is not None:
@@ -425,10 +426,10 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
     return Trace(points, termination, message)
 
 
-def next_step(point: PathPoint, options: dict | None = None, ds_max: float = 1.0) -> float:
+def next_step(point: PathPoint, options: ContinuationOptions | dict | None = None, ds_max: float = 1.0) -> float:
     """The step length the path takes after ``point`` (used to restart a path)."""
-    opts = {**CONTINUATION_DEFAULTS, **(options or {})}
-    factor = min(2.0, max(0.5, opts["target_iterations"] / max(point.iterations, 1)))
+    opts = ContinuationOptions.of(options)
+    factor = min(2.0, max(0.5, opts.target_iterations / max(point.iterations, 1)))
     return min(ds_max, point.ds * factor)
 
 
@@ -446,9 +447,8 @@ class ChordSearch:
         # its guesses lie on a chord (across a fold, far from the curve): more iterations
         # than a path step, which halves its step instead, and the line search (without
         # it the limit of the delta = 1 tube, a slack corner, was not located)
-        options = {"max_iter": SEARCH_MAX_ITER, "line_search": True}
-        if tolerance is not None:  # the path's own tolerance, kept as given
-            options["tolerance"] = tolerance
+        # the path's own tolerance (None: the default) is kept as given
+        options = ContinuationOptions(max_iter=SEARCH_MAX_ITER, line_search=True, tolerance=tolerance)
         self.corrector = build_corrector(problem, control, options)
         self.a, self.base, self.direction, self.weights = a, base, direction, weights
         chord = b.u - a.u
@@ -532,12 +532,13 @@ def solve_at(system: Problem | ResidualSystem, control: str, guess: np.ndarray, 
     """Newton at fixed parameters from ``guess`` (cached rootfinder); ``None`` if it fails."""
     tolerance = accepted_residual(tolerance, system)
     key = ("fixed-parameter newton", control_name(control), tolerance)
-    if key not in system.cache:
-        system.cache[key] = newton_rootfinder(
+    cache = solver_cache(system)
+    if key not in cache:
+        cache[key] = newton_rootfinder(
             f"newton_fixed_{control_name(control).replace('-', '_')}", system.residual_function(control),
             system.jacobian_function(control), tolerance=tolerance, max_iter=30)
     try:
-        y = np.asarray(system.cache[key](guess, parameters)).ravel()
+        y = np.asarray(cache[key](guess, parameters)).ravel()
     except RuntimeError:
         return None
     r = np.asarray(system.residual_function(control)(y, parameters)).ravel()

@@ -28,12 +28,12 @@ import numpy as np
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
 from ..model.controls import Control, control_of
-from .newton import check_physical, residual_norm, solve_tolerance
+from .newton import check_physical, residual_norm, solve_tolerance, solver_cache
+from .options import IpoptOptions
 
 # Ipopt stops with a tiny search direction when the tolerance is below what the
 # floating-point energy can resolve; the equilibrium residual checked below decides.
 ACCEPTED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Search_Direction_Becomes_Too_Small")
-IPOPT_DEFAULTS = {"tolerance": 1e-9, "ipopt.tol": 1e-13, "ipopt.max_iter": 300}
 
 
 def formulation(problem: Problem, control: Control) -> tuple[ca.MX, ca.MX, ca.MX, ca.MX]:
@@ -63,33 +63,33 @@ def formulation(problem: Problem, control: Control) -> tuple[ca.MX, ca.MX, ca.MX
     return ca.vertcat(x, xi), params, potential + xi * weight * quantity, constraint
 
 
-def nlp_solver(problem: Problem, control: str | Control, options: dict | None = None) -> ca.Function:
+def nlp_solver(problem: Problem, control: str | Control, options: IpoptOptions | dict | None = None) -> ca.Function:
     """The cached Ipopt solver of a control."""
     control = control_of(control)
-    opts = {**IPOPT_DEFAULTS, **(options or {})}
-    ipopt_opts = {k: v for k, v in opts.items() if k.startswith("ipopt.")}
-    key = ("ipopt", control.name, tuple(sorted(ipopt_opts.items())))
-    if key in problem.cache:
-        return problem.cache[key]
+    opts = IpoptOptions.of(options)
+    key = ("ipopt", control.name, opts.ipopt)
+    cache = solver_cache(problem)
+    if key in cache:
+        return cache[key]
     variables, params, objective, constraint = formulation(problem, control)
     solver = ca.nlpsol(
         f"ipopt_{control.name.replace('-', '_')}", "ipopt",
         {"x": variables, "p": params, "f": objective, "g": constraint},
-        {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", **ipopt_opts},
+        {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", **opts.casadi()},
     )
-    problem.cache[key] = solver
+    cache[key] = solver
     return solver
 
 
 def ipopt_solve(problem: Problem, control: str | Control, start: np.ndarray, parameters: np.ndarray,
-                options: dict | None = None) -> tuple[np.ndarray, dict]:
+                options: IpoptOptions | dict | None = None) -> tuple[np.ndarray, dict]:
     """Minimise from ``start`` (the unknowns ``y`` of ``control``); returns ``(y, stats)``.
 
     Raises :class:`ConvergenceError` if Ipopt fails or the equilibrium residual of the
-    answer is above ``options["tolerance"]``.
+    answer is above the options' tolerance.
     """
     control = control_of(control)
-    opts = {**IPOPT_DEFAULTS, **(options or {})}
+    opts = IpoptOptions.of(options)
     solver = nlp_solver(problem, control, opts)
     n = problem.size
     start = np.asarray(start, dtype=float)
@@ -116,7 +116,7 @@ def ipopt_solve(problem: Problem, control: str | Control, start: np.ndarray, par
         raise ConvergenceError(f"Ipopt did not converge: {st.get('return_status')} after {stats['iterations']} iterations")
     check_physical(problem, y)
     norm = residual_norm(problem, control, y, parameters)
-    tolerance = solve_tolerance(options, IPOPT_DEFAULTS["tolerance"], problem)
+    tolerance = solve_tolerance(opts, problem)
     if not np.isfinite(norm) or norm > tolerance:
         raise ConvergenceError(f"Ipopt's answer has equilibrium residual {norm:.2e} > tolerance {tolerance:.1e}")
     stats["residual_norm"] = norm

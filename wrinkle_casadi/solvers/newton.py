@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+import weakref
 from dataclasses import dataclass
 from typing import Callable
 
@@ -20,10 +21,10 @@ import numpy as np
 
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
+from .options import NewtonOptions, _Options
 
 log = logging.getLogger(__name__)
 
-NEWTON_DEFAULTS = {"tolerance": 1e-10, "max_iter": 30, "linear_solver": "csparse"}
 
 
 @dataclass
@@ -38,6 +39,20 @@ class NewtonStats:
     def to_dict(self) -> dict:
         return {"solver": "newton", "steps": self.steps, "failed_steps": self.failed_steps,
                 "iterations": self.iterations, "seconds": self.seconds}
+
+
+_SOLVER_CACHES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def solver_cache(system) -> dict:
+    """The solvers built for ``system`` (a problem or a residual system), owned by the solvers.
+
+    Kept beside the system, not in it, and dropped with it; keys name the solver and the
+    options that change it.
+    """
+    if system not in _SOLVER_CACHES:
+        _SOLVER_CACHES[system] = {}
+    return _SOLVER_CACHES[system]
 
 
 def control_name(control) -> str:
@@ -67,15 +82,15 @@ def accepted_residual(tolerance: float, system=None) -> float:
     return tolerance * 2.0 ** math.ceil(math.log2(floor / tolerance))
 
 
-def solve_tolerance(options: dict | None, default: float, system=None) -> float:
+def solve_tolerance(options: _Options, system=None) -> float:
     """The residual norm a solve must reach.
 
     A ``tolerance`` the user gives in ``options`` is kept exactly (a solve that cannot reach
-    it fails and says so); the default is raised above the rounding floor of the system
-    (:func:`accepted_residual`).
+    it fails and says so); the options' default is raised above the rounding floor of the
+    system (:func:`accepted_residual`).
     """
-    given = (options or {}).get("tolerance")
-    return float(given) if given is not None else accepted_residual(default, system)
+    given = options.tolerance
+    return float(given) if given is not None else accepted_residual(type(options).default_tolerance, system)
 
 
 def newton_rootfinder(name: str, residual: ca.Function, jacobian: ca.Function, *, tolerance: float,
@@ -95,17 +110,17 @@ def newton_rootfinder(name: str, residual: ca.Function, jacobian: ca.Function, *
     return ca.rootfinder(name, "newton", residual, options)
 
 
-def rootfinder(problem: Problem, control, options: dict | None = None) -> ca.Function:
+def rootfinder(problem: Problem, control, options: NewtonOptions | dict | None = None) -> ca.Function:
     """The cached CasADi rootfinder of a control: ``solve(y0, parameters) -> y``."""
-    opts = {**NEWTON_DEFAULTS, **(options or {})}
-    opts["tolerance"] = solve_tolerance(options, NEWTON_DEFAULTS["tolerance"], problem)
-    key = ("rootfinder", control_name(control), opts["tolerance"], opts["max_iter"], opts["linear_solver"])
-    cache = problem.cache
+    opts = NewtonOptions.of(options)
+    tolerance = solve_tolerance(opts, problem)
+    key = ("rootfinder", control_name(control), tolerance, opts.max_iter, opts.linear_solver)
+    cache = solver_cache(problem)
     if key not in cache:
         cache[key] = newton_rootfinder(
             f"newton_{control_name(control).replace('-', '_')}", problem.residual_function(control),
-            problem.jacobian_function(control), tolerance=opts["tolerance"], max_iter=opts["max_iter"],
-            linear_solver=opts["linear_solver"])
+            problem.jacobian_function(control), tolerance=tolerance, max_iter=opts.max_iter,
+            linear_solver=opts.linear_solver)
     return cache[key]
 
 
@@ -116,14 +131,14 @@ def residual_norm(problem: Problem, control, y: np.ndarray, parameters: np.ndarr
 
 
 def newton_solve(problem: Problem, control, start: np.ndarray, parameters: np.ndarray,
-                 options: dict | None = None) -> tuple[np.ndarray, int, float]:
+                 options: NewtonOptions | dict | None = None) -> tuple[np.ndarray, int, float]:
     """One Newton solve from ``start``; returns ``(y, iterations, residual norm)``.
 
     Raises :class:`ConvergenceError` if the residual norm is above the tolerance or not
     finite, whatever the rootfinder reported.
     """
-    opts = {**NEWTON_DEFAULTS, **(options or {})}
-    opts["tolerance"] = solve_tolerance(options, NEWTON_DEFAULTS["tolerance"], problem)
+    opts = NewtonOptions.of(options)
+    tolerance = solve_tolerance(opts, problem)
     solver = rootfinder(problem, control, opts)
     try:
         y = np.asarray(solver(start, parameters)).ravel()
@@ -133,8 +148,8 @@ def newton_solve(problem: Problem, control, start: np.ndarray, parameters: np.nd
     norm = residual_norm(problem, control, y, parameters)
     if not np.isfinite(norm) or not np.all(np.isfinite(y)):
         raise ConvergenceError("Newton produced a non-finite residual or state")
-    if norm > opts["tolerance"]:
-        raise ConvergenceError(f"Newton stopped with residual {norm:.2e} > tolerance {opts['tolerance']:.1e} "
+    if norm > tolerance:
+        raise ConvergenceError(f"Newton stopped with residual {norm:.2e} > tolerance {tolerance:.1e} "
                                f"after {iterations} iterations")
     check_physical(problem, y)
     return y, iterations, norm
@@ -154,7 +169,7 @@ def check_physical(problem: Problem, y: np.ndarray) -> None:
 
 def step_to(problem: Problem, control, start: np.ndarray,
             parameters_at: Callable[[float], np.ndarray], *, first_step: float = 0.25,
-            min_step: float = 1e-6, options: dict | None = None,
+            min_step: float = 1e-6, options: NewtonOptions | dict | None = None,
             first_guess: Callable[[float, np.ndarray], np.ndarray] | None = None,
             ) -> tuple[np.ndarray, NewtonStats]:
     """Newton load stepping in ``t`` from 0 (``start`` is the solution there) to 1.
@@ -164,6 +179,7 @@ def step_to(problem: Problem, control, start: np.ndarray,
     The predictor extrapolates the last two solutions linearly; ``first_guess(t, y)``
     may replace it for the first step.
     """
+    options = NewtonOptions.of(options)
     stats = NewtonStats()
     began = time.perf_counter()
     t, y = 0.0, np.array(start, dtype=float)
