@@ -116,6 +116,9 @@ class Case:
         for name in ("thickness", "material"):
             if not hasattr(getattr(self, name), "to_dict"):
                 raise InputError(f"{name} must be a {name} object, got {getattr(self, name)!r}")
+        check_prestretch = getattr(self.material, "check_prestretch", None)
+        if check_prestretch is not None:  # a locking material limits the pre-stretch
+            check_prestretch(delta)
         object.__setattr__(self, "aspect", aspect)
         object.__setattr__(self, "delta", delta)
         object.__setattr__(self, "smooth_width", width)
@@ -187,11 +190,19 @@ class Dimensions:
     Scales: lengths ``A0``, pressures ``C1 H0 / A0``, forces ``C1 H0 A0``, energies
     ``C1 H0 A0^2``, fluid weight ``rho g A0^2 / (C1 H0)``.
 
+    The material is Mooney-Rivlin with ``alpha = c2_mpa / c1_mpa`` unless ``material`` is
+    given: a dictionary as :meth:`Material.to_dict` gives it, with its moduli (the
+    parameters declared ``modulus=True``) in MPa.  ``c1_mpa`` is then the unit of the
+    moduli of the dimensionless case, and ``c2_mpa`` must be 0.
+
     Examples
     --------
     >>> d = Dimensions(radius_mm=10, length_mm=80, thickness_mm=0.1, c1_mpa=0.1, c2_mpa=0.01)
     >>> d.aspect, round(d.alpha, 12), round(d.pressure_scale_kpa, 6)
     (8.0, 0.1, 1.0)
+    >>> Dimensions(radius_mm=10, length_mm=80, thickness_mm=0.1, c1_mpa=0.5,
+    ...            material={"name": "mooney-rivlin", "alpha": 0.2}).case_material()
+    MooneyRivlin(alpha=0.2)
     """
 
     radius_mm: float
@@ -201,6 +212,7 @@ class Dimensions:
     c2_mpa: float = 0.0
     density_kg_m3: float | None = None
     gravity_m_s2: float = 9.81
+    material: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         for name in ("radius_mm", "length_mm", "thickness_mm", "c1_mpa", "gravity_m_s2"):
@@ -211,6 +223,11 @@ class Dimensions:
             raise InputError(f"c2_mpa must be >= 0, got {self.c2_mpa!r}")
         if self.density_kg_m3 is not None and check_finite("density_kg_m3", self.density_kg_m3) <= 0:
             raise InputError(f"density_kg_m3 must be positive, got {self.density_kg_m3!r}")
+        if self.material is not None:
+            material = material_from_dict(self.material)  # checked in the units given
+            if self.c2_mpa != 0:
+                raise InputError(f"c2_mpa sets the Mooney-Rivlin ratio of the default material; with the "
+                                 f"{material.name} material given, c2_mpa must be 0, got {self.c2_mpa!r}")
 
     @property
     def aspect(self) -> float:
@@ -243,10 +260,19 @@ class Dimensions:
         weight = self.density_kg_m3 * self.gravity_m_s2 * (self.radius_mm * 1e-3) ** 2
         return weight / (self.c1_mpa * 1e6 * self.thickness_mm * 1e-3)
 
+    def case_material(self) -> Material:
+        """The material in units of ``C1``: moduli given in MPa are divided by ``c1_mpa``."""
+        if self.material is None:
+            return MooneyRivlin(self.alpha)
+        return material_from_dict(self.material, c1=self.c1_mpa)
+
     def case(self, **fields: Any) -> Case:
         """The dimensionless case; other :class:`Case` fields are passed through."""
-        material = fields.pop("material", MooneyRivlin(self.alpha))
+        material = fields.pop("material", None) or self.case_material()
         return Case(aspect=self.aspect, material=material, fluid_density=self.fluid_density, **fields)
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        out = dataclasses.asdict(self)
+        if out["material"] is None:
+            del out["material"]
+        return out

@@ -17,35 +17,255 @@ stretched by ``l`` is ``l^-1/2``, so the wrinkling criterion of
 :mod:`wrinkle_casadi.model.relaxation` holds for any material behind this interface, and
 the uniaxial energy is ``Wbar(l) = W(l, l^-1/2)``.
 
-To add a material, write a frozen dataclass with ``name``, ``parameter_names``,
-``parameter_values()`` and a static ``strain_energy(l1, l2, *parameters)`` that works on
-CasADi ``SX`` and on NumPy arrays alike.
+A material is a frozen dataclass derived from :class:`Material` and registered with
+:func:`register`.  It declares its parameters once, as :class:`Parameter` entries of the
+class variable ``parameters`` (name, meaning, allowed values, whether it is a modulus,
+whether it is a list), and writes a static ``strain_energy(l1, l2, *values)`` that works on
+CasADi ``SX`` and on NumPy arrays alike, with ``values`` the flat
+:meth:`Material.parameter_values`.  Validation, ``to_dict``/:func:`material_from_dict`,
+the case-file keys, the command-line flags, the dimensional input and the continuation in
+a material parameter all read the declaration.
+
+This module never imports CasADi: a law that needs a function such as ``log`` takes it from
+the module of its arguments (:func:`symbolic_module`).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import re
+import sys
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol
+from typing import Any, Callable, ClassVar
+
+import numpy as np
 
 from ..errors import InputError, check_finite
 
-
-class Material(Protocol):
-    """Interface of a membrane material (see the module docstring)."""
-
-    name: ClassVar[str]
-    parameter_names: ClassVar[tuple[str, ...]]
-
-    def parameter_values(self) -> tuple[float, ...]: ...
-
-    @staticmethod
-    def strain_energy(l1: Any, l2: Any, *parameters: Any) -> Any: ...
-
-    def to_dict(self) -> dict[str, Any]: ...
+# names of the problem's parameter vector and of the case parameters of a continuation:
+# a material parameter (or a flat entry ``name_k`` of a list) must not take one of them
+RESERVED_NAMES = ("pressure", "density", "level", "force", "volume", "fluid_volume", "width", "bottom_radius",
+                  "top_radius", "top_position", "thickness", "spring_stiffness", "spring_rest", "delta", "M")
 
 
 @dataclass(frozen=True)
-class MooneyRivlin:
+class Parameter:
+    """Declaration of one parameter of a material law.
+
+    Parameters
+    ----------
+    name : str
+        Field of the material class and key of its dictionary.
+    meaning : str
+        One line for messages, help texts and plot labels.
+    minimum : float
+        Smallest allowed value (``-inf``: none).
+    strict : bool
+        The minimum itself is not allowed (``> minimum`` instead of ``>= minimum``).
+    nonzero : bool
+        Zero is not allowed.
+    modulus : bool
+        A modulus in units of ``C1``: with dimensional input it is given in MPa and
+        divided by ``c1_mpa``.
+    sequence : bool
+        A list of values, one per term; its flat names are ``name_1, name_2, ...``.
+    option : str or None
+        Key in case files and long option of the command line (``_`` becomes ``-``);
+        default ``name``.
+    """
+
+    name: str
+    meaning: str
+    minimum: float = -math.inf
+    strict: bool = False
+    nonzero: bool = False
+    modulus: bool = False
+    sequence: bool = False
+    option: str | None = None
+
+    @property
+    def key(self) -> str:
+        """The case-file key (and command-line option) of the parameter."""
+        return self.option or self.name
+
+    @property
+    def allowed(self) -> str:
+        """The allowed values in words: ``>= 0``, ``> 0``, ``nonzero``, ``finite``."""
+        words = []
+        if self.minimum > -math.inf:
+            words.append(f"{'>' if self.strict else '>='} {self.minimum:g}")
+        if self.nonzero and not (self.minimum >= 0 and self.strict):
+            words.append("nonzero")
+        return " and ".join(words) or "finite"
+
+    def check(self, label: str, value: Any) -> float:
+        """One value as a float; raise :class:`InputError` naming ``label`` if it is not allowed."""
+        number = check_finite(label, value)
+        below = number <= self.minimum if self.strict else number < self.minimum
+        if below or (self.nonzero and number == 0):
+            raise InputError(f"{label} must be {self.allowed} ({self.meaning}), got {value!r}")
+        return number
+
+
+class Material:
+    """Base class of a material law (see the module docstring).
+
+    A subclass is a frozen dataclass whose fields are exactly the declared
+    ``parameters`` (in order), with a class variable ``name``, a static
+    ``strain_energy(l1, l2, *values)`` and ``shear_modulus()``.  It may add joint checks
+    of its values in :meth:`check` and a limit of the pre-stretch in
+    :meth:`check_prestretch`.
+    """
+
+    name: ClassVar[str]
+    parameters: ClassVar[tuple[Parameter, ...]] = ()
+
+    def __post_init__(self) -> None:
+        for p in self.parameters:
+            value = getattr(self, p.name)
+            if p.sequence:
+                if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__") or len(value) == 0:
+                    raise InputError(f"{p.name} must be a list of one or more numbers ({p.meaning}), got {value!r}")
+                value = tuple(p.check(f"{p.name}_{k + 1}", v) for k, v in enumerate(value))
+            else:
+                value = p.check(p.name, value)
+            object.__setattr__(self, p.name, value)
+        self.check()
+
+    def check(self) -> None:
+        """Joint checks of the values (raise :class:`InputError`); none by default."""
+
+    def check_prestretch(self, delta: float) -> None:
+        """Raise :class:`InputError` if an axial pre-stretch ``delta`` is out of the material's reach.
+
+        Every section of a uniform-tension pre-stretch is stretched less than the most
+        stretched one, whose stretch tends to ``delta`` from above as the thickness
+        evens out; nothing to check for a material without a lock.
+        """
+
+    @staticmethod
+    def strain_energy(l1: Any, l2: Any, *values: Any) -> Any:
+        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``."""
+        raise NotImplementedError
+
+    def shear_modulus(self) -> float:
+        """Small-strain shear modulus in units of ``C1`` (``Wbar''(1)/3``)."""
+        raise NotImplementedError
+
+    def _flat(self) -> list[tuple[str, Parameter, float]]:
+        """``(flat name, declaration, value)`` of every value, lists unrolled."""
+        out: list[tuple[str, Parameter, float]] = []
+        for p in self.parameters:
+            value = getattr(self, p.name)
+            if p.sequence:
+                out += [(f"{p.name}_{k + 1}", p, v) for k, v in enumerate(value)]
+            else:
+                out.append((p.name, p, value))
+        return out
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """Flat names of the values (``mu_1, mu_2`` for a list ``mu``), as in :meth:`parameter_values`."""
+        return tuple(name for name, _, _ in self._flat())
+
+    def parameter_values(self) -> tuple[float, ...]:
+        """The values as one flat tuple (lists unrolled), as ``strain_energy`` takes them."""
+        return tuple(value for _, _, value in self._flat())
+
+    def declaration(self, name: str) -> Parameter:
+        """The declared parameter of a flat name (``mu_2`` is an entry of the list ``mu``)."""
+        for flat, p, _ in self._flat():
+            if flat == name:
+                return p
+        raise InputError(f"{name!r} is not a parameter of the {self.name} material; its parameters: "
+                         f"{', '.join(self.parameter_names)}")
+
+    def with_values(self, values: Any) -> "Material":
+        """The same law with other flat values (validated; list lengths kept)."""
+        values = list(values)
+        if len(values) != len(self.parameter_names):
+            raise InputError(f"{self.name} takes {len(self.parameter_names)} values, got {len(values)}")
+        fields: dict[str, Any] = {}
+        for p in self.parameters:
+            count = len(getattr(self, p.name)) if p.sequence else 1
+            taken, values = values[:count], values[count:]
+            fields[p.name] = tuple(taken) if p.sequence else taken[0]
+        return type(self)(**fields)
+
+    def with_value(self, name: str, value: float) -> "Material":
+        """The same law with the flat value ``name`` replaced (validated)."""
+        self.declaration(name)
+        names = self.parameter_names
+        values = list(self.parameter_values())
+        values[names.index(name)] = value
+        return self.with_values(values)
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"name": ..., <parameter>: value or list}`` (see :func:`material_from_dict`)."""
+        out: dict[str, Any] = {"name": self.name}
+        for p in self.parameters:
+            value = getattr(self, p.name)
+            out[p.name] = list(value) if p.sequence else value
+        return out
+
+
+MATERIALS: dict[str, type[Material]] = {}
+# names that stand for a registered law with fixed values
+ALIASES: dict[str, dict[str, Any]] = {"neo-hookean": {"name": "mooney-rivlin", "alpha": 0.0}}
+
+
+def register(cls: type[Material]) -> type[Material]:
+    """Class decorator: check a material's declaration and add it to :data:`MATERIALS`.
+
+    Raises ``TypeError`` if the dataclass fields are not the declared parameters, if a
+    name is reserved (:data:`RESERVED_NAMES`), or if the law's name or an option key is
+    taken by another registered material.
+    """
+    fields = [f.name for f in dataclasses.fields(cls)]
+    declared = [p.name for p in cls.parameters]
+    if fields != declared:
+        raise TypeError(f"{cls.__name__}: the fields {fields} must be the declared parameters {declared}")
+    for p in cls.parameters:
+        taken = p.name in RESERVED_NAMES or any(re.fullmatch(rf"{re.escape(p.name)}_\d+", r) for r in RESERVED_NAMES)
+        scalar_clash = any(re.fullmatch(rf"{re.escape(q.name)}_\d+", p.name) for q in cls.parameters if q.sequence)
+        if taken or scalar_clash:
+            raise TypeError(f"{cls.__name__}: parameter name {p.name!r} is reserved or clashes with a flat name")
+    name = cls.name
+    if name in ALIASES or (name in MATERIALS and MATERIALS[name].__qualname__ != cls.__qualname__):
+        raise TypeError(f"material name {name!r} is taken")
+    keys = {p.key for p in cls.parameters}
+    for other in MATERIALS.values():
+        shared = keys & {p.key for p in other.parameters} if other.name != name else set()
+        if shared:
+            raise TypeError(f"{cls.__name__}: option {sorted(shared)[0]!r} is taken by the {other.name} material; "
+                            "give the parameter another option")
+    MATERIALS[name] = cls
+    return cls
+
+
+def symbolic_module(*values: Any) -> Any:
+    """The ``casadi`` module if one of ``values`` is a CasADi expression, else ``numpy``.
+
+    A law that needs ``log1p`` or a branch (``if_else`` / ``where``) takes it from here, so
+    that it evaluates on ``SX`` and on arrays without this module importing CasADi.
+    """
+    for value in values:
+        if type(value).__module__.split(".")[0] == "casadi":
+            return sys.modules["casadi"]
+    return np
+
+
+def where(module: Any, condition: Any, yes: Any, no: Any) -> Any:
+    """``if_else`` of CasADi or ``where`` of NumPy (a scalar for scalar input)."""
+    if module is np:
+        return np.where(condition, yes, no)[()]
+    return module.if_else(condition, yes, no)
+
+
+@register
+@dataclass(frozen=True)
+class MooneyRivlin(Material):
     """Mooney-Rivlin material with ratio ``alpha = C2/C1 >= 0`` (neo-Hookean: ``0``).
 
     Examples
@@ -57,16 +277,8 @@ class MooneyRivlin:
     alpha: float = 0.1
 
     name: ClassVar[str] = "mooney-rivlin"
-    parameter_names: ClassVar[tuple[str, ...]] = ("alpha",)
-
-    def __post_init__(self) -> None:
-        alpha = check_finite("alpha", self.alpha)
-        if alpha < 0:
-            raise InputError(f"alpha must be >= 0 (C2/C1; 0 is neo-Hookean), got {self.alpha!r}")
-        object.__setattr__(self, "alpha", alpha)
-
-    def parameter_values(self) -> tuple[float, ...]:
-        return (self.alpha,)
+    parameters: ClassVar[tuple[Parameter, ...]] = (
+        Parameter("alpha", "Mooney-Rivlin ratio C2/C1; 0 is neo-Hookean", minimum=0.0),)
 
     @staticmethod
     def strain_energy(l1: Any, l2: Any, alpha: Any) -> Any:
@@ -87,8 +299,9 @@ class MooneyRivlin:
         """Closed-form ``Wbar'(l) = 2 (l - l^-2)(1 + alpha/l)``."""
         return 2 * (stretch - stretch**-2) * (1 + alpha / stretch)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "alpha": self.alpha}
+    def shear_modulus(self) -> float:
+        """``2 (1 + alpha)`` in units of ``C1``."""
+        return 2.0 * (1.0 + self.alpha)
 
 
 def uniaxial_energy(material: Material, stretch: Any, *parameters: Any) -> Any:
@@ -99,15 +312,65 @@ def uniaxial_energy(material: Material, stretch: Any, *parameters: Any) -> Any:
     return material.strain_energy(stretch, stretch**-0.5, *parameters)
 
 
-MATERIALS: dict[str, type] = {MooneyRivlin.name: MooneyRivlin, "neo-hookean": MooneyRivlin}
+def material_names() -> tuple[str, ...]:
+    """Names accepted by :func:`material_from_dict`: the registered laws and the aliases."""
+    return tuple(sorted([*MATERIALS, *ALIASES]))
 
 
-def material_from_dict(data: dict[str, Any]) -> Material:
-    """Rebuild a material from :meth:`Material.to_dict` output."""
+def material_class(name: Any) -> type[Material]:
+    """The registered law of ``name`` (an alias gives its law); :class:`InputError` otherwise."""
+    if isinstance(name, str) and name in ALIASES:
+        name = ALIASES[name]["name"]
+    if not isinstance(name, str) or name not in MATERIALS:
+        raise InputError(f"material must be one of {', '.join(material_names())}, got {name!r}")
+    return MATERIALS[name]
+
+
+def material_from_dict(data: dict[str, Any], c1: float = 1.0) -> Material:
+    """Rebuild a material from :meth:`Material.to_dict` output.
+
+    Parameters
+    ----------
+    data : dict
+        ``{"name": ..., <parameter>: value or list}``; the name defaults to
+        ``mooney-rivlin``, an alias (``neo-hookean``) takes no parameters.
+    c1 : float
+        ``C1`` in the unit of the moduli in ``data`` (``c1_mpa`` for moduli in MPa): the
+        moduli (parameters declared with ``modulus=True``) are divided by it.
+
+    Examples
+    --------
+    >>> material_from_dict({"name": "mooney-rivlin", "alpha": 0.2})
+    MooneyRivlin(alpha=0.2)
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"a material must be given as a dictionary with a name, got {data!r}")
     name = data.get("name", MooneyRivlin.name)
-    if name not in MATERIALS:
-        raise InputError(f"material must be one of {sorted(MATERIALS)}, got {name!r}")
-    if name == "neo-hookean":
-        return MooneyRivlin(0.0)
-    kwargs = {k: v for k, v in data.items() if k != "name"}
-    return MATERIALS[name](**kwargs)
+    cls = material_class(name)
+    declared = {p.name: p for p in cls.parameters}
+    if name in ALIASES:
+        extra = [k for k in data if k != "name"]
+        if extra:
+            raise InputError(f"material {name} takes no parameters, got {', '.join(extra)}")
+        data = ALIASES[name]
+    unknown = [k for k in data if k != "name" and k not in declared]
+    if unknown:
+        raise InputError(f"material {name} has no parameter {unknown[0]!r}; its parameters: {', '.join(declared)}")
+    fields: dict[str, Any] = {}
+    for p in cls.parameters:
+        if p.name not in data:
+            continue
+        value = data[p.name]
+        if p.modulus and c1 != 1.0:
+            if p.sequence and isinstance(value, (list, tuple)):
+                value = [check_finite(f"{p.name}_{k + 1}", v) / c1 for k, v in enumerate(value)]
+            elif not p.sequence:
+                value = check_finite(p.name, value) / c1
+        fields[p.name] = value
+    required = {f.name for f in dataclasses.fields(cls)
+                if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
+    missing = [p for p in cls.parameters if p.name in required and p.name not in fields]
+    if missing:
+        needs = ", ".join(p.name + (f" (option {p.key})" if p.key != p.name else "") for p in missing)
+        raise InputError(f"material {name} needs {needs}")
+    return cls(**fields)
