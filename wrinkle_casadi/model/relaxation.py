@@ -32,7 +32,8 @@ Switching between the rows is assembled symbolically, either
 
 ``if_else`` evaluates every branch and reverse-mode differentiation multiplies the unused
 branch's derivative by zero, so ``0 * inf`` would leak NaN: every branch is evaluated at
-stretches replaced by 1 wherever that branch is not in use.
+stretches replaced by 1 wherever that branch is not in use.  A branch energy may be
+``+inf`` where a material locks (Gent); the smooth blend never multiplies it by a weight.
 """
 
 from __future__ import annotations
@@ -58,6 +59,22 @@ def smooth_step(s: Any, width: Any) -> Any:
 def _guard(active: Any, stretch: Any) -> Any:
     """``stretch`` where ``active`` holds, 1 elsewhere (keeps unused branches finite)."""
     return ca.if_else(active, stretch, 1)
+
+
+def _blend(weight: Any, first: Any, second: Any) -> Any:
+    """``weight first + (1 - weight) second``: exactly ``first`` at weight 1, ``second`` at 0.
+
+    A branch energy may be ``+inf`` (beyond the lock of a material such as Gent).  It is
+    never multiplied by a weight, whose derivative would make a NaN of it: outside the
+    band the branch in use is taken as it is (energy and derivatives), and inside the band
+    an infinite branch in use makes the energy ``+inf``, with the derivatives of the
+    finite branches.
+    """
+    finite_first = ca.if_else(first == ca.inf, 0, first)
+    finite_second = ca.if_else(second == ca.inf, 0, second)
+    infinite = ca.logic_or(ca.logic_and(weight > 0, first == ca.inf), ca.logic_and(weight < 1, second == ca.inf))
+    mixed = weight * finite_first + (1 - weight) * finite_second + ca.if_else(infinite, ca.inf, 0)
+    return ca.if_else(weight >= 1, first, ca.if_else(weight <= 0, second, mixed))
 
 
 def relaxed_energy(
@@ -116,8 +133,8 @@ def relaxed_energy(
         w_tense = energy(_guard(weight_tense > 0, l1), _guard(weight_tense > 0, l2), *parameters)
         w_hoop = wbar(_guard(weight_hoop > 0, l1))
         w_meridional = wbar(_guard(weight_meridional > 0, l2))
-        wrinkled = weight_hoop * w_hoop + (1 - weight_hoop) * weight_meridional * w_meridional
-        return weight_tense * w_tense + (1 - weight_tense) * wrinkled
+        wrinkled = _blend(weight_hoop, w_hoop, _blend(weight_meridional, w_meridional, 0))
+        return _blend(weight_tense, w_tense, wrinkled)
     raise ValueError(f"switching must be one of {SWITCHES}, got {switching!r}")
 
 
