@@ -19,6 +19,7 @@ from .config import (
     CASE_KEYS,
     DIMENSION_KEYS,
     LOAD_KEYS,
+    MATERIAL_OPTIONS,
     build_case,
     build_dimensions,
     build_load,
@@ -27,8 +28,10 @@ from .config import (
     read_case_file,
 )
 from .errors import ConvergenceError, InputError, WrinkleError
+from .model.material import material_names
 
 PROG = "wrinkle-casadi"
+LOAD_CONTROLS = ("pressure", "volume", "fluid-level", "fluid-volume")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,7 +60,6 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("case (defaults: MODEL section 1)")
     g.add_argument("--case", metavar="FILE.toml", help="case file with the same keys as these options; flags override it")
     g.add_argument("--aspect", type=float, help="L = L0/A0, undeformed length over radius (default 8)")
-    g.add_argument("--alpha", type=float, help="Mooney-Rivlin ratio C2/C1 >= 0; 0 is neo-Hookean (default 0.1)")
     g.add_argument("--delta", type=float, help="axial pre-stretch >= 1 (default 1)")
     g.add_argument("--M", type=float, help="linear thickness h = M + 2(1-M) Z/L, 0 < M < 2 (default 1, uniform)")
     g.add_argument("--thickness-file", metavar="CSV", help="thickness table of 'Z/L, h' rows (rescaled to mean 1)")
@@ -69,11 +71,13 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--end", choices=("fixed", "axial-force"), help="top end fixed or free under a dead axial force")
     g.add_argument("--axial-force", type=float, help="dead axial force (default: the pre-stretch force; 0 = closed free end)")
     g.add_argument("--fluid-density", type=float, help="fluid weight rho g A0^2/(C1 H0) > 0, for fluid loads")
-    d = parser.add_argument_group("dimensional input (sets aspect, alpha and fluid-density; results also in kPa, mm, ml)")
+    _add_material_options(parser)
+    d = parser.add_argument_group("dimensional input (sets aspect, alpha or the moduli of the material, and "
+                                  "fluid-density; results also in kPa, mm, ml)")
     d.add_argument("--radius-mm", type=float, help="undeformed radius A0 [mm]")
     d.add_argument("--length-mm", type=float, help="undeformed length L0 [mm]")
     d.add_argument("--thickness-mm", type=float, help="mean undeformed thickness H0 [mm]")
-    d.add_argument("--c1-mpa", type=float, help="Mooney-Rivlin C1 [MPa]")
+    d.add_argument("--c1-mpa", type=float, help="C1 [MPa]: Mooney-Rivlin C1, the unit of the moduli of every material")
     d.add_argument("--c2-mpa", type=float, help="Mooney-Rivlin C2 [MPa] (default 0)")
     d.add_argument("--density-kg-m3", type=float, help="fluid density [kg/m^3]")
     d.add_argument("--gravity-m-s2", type=float, help="gravitational acceleration [m/s^2] (default 9.81)")
@@ -82,6 +86,21 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     loads.add_argument("--volume-ratio", type=float, help="gas volume over the pre-stretched volume")
     loads.add_argument("--fluid-level", type=float, help="fluid surface height above the bottom end, z/A0")
     loads.add_argument("--fluid-volume-ratio", type=float, help="fluid volume over the pre-stretched volume")
+
+
+def _add_material_options(parser: argparse.ArgumentParser) -> None:
+    """``--material`` and the flags of every registered material's declared parameters."""
+    g = parser.add_argument_group("material (moduli in MPa with dimensional input, in units of C1 otherwise)")
+    g.add_argument("--material", metavar="NAME",
+                   help=f"material law: {', '.join(material_names())} (default mooney-rivlin, alpha 0.1)")
+    for key, (owner, p) in MATERIAL_OPTIONS.items():
+        flag = "--" + key.replace("_", "-")
+        unit = "; a modulus" if p.modulus else ""
+        if p.sequence:
+            g.add_argument(flag, metavar="V1,V2,...", help=f"{owner}: {p.meaning}, each {p.allowed}{unit} "
+                           f"(comma list; write {flag}=-1,... for a list that starts with a minus)")
+        else:
+            g.add_argument(flag, type=float, help=f"{owner}: {p.meaning}, {p.allowed}{unit}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -104,9 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
                           description="Trace the equilibrium path from the pre-stretched state.")
     _add_case_options(path)
     run = path.add_argument_group("path")
-    run.add_argument("--control", choices=("pressure", "volume", "fluid-level", "fluid-volume", "delta", "M", "alpha"),
-                     default=None, help="continuation parameter: a load (default pressure, or fluid-level with "
-                     "--fluid-density), or a case parameter delta, M or alpha at the one load given")
+    run.add_argument("--control", metavar="NAME", default=None,
+                     help="continuation parameter: a load, one of " + ", ".join(LOAD_CONTROLS) + " (default "
+                     "pressure, or fluid-level with --fluid-density), or a case parameter at the one load given: "
+                     "delta, M or a parameter of the material (alpha for mooney-rivlin; entries mu_1, mu_2, ... of a list mu)")
     run.add_argument("--to", type=float, help="end when the control reaches this value (pressure, V/Vpre, "
                      "fluid level, Vf/Vpre, or the case parameter)")
     run.add_argument("--max-volume-ratio", type=float, help="end when V/Vpre reaches this bound")
@@ -259,12 +279,19 @@ def cmd_solve(args: argparse.Namespace) -> int:
 def cmd_path(args: argparse.Namespace) -> int:
     options = merged_options(args)
     given = [k for k in LOAD_KEYS if options.get(k) is not None]
-    parametric = args.control in ("delta", "M", "alpha")
+    parametric = args.control is not None and args.control not in LOAD_CONTROLS
     if given and not parametric:
         raise InputError(f"a load path takes --control and --to, not a load ({', '.join(given)}); "
-                         "a load is held fixed only with --control delta, M or alpha")
-    load = build_load(options) if parametric else None
+                         "a load is held fixed only with --control delta, M or a material parameter")
     case, notes = build_case(options)
+    if parametric:
+        from .parametric import case_parameters
+
+        allowed = LOAD_CONTROLS + case_parameters(case)
+        if args.control not in allowed:
+            raise InputError(f"--control must be one of {', '.join(allowed)} (the {case.material.name} material), "
+                             f"got {args.control!r}")
+    load = build_load(options) if parametric else None
     control = args.control or ("fluid-level" if case.fluid_density is not None else "pressure")
     for name in ("ds", "max_volume_ratio", "max_radius", "to", "max_volume_step"):
         value = getattr(args, name)

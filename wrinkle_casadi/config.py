@@ -4,6 +4,11 @@ The keys of a case file are the long options of ``wrinkle-casadi solve`` with ``
 ``-`` (``fluid_level = 8`` or ``fluid-level = 8``).  Command-line flags override the
 file; both override the defaults of MODEL section 1.  Unknown keys are rejected with a
 suggestion.
+
+The material is ``material = "<name>"`` with the keys of its declared parameters
+(:class:`~wrinkle_casadi.model.material.Parameter`: ``alpha``, ``jm``, ``ogden_mu``, ...);
+a list parameter takes a TOML array or a comma-separated string.  With dimensional input
+the moduli among them are in MPa.
 """
 
 from __future__ import annotations
@@ -14,16 +19,23 @@ from typing import Any
 
 from .case import Case, Dimensions, Load
 from .errors import InputError
-from .model.material import MooneyRivlin
+from .model.material import ALIASES, MATERIALS, MooneyRivlin, Parameter, material_class, material_from_dict
 from .model.thickness import LinearThickness, UniformThickness, read_thickness_csv
 
-CASE_KEYS = ("aspect", "alpha", "delta", "M", "thickness_file", "nodes", "energy", "switch", "smooth_width",
-             "prestretch", "end", "axial_force", "fluid_density")
+# option key -> (material name, declared parameter), for every registered material
+MATERIAL_OPTIONS: dict[str, tuple[str, Parameter]] = {
+    p.key: (name, p) for name, cls in MATERIALS.items() for p in cls.parameters}
+CASE_KEYS = ("aspect", "material", *MATERIAL_OPTIONS, "delta", "M", "thickness_file", "nodes", "energy", "switch",
+             "smooth_width", "prestretch", "end", "axial_force", "fluid_density")
 LOAD_KEYS = ("pressure", "volume_ratio", "fluid_level", "fluid_volume_ratio")
 DIMENSION_KEYS = ("radius_mm", "length_mm", "thickness_mm", "c1_mpa", "c2_mpa", "density_kg_m3", "gravity_m_s2")
 REQUIRED_DIMENSIONS = ("radius_mm", "length_mm", "thickness_mm", "c1_mpa")
 RUN_KEYS = ("solver",)
 KNOWN_KEYS = CASE_KEYS + DIMENSION_KEYS + LOAD_KEYS + RUN_KEYS
+# keys that take a list (a TOML array or a comma-separated string)
+LIST_KEYS = tuple(key for key, (_, p) in MATERIAL_OPTIONS.items() if p.sequence)
+if len(set(KNOWN_KEYS)) != len(KNOWN_KEYS):
+    raise TypeError(f"a material option takes the key of another option: {sorted(MATERIAL_OPTIONS)}")
 
 
 def normalise_key(key: str) -> str:
@@ -59,7 +71,7 @@ def read_case_file(path: str) -> dict[str, Any]:
     options = {normalise_key(k): v for k, v in data.items()}
     check_keys(options, f"case file {path!r}")
     for key, value in options.items():
-        if isinstance(value, (dict, list)):
+        if isinstance(value, dict) or (isinstance(value, list) and key not in LIST_KEYS):
             raise InputError(f"key {key!r} in case file {path!r} must be a single value, got {value!r}")
     return options
 
@@ -71,9 +83,59 @@ def _number(options: dict[str, Any], key: str) -> Any:
     return value
 
 
+def _material_value(key: str, value: Any, parameter: Parameter) -> Any:
+    """A material option as a number, or as a list of numbers for a list parameter."""
+    if not parameter.sequence:
+        return _number({key: value}, key)
+    if isinstance(value, str):
+        entries = [entry.strip() for entry in value.split(",")]
+        numbers = []
+        for entry in entries:
+            try:
+                numbers.append(float(entry))
+            except ValueError:
+                raise InputError(f"{key} must be a comma-separated list of numbers, got {value!r} "
+                                 f"(entry {entry!r})") from None
+        return numbers
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return [value]
+    if isinstance(value, list) and value and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                 for v in value):
+        return value
+    raise InputError(f"{key} must be a list of numbers, got {value!r}")
+
+
+def material_options(options: dict[str, Any]) -> dict[str, Any] | None:
+    """The material of the options as a dictionary (``Material.to_dict`` form), or ``None``.
+
+    ``None`` when neither ``material`` nor a parameter key is given.  Without ``material``
+    the law is Mooney-Rivlin; a parameter key of another law is an :class:`InputError`.
+    Moduli are as given (MPa with dimensional input).
+    """
+    name = options.get("material")
+    given = [key for key in MATERIAL_OPTIONS if options.get(key) is not None]
+    if name is None and not given:
+        return None
+    name = MooneyRivlin.name if name is None else name
+    cls = material_class(name)
+    own = {} if name in ALIASES else {p.key: p for p in cls.parameters}
+    data: dict[str, Any] = {"name": name}
+    for key in given:
+        if key not in own:
+            owner = MATERIAL_OPTIONS[key][0]
+            raise InputError(f"{key} is a parameter of the {owner} material, not of {name}; "
+                             f"set material to {owner} or leave {key} out")
+        data[own[key].name] = _material_value(key, options[key], own[key])
+    return data
+
+
 def build_dimensions(options: dict[str, Any]) -> Dimensions | None:
-    """:class:`Dimensions` from the ``*_mm``, ``*_mpa``, density and gravity options, if any."""
-    given = {k: options[k] for k in DIMENSION_KEYS if options.get(k) is not None}
+    """:class:`Dimensions` from the ``*_mm``, ``*_mpa``, density and gravity options, if any.
+
+    A material other than Mooney-Rivlin goes into ``Dimensions.material`` with its moduli
+    in MPa; Mooney-Rivlin takes ``alpha = c2_mpa / c1_mpa``.
+    """
+    given: dict[str, Any] = {k: options[k] for k in DIMENSION_KEYS if options.get(k) is not None}
     if not given:
         return None
     missing = [k for k in REQUIRED_DIMENSIONS if k not in given]
@@ -85,6 +147,9 @@ def build_dimensions(options: dict[str, Any]) -> Dimensions | None:
                          ("fluid_density", "density_kg_m3")):
         if options.get(own) is not None and (own != "fluid_density" or "density_kg_m3" in given):
             raise InputError(f"give either {own} or the dimensional {derived}, not both")
+    material = material_options(options)
+    if material is not None and material["name"] != MooneyRivlin.name:
+        given["material"] = material
     return Dimensions(**given)
 
 
@@ -92,16 +157,20 @@ def build_case(options: dict[str, Any]) -> tuple[Case, list[str]]:
     """A :class:`Case` from merged options; also returns notes for the user.
 
     Dimensional options (``radius_mm``, ``length_mm``, ``thickness_mm``, ``c1_mpa``,
-    ``c2_mpa``, ``density_kg_m3``, ``gravity_m_s2``) set ``aspect``, ``alpha`` and
-    ``fluid_density`` through :class:`Dimensions`.
+    ``c2_mpa``, ``density_kg_m3``, ``gravity_m_s2``) set ``aspect``, the material (``alpha``
+    or the moduli in MPa) and ``fluid_density`` through :class:`Dimensions`.
     """
     notes: list[str] = []
     dimensions = build_dimensions(options)
     if dimensions is not None:
-        options = {**options, "aspect": dimensions.aspect, "alpha": dimensions.alpha}
+        options = {**options, "aspect": dimensions.aspect}
+        material = dimensions.case_material()
         if dimensions.fluid_density is not None:
             options["fluid_density"] = dimensions.fluid_density
-    for key in ("aspect", "alpha", "delta", "M", "smooth_width", "axial_force", "fluid_density"):
+    else:
+        data = material_options(options)
+        material = None if data is None else material_from_dict(data)
+    for key in ("aspect", "delta", "M", "smooth_width", "axial_force", "fluid_density"):
         if options.get(key) is not None:
             _number(options, key)
     if options.get("M") is not None and options.get("thickness_file") is not None:
@@ -115,8 +184,8 @@ def build_case(options: dict[str, Any]) -> tuple[Case, list[str]]:
     else:
         thickness = UniformThickness()
     fields: dict[str, Any] = {"thickness": thickness}
-    if options.get("alpha") is not None:
-        fields["material"] = MooneyRivlin(options["alpha"])
+    if material is not None:
+        fields["material"] = material
     renames = {"switch": "switching"}
     for key in ("aspect", "delta", "nodes", "energy", "switch", "smooth_width", "prestretch", "end",
                 "axial_force", "fluid_density"):

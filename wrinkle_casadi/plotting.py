@@ -12,11 +12,20 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .model.material import material_from_dict  # noqa: E402
 from .results.result import Result  # noqa: E402
 from .results.wrinkles import HOOP, MERIDIONAL, SLACK  # noqa: E402
 
 PARAMETER_LABELS = {"delta": r"pre-stretch $\delta$", "M": "thickness parameter $M$",
                     "alpha": r"Mooney-Rivlin ratio $\alpha = C_2/C_1$"}
+
+
+def parameter_label(case: dict, parameter: str) -> str:
+    """Axis label of a case parameter: a fixed label, or the material's declared meaning."""
+    if parameter in PARAMETER_LABELS:
+        return PARAMETER_LABELS[parameter]
+    meaning = material_from_dict(case["material"]).declaration(parameter).meaning
+    return f"{meaning}, {parameter}"
 
 KIND_STYLE = {HOOP: ("tab:red", "hoop-wrinkled (wrinkles along the meridian)"),
               MERIDIONAL: ("tab:blue", "meridian-wrinkled (wrinkles around the hoop)"),
@@ -98,11 +107,11 @@ def plot_path(branch, path: str, title: str | None = None) -> str:
 def path_figure(branch, title: str | None = None):
     """The Matplotlib figure of :func:`plot_path` (left: the path; right: the wrinkled bands)."""
     a = branch.arrays
-    parametric = branch.control in PARAMETER_LABELS
+    parametric = bool(branch.fixed_load)  # a case parameter continued at a fixed load
     fluid = branch.control.startswith("fluid") or (parametric and branch.fixed_load.get("kind") == "fluid-level")
     if parametric:  # the case parameter across, the volume ratio up
         volume, load_y = a["load"], a["volume_ratio"]
-        xlabel, ylabel = PARAMETER_LABELS[branch.control], r"volume ratio $V/V_{pre}$"
+        xlabel, ylabel = parameter_label(branch.case, branch.control), r"volume ratio $V/V_{pre}$"
 
         def xy(point: dict) -> tuple[float, float]:
             return point["load"], point["volume_ratio"]
