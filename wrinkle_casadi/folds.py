@@ -2,8 +2,8 @@ r"""Two-parameter continuation of pressure limit points (fold curves) and their 
 
 A limit point of a gas path (control ``pressure``) is a state where the pressure turns:
 the Jacobian ``J_Y = dR/dY`` of the equilibrium equations is singular. Held at one
-limit point while a case parameter ``q`` (``delta``, ``M`` or ``alpha``) varies, it traces
-a fold curve. Its unknowns are ``U = (Y, p, phi)``:
+limit point while a case parameter ``q`` (``delta``, ``M`` or a material parameter) varies,
+it traces a fold curve. Its unknowns are ``U = (Y, p, phi)``:
 
     R(Y; p, q)           = 0        equilibrium (n equations)
     J_Y(Y; p, q) phi     = 0        phi is a null vector of J_Y (n equations)
@@ -44,7 +44,7 @@ import numpy as np
 from .case import Load
 from .errors import ConvergenceError, InputError
 from .membrane import Membrane, versions
-from .parametric import CASE_PARAMETERS, RANGES, ParametricSystem
+from .parametric import ParametricSystem, allowed, case_parameters, check_target, parameter_range
 from .path import follow, load_direction
 from .results.branch import Branch
 from .results.files import ArrayAttributes, read_npz, write_npz
@@ -66,7 +66,7 @@ KINDS = ("maximum", "minimum")
 
 # ---------------------------------------------------------------------------- the extended system
 class FoldSystem:
-    """The extended system of a pressure limit point with ``q = (delta, M, alpha)`` as parameters.
+    """The extended system of a pressure limit point with ``q = (delta, M, *material values)`` as parameters.
 
     ``system`` is a :class:`ResidualSystem` in ``U = (Y, p, phi)`` with parameters
     ``(q, c)``: the case parameters and the normalisation vector of ``phi``.
@@ -81,12 +81,13 @@ class FoldSystem:
         problem = membrane.problem
         n_y, n_e = para.sizes
         n = n_y + n_e + 1
+        k = len(para.names)
         self.n_y, self.n = n_y, n
         self.size = 2 * n + 1
         y = ca.MX.sym("Y", n)
         p = ca.MX.sym("p")
-        params = ca.MX.sym("parameters", 3 + n)
-        q = params[:3]
+        params = ca.MX.sym("parameters", k + n)
+        q = params[:k]
         full, vpre = para.full_parameters(y, q)
         pressure = np.zeros(problem.parameter_size)
         pressure[problem.parameter_layout["pressure"]] = 1.0
@@ -100,11 +101,11 @@ class FoldSystem:
             sym = ca.SX.sym
         except RuntimeError:
             sym = ca.MX.sym
-        y, p, phi, params = sym("Y", n), sym("p"), sym("phi", n), sym("parameters", 3 + n)
+        y, p, phi, params = sym("Y", n), sym("p"), sym("phi", n), sym("parameters", k + n)
         residual = equations(y, p, params)
         j_phi = ca.jtimes(residual, y, phi)
         u = ca.vertcat(y, p, phi)
-        extended = ca.vertcat(residual, j_phi, ca.dot(params[3:], phi) - 1)
+        extended = ca.vertcat(residual, j_phi, ca.dot(params[k:], phi) - 1)
         self.system = ResidualSystem(ca.Function("fold_residual", [u, params], [extended]),
                                      ca.Function("fold_jacobian", [u, params], [ca.jacobian(extended, u), extended]))
         # the functions below take the same parameters (q, c); c is not used by them
@@ -272,13 +273,17 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
                 samples: tuple[float, ...] | list[float] = (), limit: str = "maximum",
                 path: Branch | None = None, max_volume_ratio: float = 25.0, max_steps: int = 200,
                 ds: float = 0.05, options: dict | None = None, progress=None) -> FoldCurve:
-    """Trace the pressure limit point of a gas path as ``parameter`` (delta, M or alpha) varies.
+    """Trace the pressure limit point of a gas path as ``parameter`` varies.
+
+    ``parameter`` is ``delta``, ``M`` or a flat parameter of the case's material
+    (:func:`~wrinkle_casadi.parametric.case_parameters`).
 
     The start is the first located ``limit`` (``maximum`` or ``minimum``) of ``path``, or of
     a pressure path of ``membrane`` traced up to ``max_volume_ratio``. The curve goes
     towards ``to`` (or increasing, unless ``increasing`` is false) and ends at the first of:
     the parameter reaching ``to`` (``reached target``, the last point exactly there),
-    the parameter leaving ``bounds`` (default its range) or the volume ratio exceeding
+    the parameter leaving ``bounds`` (default its range) or the case becoming invalid
+    (:func:`~wrinkle_casadi.parametric.allowed`), or the volume ratio exceeding
     ``max_volume_ratio`` (``bound``), ``max_steps``, or the continuation's own ends
     (``step too small``, ``non-finite residual``, ``interrupted``). Turning points of the
     parameter along the curve are cusps: they are located, and the kind of the limit point
@@ -286,8 +291,10 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
     ``samples`` the fold is solved exactly wherever the curve crosses it (twice near a
     cusp); ``curve.samples`` lists them in the order of the curve.
     """
-    if parameter not in CASE_PARAMETERS:
-        raise InputError(f"case parameter must be one of {', '.join(CASE_PARAMETERS)}, got {parameter!r}")
+    case = membrane.case
+    names = case_parameters(case)
+    if parameter not in names:
+        raise InputError(f"case parameter must be one of {', '.join(names)}, got {parameter!r}")
     if limit not in KINDS:
         raise InputError(f"limit must be one of {', '.join(KINDS)}, got {limit!r}")
     began = time.perf_counter()
@@ -300,17 +307,16 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
     if not found:
         raise ConvergenceError(f"the pressure path has no located {limit} up to V/Vpre = "
                                f"{float(path.arrays['volume_ratio'][-1]):.4g} ({path.termination})")
-    index = CASE_PARAMETERS.index(parameter)
+    index = names.index(parameter)
     u0, params0 = fold_start(fold, path, found[0])
     start_value = float(params0[index])
-    low, high = RANGES[parameter] if bounds is None else bounds
+    low, high = parameter_range(case, parameter) if bounds is None else bounds
     if not low <= start_value <= high:
         raise InputError(f"bounds [{low:g}, {high:g}] must contain the start value {start_value:g} of {parameter}")
     if to is not None:
         if to == start_value:
             raise InputError(f"to must differ from the start value {start_value:g} of {parameter}")
-        if not low <= to <= high:
-            raise InputError(f"to for {parameter} must lie in [{low:g}, {high:g}], got {to:g}")
+        check_target(case, parameter, to, low, high, flag="to")
         increasing = to > start_value
     elif increasing is None:
         increasing = True
@@ -395,7 +401,7 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
         value = point.load
         # the curve stays on the start's side of ``to`` until it crosses it, whatever its turns
         reached = to is not None and (value - to) * (1 if increasing else -1) >= 0
-        if not reached and not low <= value <= high:
+        if not reached and not (low <= value <= high and allowed(case, parameter, value)):
             return "bound"
         accepted.append(point)
         if reached:

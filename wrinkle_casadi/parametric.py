@@ -1,4 +1,4 @@
-r"""Continuation in a case parameter (``delta``, ``M`` or ``alpha``) at a fixed load.
+r"""Continuation in a case parameter (``delta``, ``M`` or a material parameter) at a fixed load.
 
 Each value of the parameter is a different experiment: the membrane is pre-stretched by
 ``delta`` (uniform tension, MODEL section 6), glued to disks of radius ``Af``, and
@@ -15,8 +15,11 @@ and the disks at ``Af = l_A^-1/2``, the top at ``delta L``, the thickness
 ``V*/Vpre`` with ``Vpre = pi Af^2 delta L`` following the parameter.
 
 Writing the tension as a chain (not with ``tau`` as an unknown) leaves a single dense
-row, so the exact Jacobian is cheap to colour.  Only the ``relaxed`` pre-stretch of a
-uniform or linear thickness with a Mooney-Rivlin material is supported.
+row, so the exact Jacobian is cheap to colour.  The parameters are
+``q = (delta, M, *material values)``, the material's flat values in the order of
+``material.parameter_names`` (``alpha`` for Mooney-Rivlin; a list parameter ``mu`` gives
+``mu_1, mu_2, ...``).  Only the ``relaxed`` pre-stretch of a uniform or linear thickness is
+supported.
 """
 
 from __future__ import annotations
@@ -26,11 +29,11 @@ import time
 import casadi as ca
 import numpy as np
 
-from .case import Load
+from .case import Case, Load
 from .discretisation.prestretch import uniform_tension_stretches
 from .errors import InputError
 from .membrane import CONTROL_OF_LOAD, Membrane, versions
-from .model.material import MooneyRivlin, uniaxial_energy
+from .model.material import uniaxial_energy
 from .model.thickness import LinearThickness, UniformThickness
 from .path import bound_reached
 from .results.branch import Branch
@@ -45,12 +48,56 @@ from .solvers.continuation import (
     trace,
 )
 
-CASE_PARAMETERS = ("delta", "M", "alpha")
-RANGES = {"delta": (1.0, np.inf), "M": (0.0, 2.0), "alpha": (0.0, np.inf)}
+# ranges of the geometric parameters; a material parameter ranges from its declared minimum
+RANGES = {"delta": (1.0, np.inf), "M": (0.0, 2.0)}
+
+
+def case_parameters(case: Case) -> tuple[str, ...]:
+    """The parameters a continuation can follow: ``delta``, ``M`` and the material's flat parameters."""
+    return ("delta", "M", *case.material.parameter_names)
+
+
+def parameter_range(case: Case, parameter: str) -> tuple[float, float]:
+    """``(low, high)`` of a case parameter: ``delta`` from 1, ``M`` in ``(0, 2)``, a material
+    parameter from its declared minimum (its other limits, such as Ogden's positive shear
+    modulus, are checked by :func:`allowed`)."""
+    if parameter in RANGES:
+        return RANGES[parameter]
+    return case.material.declaration(parameter).minimum, np.inf
+
+
+def case_at(case: Case, parameter: str, value: float) -> Case:
+    """The case with one case parameter at ``value`` (validated: raises :class:`InputError`)."""
+    if parameter == "delta":
+        return case.replace(delta=value)
+    if parameter == "M":
+        return case.replace(thickness=LinearThickness(value))
+    return case.replace(material=case.material.with_value(parameter, value))
+
+
+def allowed(case: Case, parameter: str, value: float) -> bool:
+    """Whether the case is valid with ``parameter`` at ``value`` (the material's own checks, and
+    the lock of a locking material for ``delta``)."""
+    try:
+        case_at(case, parameter, value)
+    except InputError:
+        return False
+    return True
+
+
+def check_target(case: Case, parameter: str, to: float, low: float, high: float, flag: str = "--to") -> None:
+    """Raise :class:`InputError` if a target value lies outside ``[low, high]`` or makes the case invalid."""
+    if not low <= to <= high:
+        raise InputError(f"{flag} for {parameter} must lie in [{low:g}, {high:g}], got {to:g}")
+    if parameter != "M":  # the thickness law's open ends are bounds of the range, as above
+        try:
+            case_at(case, parameter, to)
+        except InputError as exc:
+            raise InputError(f"{flag} for {parameter} is not allowed: {exc}") from None
 
 
 class ParametricSystem:
-    """The membrane at a fixed load with ``q = (delta, M, alpha)`` as parameters."""
+    """The membrane at a fixed load with ``q = (delta, M, *material values)`` as parameters."""
 
     def __init__(self, membrane: Membrane, load: Load):
         case = membrane.case
@@ -59,8 +106,6 @@ class ParametricSystem:
         if not isinstance(case.thickness, (UniformThickness, LinearThickness)):
             raise InputError(f"continuation in a case parameter needs a uniform or linear thickness, got "
                              f"{case.thickness.kind!r}")
-        if not isinstance(case.material, MooneyRivlin):
-            raise InputError("continuation in a case parameter needs the Mooney-Rivlin material")
         if load.kind == "fluid-volume-ratio":
             raise InputError("continuation in a case parameter takes a pressure, volume-ratio or fluid-level load")
         load.check_against(case)
@@ -71,28 +116,31 @@ class ParametricSystem:
         n_e = problem.elements
         self.sizes = (n_y, n_e)
         unknowns = ca.MX.sym("Y", n_y + n_e + 1)
-        q = ca.MX.sym("q", 3)
-        delta, m, alpha = q[0], q[1], q[2]
+        self.names = case_parameters(case)
+        q = ca.MX.sym("q", len(self.names))
+        delta, m, material_values = q[0], q[1], q[2:]
         y = unknowns[:n_y]
         stretches = unknowns[n_y : n_y + n_e]
         end_stretch = unknowns[-1]
         s_mid = ca.DM(problem.midpoints / case.aspect)
         thickness = m + 2 * (1 - m) * s_mid
         thin = ca.fmin(m, 2 - m)
-        l, a = ca.SX.sym("l"), ca.SX.sym("alpha")
-        force = ca.Function("uniaxial_force", [l, a], [ca.gradient(uniaxial_energy(case.material, l, a), l)])
-        tension = thickness * force.map(n_e)(stretches.T, alpha).T
+        l, values = ca.SX.sym("l"), ca.SX.sym("material", len(self.names) - 2)
+        wbar = uniaxial_energy(case.material, l, *(values[k] for k in range(values.numel())))
+        force = ca.Function("uniaxial_force", [l, values], [ca.gradient(wbar, l)])
+        tension = thickness * force.map(n_e)(stretches.T, material_values).T
         equations = ca.vertcat(
             tension[:-1] - tension[1:],
-            thin * force(end_stretch, alpha) - tension[0],
+            thin * force(end_stretch, material_values) - tension[0],
             (ca.dot(stretches, ca.DM(problem.element_lengths)) - delta * case.aspect) / case.aspect,
         )
         radius = end_stretch**-0.5
         prestretch_volume = np.pi * radius**2 * delta * case.aspect
         lay = problem.parameter_layout
         entries = [ca.MX(v) for v in membrane.parameters()]
-        for name, value in (("bottom_radius", radius), ("top_radius", radius), ("top_position", delta * case.aspect),
-                            ("alpha", alpha)):
+        material_entries = [(name, material_values[k]) for k, name in enumerate(self.names[2:])]
+        for name, value in [("bottom_radius", radius), ("top_radius", radius), ("top_position", delta * case.aspect),
+                            *material_entries]:
             entries[lay[name].start] = value
         for k in range(n_e):
             entries[lay["thickness"].start + k] = thickness[k]
@@ -116,33 +164,38 @@ class ParametricSystem:
         stretches, _ = uniform_tension_stretches(membrane.problem)
         end_stretch = membrane.prestretch.bottom_radius ** -2
         m = case.thickness.M if isinstance(case.thickness, LinearThickness) else 1.0
-        return np.concatenate([y, stretches, [end_stretch]]), np.array([case.delta, m, case.material.alpha])
+        return (np.concatenate([y, stretches, [end_stretch]]),
+                np.array([case.delta, m, *case.material.parameter_values()]))
 
 
 def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: float | None = None,
                      max_steps: int = 200, ds: float = 0.05, ds_max: float = 1.0,
                      max_volume_ratio: float | None = None, max_radius: float | None = None,
                      options: dict | None = None, progress=None) -> Branch:
-    """Trace equilibria at a fixed ``load`` as ``parameter`` (delta, M or alpha) varies.
+    """Trace equilibria at a fixed ``load`` as ``parameter`` varies.
 
-    Starts at the membrane's own value and goes towards ``to`` (increasing if ``to`` is
-    not given).  Ends as :func:`~wrinkle_casadi.path.follow` does, and with ``bound``
-    when the parameter leaves its range (``delta >= 1``, ``0 < M < 2``, ``alpha >= 0``).
+    ``parameter`` is ``delta``, ``M`` or a flat parameter of the case's material
+    (:func:`case_parameters`).  Starts at the membrane's own value and goes towards ``to``
+    (increasing if ``to`` is not given).  Ends as :func:`~wrinkle_casadi.path.follow` does,
+    and with ``bound`` when the parameter leaves its range (``delta >= 1``, ``0 < M < 2``,
+    a material parameter's declared minimum) or the case becomes invalid (:func:`allowed`:
+    a material's own checks, a pre-stretch at the lock of a locking material).
     """
-    if parameter not in CASE_PARAMETERS:
-        raise InputError(f"case parameter must be one of {', '.join(CASE_PARAMETERS)}, got {parameter!r}")
+    names = case_parameters(membrane.case)
+    if parameter not in names:
+        raise InputError(f"case parameter must be one of {', '.join(names)}, got {parameter!r}")
     began = time.perf_counter()
     para = ParametricSystem(membrane, load)
     u0, q0 = para.start()
-    index = CASE_PARAMETERS.index(parameter)
+    index = names.index(parameter)
     start_value = float(q0[index])
     if to is not None and to == start_value:
         raise InputError(f"--to must differ from the start value {start_value:g} of {parameter}")
-    low, high = RANGES[parameter]
-    if to is not None and not low <= to <= high:
-        raise InputError(f"--to for {parameter} must lie in [{low:g}, {high:g}], got {to:g}")
+    low, high = parameter_range(membrane.case, parameter)
+    if to is not None:
+        check_target(membrane.case, parameter, to, low, high)
     increasing = to is None or to > start_value
-    base, direction = q0.copy(), np.zeros(3)
+    base, direction = q0.copy(), np.zeros(q0.size)
     base[index], direction[index] = 0.0, 1.0
     problem = membrane.problem
     n_y, _ = para.sizes
@@ -169,7 +222,9 @@ def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: floa
         value = point.load
         previous = accepted[-1]
         reached = to is not None and (value - to) * (1 if increasing else -1) >= 0
-        if not reached and not low < value < high and not (parameter != "M" and value == low):
+        inside = (low < value < high or (parameter != "M" and value == low)) and allowed(membrane.case, parameter,
+                                                                                        value)
+        if not reached and not inside:
             return "bound"
         accepted.append(point)
         if reached:
