@@ -259,7 +259,8 @@ def symbolic_module(*values: Any) -> Any:
 def where(module: Any, condition: Any, yes: Any, no: Any) -> Any:
     """``if_else`` of CasADi or ``where`` of NumPy (a scalar for scalar input)."""
     if module is np:
-        return np.where(condition, yes, no)[()]
+        out = np.where(condition, yes, no)
+        return float(out) if out.ndim == 0 else out
     return module.if_else(condition, yes, no)
 
 
@@ -302,6 +303,73 @@ class MooneyRivlin(Material):
     def shear_modulus(self) -> float:
         """``2 (1 + alpha)`` in units of ``C1``."""
         return 2.0 * (1.0 + self.alpha)
+
+
+@register
+@dataclass(frozen=True)
+class Gent(Material):
+    r"""Gent material, ``W = -jm ln(1 - (I1 - 3)/jm)`` in units of ``C1`` (shear modulus ``2 C1``).
+
+    ``jm > 0`` is the largest ``I1 - 3`` (the lock); ``jm -> inf`` is neo-Hookean,
+    ``W -> I1 - 3``, and the logarithm is taken as ``log1p`` so that a large ``jm`` keeps
+    full precision.
+
+    At and beyond the lock, ``I1 - 3 >= jm``, the energy is ``+inf``.  The logarithm's
+    argument is replaced there by a value where it is finite, because ``if_else``
+    evaluates both branches, and the derivatives there are those of
+    ``lock_stiffness (I1 - 3)``: finite (no NaN reaches a Jacobian through ``0 * inf``),
+    and so large that no state beyond the lock balances a load (the residual there stays
+    far above any tolerance, so Newton fails and the step is cut), while Ipopt rejects the
+    infinite energy.  :meth:`check_prestretch` refuses a pre-stretch at or beyond the lock.
+
+    Examples
+    --------
+    >>> Gent(20.0).strain_energy(1.0, 1.0, 20.0)
+    0.0
+    >>> Gent.strain_energy(3.0, 1.0, 5.0)
+    inf
+    """
+
+    jm: float
+
+    name: ClassVar[str] = "gent"
+    parameters: ClassVar[tuple[Parameter, ...]] = (
+        Parameter("jm", "Gent lock, the largest I1 - 3", minimum=0.0, strict=True),)
+    # slope of the energy beyond the lock in units of C1: the slope of -jm ln(1 - x/jm),
+    # 1/(1 - x/jm), at a relative distance 1e-12 from the lock
+    lock_stiffness: ClassVar[float] = 1e12
+
+    @staticmethod
+    def strain_energy(l1: Any, l2: Any, jm: Any) -> Any:
+        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``; ``+inf`` from the lock on."""
+        module = symbolic_module(l1, l2, jm)
+        excess = l1**2 + l2**2 + 1 / (l1**2 * l2**2) - 3
+        locked = excess >= jm
+        ratio = where(module, locked, 0, excess / jm)
+        return where(module, locked, math.inf + Gent.lock_stiffness * excess, -jm * module.log1p(-ratio))
+
+    def shear_modulus(self) -> float:
+        """``2`` in units of ``C1``, whatever ``jm``."""
+        return 2.0
+
+    def lock_stretch(self) -> float:
+        """The uniaxial stretch at the lock: ``l^2 + 2/l - 3 = jm``, ``l > 1`` (bisection)."""
+        low, high = 1.0, math.sqrt(self.jm + 3.0) + 1.0
+        for _ in range(200):
+            middle = 0.5 * (low + high)
+            if middle in (low, high):
+                break
+            if middle**2 + 2 / middle - 3 >= self.jm:
+                high = middle
+            else:
+                low = middle
+        return high
+
+    def check_prestretch(self, delta: float) -> None:
+        """Refuse ``delta`` at or beyond the uniaxial lock (no uniform-tension pre-stretch reaches it)."""
+        if delta**2 + 2 / delta - 3 >= self.jm:
+            raise InputError(f"delta (axial pre-stretch) must be below the lock stretch {self.lock_stretch():.6g} "
+                             f"of the gent material with jm = {self.jm:g} (uniaxial I1 - 3 < jm), got {delta!r}")
 
 
 def uniaxial_energy(material: Material, stretch: Any, *parameters: Any) -> Any:
