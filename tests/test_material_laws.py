@@ -14,12 +14,14 @@ from hypothesis import strategies as st
 
 import wrinkle_casadi as w
 from wrinkle_casadi.cli import main
-from wrinkle_casadi.model.material import MATERIALS, Gent, MooneyRivlin, material_from_dict, uniaxial_energy
+from wrinkle_casadi.model.material import MATERIALS, Gent, MooneyRivlin, Ogden, material_from_dict, uniaxial_energy
 from wrinkle_casadi.model.relaxation import relaxed_energy
 from wrinkle_casadi.results.wrinkles import HOOP, MERIDIONAL, SLACK, TENSE, classify
 
-# stretches in [0.5, 2.5] keep I1 - 3 below 14, under the lock of Gent(20)
-LAWS = {"mooney-rivlin": MooneyRivlin(0.1), "gent": Gent(20.0)}
+# stretches in [0.5, 2.5] keep I1 - 3 below 14, under the lock of Gent(20); Ogden's fit of
+# Treloar's data (MPa) in units of C1 = 0.21125 MPa, which makes its shear modulus 2 C1
+TRELOAR = {"name": "ogden", "mu": [0.63, 0.0012, -0.01], "alpha": [1.3, 5.0, -2.0]}
+LAWS = {"mooney-rivlin": MooneyRivlin(0.1), "gent": Gent(20.0), "ogden": material_from_dict(TRELOAR, c1=0.21125)}
 STRETCH = st.floats(0.5, 2.5, allow_nan=False, allow_infinity=False)
 OFFSET = 1e-7
 
@@ -57,6 +59,7 @@ def law(request) -> Law:
 
 def test_every_registered_law_is_checked():
     assert set(LAWS) == set(MATERIALS)
+    assert isinstance(LAWS["ogden"], Ogden) and LAWS["ogden"].shear_modulus() == pytest.approx(2.0, rel=1e-14)
 
 
 def test_reference_is_stress_free_and_the_shear_modulus_is_declared(law):
@@ -189,6 +192,23 @@ BAD = [
     (["--material", "gent", "--jm", "2", "--delta", "3"], "delta (axial pre-stretch) must be below the lock stretch"),
     (["--material", "gent", "--jm", "20", "--c2-mpa", "0.1", "--radius-mm", "10", "--length-mm", "80",
       "--thickness-mm", "0.1", "--c1-mpa", "0.2"], "c2_mpa must be 0, got 0.1"),
+    (["--material", "ogden", "--ogden-mu", "0.63,0.0012", "--ogden-alpha", "1.3,5.0,-2.0"],
+     "Ogden mu and alpha must have the same number of terms, got 2 and 3"),
+    (["--material", "ogden", "--ogden-mu", "0.63,abc", "--ogden-alpha", "1.3,5.0"],
+     "ogden_mu must be a comma-separated list of numbers, got '0.63,abc' (entry 'abc')"),
+    (["--material", "ogden", "--ogden-mu", "0.63,,1", "--ogden-alpha", "1.3,5.0,2"],
+     "ogden_mu must be a comma-separated list of numbers, got '0.63,,1' (entry '')"),
+    (["--material", "ogden", "--ogden-mu", "-2", "--ogden-alpha", "2"],
+     "the Ogden shear modulus sum(mu_k alpha_k)/2 must be positive, got -2"),
+    (["--material", "ogden", "--ogden-mu=2,-2", "--ogden-alpha", "2,2"],
+     "the Ogden shear modulus sum(mu_k alpha_k)/2 must be positive, got 0"),
+    (["--material", "ogden", "--ogden-mu", "2,1", "--ogden-alpha", "2,0"],
+     "alpha_2 must be nonzero (Ogden exponents alpha_k), got 0.0"),
+    (["--material", "ogden", "--ogden-mu", "2,1", "--ogden-alpha", "2,nan"], "alpha_2 must be finite"),
+    (["--material", "ogden", "--ogden-mu", "2"], "material ogden needs alpha (option ogden_alpha)"),
+    (["--material", "gent", "--jm", "20", "--ogden-mu", "2"], "ogden_mu is a parameter of the ogden material, "
+                                                              "not of gent"),
+    (["--ogden-alpha", "2"], "ogden_alpha is a parameter of the ogden material, not of mooney-rivlin"),
 ]
 
 
@@ -209,3 +229,14 @@ def test_bad_material_keys_in_a_case_file(tmp_path, capsys):
     assert main(["solve", "--case", str(case)]) == 2
     err = capsys.readouterr().err
     assert "key 'jm' in case file" in err and "must be a single value, got [20.0]" in err
+
+
+def test_list_keys_in_a_case_file(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text('material = "ogden"\nogden-mu = [2, "x"]\nogden_alpha = [2]\npressure = 0.1\n')
+    assert main(["solve", "--case", str(case)]) == 2
+    assert "ogden_mu must be a list of numbers, got [2, 'x']" in capsys.readouterr().err
+    case.write_text('material = "ogden"\nogden-mu = "2.0, 0.5"\nogden_alpha = [2, -1]\nnodes = 21\npressure = 0.1\n')
+    assert main(["solve", "--case", str(case), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["case"]["material"] == {"name": "ogden", "mu": [2.0, 0.5],
+                                                                       "alpha": [2.0, -1.0]}

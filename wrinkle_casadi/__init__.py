@@ -25,7 +25,8 @@ from .model.thickness import (  # noqa: E402
 from .results.result import Result  # noqa: E402
 
 _LAZY = {"Membrane": "membrane", "solve": "membrane", "Problem": "discretisation.problem",
-         "MooneyRivlin": "model.material", "Gent": "model.material"}
+         "MooneyRivlin": "model.material", "Gent": "model.material",
+         "Ogden": "model.material"}
 
 __all__ = ["Case", "Dimensions", "Load", "case_from_dict", "ConvergenceError", "InputError",
            "ResultFileError", "WrinkleError", "CallableThickness", "LinearThickness",

@@ -372,6 +372,59 @@ class Gent(Material):
                              f"of the gent material with jm = {self.jm:g} (uniaxial I1 - 3 < jm), got {delta!r}")
 
 
+@register
+@dataclass(frozen=True)
+class Ogden(Material):
+    r"""Ogden material with ``K >= 1`` terms, in units of ``C1``::
+
+        W = sum_k (mu_k / alpha_k) (l1^alpha_k + l2^alpha_k + (l1 l2)^-alpha_k - 3)
+
+    ``mu`` and ``alpha`` are lists of equal length, every ``alpha_k`` nonzero; the
+    small-strain shear modulus ``sum_k mu_k alpha_k / 2`` must be positive, while a single
+    ``mu_k`` may be negative.  One term ``mu = 2, alpha = 2`` is neo-Hookean.  The
+    relaxation assumes the Baker-Ericksen inequalities, which hold when every
+    ``mu_k alpha_k > 0`` (as in Ogden's fit of Treloar's data); other sets are accepted as
+    given.  ``strain_energy`` takes the flat values ``mu_1, ..., mu_K, alpha_1, ..., alpha_K``.
+
+    Examples
+    --------
+    >>> Ogden(mu=(2.0,), alpha=(2.0,)).strain_energy(1.5, 1.0, 2.0, 2.0) == MooneyRivlin.strain_energy(1.5, 1.0, 0.0)
+    True
+    """
+
+    mu: tuple[float, ...]
+    alpha: tuple[float, ...]
+
+    name: ClassVar[str] = "ogden"
+    parameters: ClassVar[tuple[Parameter, ...]] = (
+        Parameter("mu", "Ogden moduli mu_k", modulus=True, sequence=True, option="ogden_mu"),
+        Parameter("alpha", "Ogden exponents alpha_k", nonzero=True, sequence=True, option="ogden_alpha"),
+    )
+
+    def check(self) -> None:
+        """Equal numbers of moduli and exponents, and a positive shear modulus."""
+        given = f"(mu = {list(self.mu)}, alpha = {list(self.alpha)})"
+        if len(self.mu) != len(self.alpha):
+            raise InputError(f"Ogden mu and alpha must have the same number of terms, got {len(self.mu)} and "
+                             f"{len(self.alpha)} {given}")
+        modulus = self.shear_modulus()
+        if not modulus > 0:
+            raise InputError(f"the Ogden shear modulus sum(mu_k alpha_k)/2 must be positive, got {modulus:g} {given}")
+
+    @staticmethod
+    def strain_energy(l1: Any, l2: Any, *values: Any) -> Any:
+        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``."""
+        terms = len(values) // 2
+        energy: Any = 0
+        for mu, alpha in zip(values[:terms], values[terms:]):
+            energy = energy + mu / alpha * (l1**alpha + l2**alpha + (l1 * l2) ** -alpha - 3)
+        return energy
+
+    def shear_modulus(self) -> float:
+        """``sum_k mu_k alpha_k / 2`` in units of ``C1``."""
+        return sum(mu * alpha for mu, alpha in zip(self.mu, self.alpha)) / 2
+
+
 def uniaxial_energy(material: Material, stretch: Any, *parameters: Any) -> Any:
     """``Wbar(l) = W(l, l^-1/2)``: the energy of a strip at its natural width.
 
