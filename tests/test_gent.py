@@ -180,11 +180,13 @@ def test_cli_dimensional_gent(capsys):
     assert out["dimensional"]["pressure_kpa"] == pytest.approx(0.5 * 0.2e3 * 0.1 / 10)
 
 
-def test_cli_parameter_path_in_jm(capsys):
+def test_cli_parameter_path_in_jm(capsys, tmp_path):
+    png = tmp_path / "jm.png"
     assert main(["path", "--nodes", "21", "--material", "gent", "--jm", "20", "--delta", "1.2", "--control", "jm",
-                 "--pressure", "0.5", "--to", "30", "--json"]) == 0
+                 "--pressure", "0.5", "--to", "30", "--json", "--plot", str(png)]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["termination"] == "reached target" and out["points"][-1]["load"] == pytest.approx(30.0)
+    assert png.stat().st_size > 10_000
     assert main(["path", "--nodes", "21", "--control", "jm", "--pressure", "0.5"]) == 2
     assert "--control must be one of pressure, volume, fluid-level, fluid-volume, delta, M, alpha" in \
         capsys.readouterr().err

@@ -95,10 +95,10 @@ def _add_material_options(parser: argparse.ArgumentParser) -> None:
                    help=f"material law: {', '.join(material_names())} (default mooney-rivlin, alpha 0.1)")
     for key, (owner, p) in MATERIAL_OPTIONS.items():
         flag = "--" + key.replace("_", "-")
-        unit = "; a modulus" if p.modulus else ""
+        unit = ", a modulus (MPa with dimensional input)" if p.modulus else ""
         if p.sequence:
-            g.add_argument(flag, metavar="V1,V2,...", help=f"{owner}: {p.meaning}, each {p.allowed}{unit} "
-                           f"(comma list; write {flag}=-1,... for a list that starts with a minus)")
+            g.add_argument(flag, metavar="V1,V2,...", help=f"{owner}: {p.meaning}, each {p.allowed}{unit}; "
+                           f"a comma list (write {flag}=-1,... for a list that starts with a minus)")
         else:
             g.add_argument(flag, type=float, help=f"{owner}: {p.meaning}, {p.allowed}{unit}")
 

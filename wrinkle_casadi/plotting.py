@@ -25,7 +25,7 @@ def parameter_label(case: dict, parameter: str) -> str:
     if parameter in PARAMETER_LABELS:
         return PARAMETER_LABELS[parameter]
     meaning = material_from_dict(case["material"]).declaration(parameter).meaning
-    return f"{meaning}, {parameter}"
+    return f"{parameter} ({meaning})"
 
 KIND_STYLE = {HOOP: ("tab:red", "hoop-wrinkled (wrinkles along the meridian)"),
               MERIDIONAL: ("tab:blue", "meridian-wrinkled (wrinkles around the hoop)"),
