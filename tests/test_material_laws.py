@@ -240,3 +240,43 @@ def test_list_keys_in_a_case_file(tmp_path, capsys):
     assert main(["solve", "--case", str(case), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["case"]["material"] == {"name": "ogden", "mu": [2.0, 0.5],
                                                                        "alpha": [2.0, -1.0]}
+
+
+# ---------------------------------------------------------------------- declarations and dictionaries
+def test_a_declaration_is_checked_when_registered():
+    from dataclasses import dataclass
+    from typing import ClassVar
+
+    from wrinkle_casadi.model.material import Material, Parameter, register
+
+    def law(name: str, *parameters: Parameter, fields: tuple[str, ...] = ()):
+        annotations = {field: float for field in fields or [p.name for p in parameters]}
+        annotations.update(name=ClassVar[str], parameters=ClassVar[tuple])
+        namespace = {"__annotations__": annotations, "name": name, "parameters": parameters}
+        return dataclass(frozen=True)(type("Law", (Material,), namespace))
+
+    with pytest.raises(TypeError, match="must be the declared parameters"):
+        register(law("law", Parameter("k", "a stiffness"), fields=("c",)))
+    with pytest.raises(TypeError, match="'pressure' is reserved"):
+        register(law("law", Parameter("pressure", "a pressure")))
+    with pytest.raises(TypeError, match="'k_2' is reserved or a flat name of a list"):
+        register(law("law", Parameter("k", "stiffnesses", sequence=True), Parameter("k_2", "a stiffness")))
+    with pytest.raises(TypeError, match="option 'jm' is taken by the gent material"):
+        register(law("law", Parameter("jm", "another lock")))
+    with pytest.raises(TypeError, match="material name 'gent' is taken"):
+        register(law("gent", Parameter("k", "a stiffness")))
+    assert sorted(MATERIALS) == ["gent", "mooney-rivlin", "ogden"]
+
+
+def test_dictionaries_name_what_is_wrong():
+    with pytest.raises(w.InputError, match="material gent has no parameter 'alpha'; its parameters: jm"):
+        material_from_dict({"name": "gent", "alpha": 0.1})
+    with pytest.raises(w.InputError, match="material neo-hookean takes no parameters, got alpha"):
+        material_from_dict({"name": "neo-hookean", "alpha": 0.1})
+    with pytest.raises(w.InputError, match="material must be one of gent, mooney-rivlin, neo-hookean, ogden, got 7"):
+        material_from_dict({"name": 7})
+    assert material_from_dict({"name": "neo-hookean"}) == MooneyRivlin(0.0)
+    assert material_from_dict({}) == MooneyRivlin()
+    # moduli are divided by C1 in the given unit; other parameters are kept
+    assert material_from_dict({"name": "ogden", "mu": [1.0], "alpha": [2.0]}, c1=0.5) == Ogden((2.0,), (2.0,))
+    assert material_from_dict({"name": "gent", "jm": 30.0}, c1=0.5) == Gent(30.0)

@@ -37,14 +37,14 @@ import math
 import re
 import sys
 from dataclasses import dataclass
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..errors import InputError, check_finite
 
 # names of the problem's parameter vector and of the case parameters of a continuation:
-# a material parameter (or a flat entry ``name_k`` of a list) must not take one of them
+# no material parameter takes one of them (flat names ``name_k`` of a list never do)
 RESERVED_NAMES = ("pressure", "density", "level", "force", "volume", "fluid_volume", "width", "bottom_radius",
                   "top_radius", "top_position", "thickness", "spring_stiffness", "spring_rest", "delta", "M")
 
@@ -139,9 +139,9 @@ class Material:
     def check_prestretch(self, delta: float) -> None:
         """Raise :class:`InputError` if an axial pre-stretch ``delta`` is out of the material's reach.
 
-        Every section of a uniform-tension pre-stretch is stretched less than the most
-        stretched one, whose stretch tends to ``delta`` from above as the thickness
-        evens out; nothing to check for a material without a lock.
+        The section stretches of a uniform-tension pre-stretch average ``delta``, so a
+        material that locks in uniaxial tension limits ``delta`` to below its lock
+        stretch; nothing to check for a material without a lock.
         """
 
     @staticmethod
@@ -227,10 +227,9 @@ def register(cls: type[Material]) -> type[Material]:
     if fields != declared:
         raise TypeError(f"{cls.__name__}: the fields {fields} must be the declared parameters {declared}")
     for p in cls.parameters:
-        taken = p.name in RESERVED_NAMES or any(re.fullmatch(rf"{re.escape(p.name)}_\d+", r) for r in RESERVED_NAMES)
-        scalar_clash = any(re.fullmatch(rf"{re.escape(q.name)}_\d+", p.name) for q in cls.parameters if q.sequence)
-        if taken or scalar_clash:
-            raise TypeError(f"{cls.__name__}: parameter name {p.name!r} is reserved or clashes with a flat name")
+        flat_name = any(re.fullmatch(rf"{re.escape(q.name)}_\d+", p.name) for q in cls.parameters if q.sequence)
+        if p.name in RESERVED_NAMES or flat_name:
+            raise TypeError(f"{cls.__name__}: parameter name {p.name!r} is reserved or a flat name of a list")
     name = cls.name
     if name in ALIASES or (name in MATERIALS and MATERIALS[name].__qualname__ != cls.__qualname__):
         raise TypeError(f"material name {name!r} is taken")
