@@ -220,22 +220,22 @@ def test_bad_material_input_one_line_exit_2(argv, message, capsys):
     assert err.count("\n") == 1 and "Traceback" not in err
 
 
-def test_bad_material_keys_in_a_case_file(tmp_path, capsys):
+@pytest.mark.parametrize("text, message", [
+    ('material = "gent"\njm = "stiff"\n', "jm must be a number, got 'stiff'"),
+    ('material = "gent"\njm = [20.0]\n', "key 'jm' in case file"),
+    ('material = "gent"\njm = [20.0]\n', "must be a single value, got [20.0]"),
+    ('material = "ogden"\nogden-mu = [2, "x"]\nogden_alpha = [2]\n',
+     "ogden_mu must be a list of numbers, got [2, 'x']"),
+])
+def test_bad_material_keys_in_a_case_file(text, message, tmp_path, capsys):
     case = tmp_path / "case.toml"
-    case.write_text('material = "gent"\njm = "stiff"\npressure = 0.1\n')
+    case.write_text(text + "pressure = 0.1\n")
     assert main(["solve", "--case", str(case)]) == 2
-    assert "jm must be a number, got 'stiff'" in capsys.readouterr().err
-    case.write_text('material = "gent"\njm = [20.0]\npressure = 0.1\n')
-    assert main(["solve", "--case", str(case)]) == 2
-    err = capsys.readouterr().err
-    assert "key 'jm' in case file" in err and "must be a single value, got [20.0]" in err
+    assert message in capsys.readouterr().err
 
 
-def test_list_keys_in_a_case_file(tmp_path, capsys):
+def test_a_list_key_takes_an_array_or_a_comma_string(tmp_path, capsys):
     case = tmp_path / "case.toml"
-    case.write_text('material = "ogden"\nogden-mu = [2, "x"]\nogden_alpha = [2]\npressure = 0.1\n')
-    assert main(["solve", "--case", str(case)]) == 2
-    assert "ogden_mu must be a list of numbers, got [2, 'x']" in capsys.readouterr().err
     case.write_text('material = "ogden"\nogden-mu = "2.0, 0.5"\nogden_alpha = [2, -1]\nnodes = 21\npressure = 0.1\n')
     assert main(["solve", "--case", str(case), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["case"]["material"] == {"name": "ogden", "mu": [2.0, 0.5],

@@ -126,7 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--control", metavar="NAME", default=None,
                      help="continuation parameter: a load, one of " + ", ".join(LOAD_CONTROLS) + " (default "
                      "pressure, or fluid-level with --fluid-density), or a case parameter at the one load given: "
-                     "delta, M or a parameter of the material (alpha for mooney-rivlin; entries mu_1, mu_2, ... of a list mu)")
+                     "delta, M or a parameter of the material (alpha for mooney-rivlin; entries mu_1, mu_2, ... "
+                     "of a list mu)")
     run.add_argument("--to", type=float, help="end when the control reaches this value (pressure, V/Vpre, "
                      "fluid level, Vf/Vpre, or the case parameter)")
     run.add_argument("--max-volume-ratio", type=float, help="end when V/Vpre reaches this bound")
