@@ -280,3 +280,15 @@ def test_dictionaries_name_what_is_wrong():
     # moduli are divided by C1 in the given unit; other parameters are kept
     assert material_from_dict({"name": "ogden", "mu": [1.0], "alpha": [2.0]}, c1=0.5) == Ogden((2.0,), (2.0,))
     assert material_from_dict({"name": "gent", "jm": 30.0}, c1=0.5) == Gent(30.0)
+
+
+def test_a_sweep_over_a_material_parameter(tmp_path, capsys):
+    spec = tmp_path / "sweep.toml"
+    spec.write_text('[base]\nnodes = 21\ndelta = 1.2\nmaterial = "ogden"\nogden_alpha = "2, -2"\npressure = 0.5\n'
+                    '[grid]\nogden_mu = ["2, 0.1", "2, 0.2"]\n[run]\nkind = "solve"\n')
+    assert main(["sweep", str(spec), "--outdir", str(tmp_path / "out"), "--workers", "1"]) == 0
+    assert "2 computed" in capsys.readouterr().out
+    results = [w.Result.load(str(p)) for p in sorted((tmp_path / "out" / "cases").glob("*.npz"))]
+    assert [r.case["material"]["mu"] for r in results] == [[2.0, 0.1], [2.0, 0.2]]
+    expected = w.solve(w.Case(nodes=21, delta=1.2, material=Ogden((2.0, 0.2), (2.0, -2.0))), w.Load("pressure", 0.5))
+    assert results[1].volume == pytest.approx(expected.volume, rel=1e-12)
