@@ -690,12 +690,19 @@ class _Assembly:
         n = free.size
         nil = ca.MX(ca.DM(0.0))  # a dense zero: no sparsity pattern enters the generated code
 
+        # a column is regular when its whole band window is consecutive interior dofs
+        # without node terms: it is then a column of the node kernel's band
+        consecutive = np.zeros(n, dtype=bool)
+        if n > 2 * HALF_BAND:
+            steps = np.diff(free) == 1
+            window = np.lib.stride_tricks.sliding_window_view(steps, 2 * HALF_BAND).all(axis=1)
+            consecutive[HALF_BAND : n - HALF_BAND] = window
+        interior_dof = (free >= 2) & (free < 2 * self.problem.elements)
+        in_extras = np.isin(free, [dof for key in extras for dof in key])
+        regular_mask = consecutive & interior_dof & ~in_extras
+
         def regular(j: int) -> bool:
-            if j < HALF_BAND or j >= n - HALF_BAND:
-                return False
-            window = free[j - HALF_BAND : j + HALF_BAND + 1]
-            return bool(np.all(np.diff(window) == 1)) and 2 <= free[j] < 2 * self.problem.elements and not any(
-                int(free[j]) in key for key in extras)
+            return bool(regular_mask[j])
 
         columns, j = [], 0
         while j < n:
