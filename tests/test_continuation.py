@@ -173,15 +173,14 @@ def test_a_newton_step_into_nan_is_halved_back(monkeypatch):
     halves the step back to y = 3.1 and converges to e.  Without the halving the step
     is lost as a non-finite residual.
     """
-    from wrinkle_casadi.solvers import continuation
-    from wrinkle_casadi.solvers.continuation import build_corrector, solve_on_hyperplane
+    from wrinkle_casadi.solvers.continuation import build_corrector, corrector as corrector_module, solve_on_hyperplane
 
     y, p = ca.MX.sym("y", 1), ca.MX.sym("p", 1)
     corrector = build_corrector(ResidualSystem(ca.Function("log", [y, p], [ca.log(y) - p])), "x")
     data = corrector.data(np.zeros(1), np.ones(1), np.array([0.0, 0.0]), np.array([0.0, 1.0]), np.ones(2), 1.0)
     u, iterations, norm = solve_on_hyperplane(corrector, np.array([12.0, 1.0]), data)
     assert u is not None and abs(u[0] - np.e) < 1e-10 and norm <= 1e-10
-    monkeypatch.setattr(continuation, "NAN_HALVINGS", 0)
+    monkeypatch.setattr(corrector_module, "NAN_HALVINGS", 0)
     u, _, norm = solve_on_hyperplane(corrector, np.array([12.0, 1.0]), data)
     assert u is None and np.isnan(norm)
 

@@ -1,28 +1,4 @@
-r"""Arclength continuation of ``R(y, P(load)) = 0`` with a cubic extrapolation predictor.
-
-The path is ``u(s) = (y(s), load(s))``.  Each step
-
-1. predicts ``u_pred`` by extrapolating the last four converged points with a polynomial
-   in the arclength (linear, then quadratic, for the first steps; the first step follows
-   the tangent from ``J_y dy = -R_load``);
-2. corrects on the hyperplane ``t . W (u - u_last) = ds`` with ``t`` the unit (weighted)
-   direction from ``u_last`` to ``u_pred``: a CasADi rootfinder on the bordered system
-
-       [ R(y, P(load))                 ]        [ J_y      R_load ]
-       [ t . W (u - u_last) - ds       ]  with  [ (W t)^T         ]  as its exact Jacobian,
-
-   built once; a path step calls it one full Newton step at a time (at most 6), stops a
-   diverging iteration, and halves a step back from where the residual is not finite
-   (:func:`newton_steps`);
-3. checks the residual itself, adapts ``ds`` to the corrector's effort (target 4
-   iterations; factor between 0.5 and 2) and halves it on failure down to ``ds_min``;
-   a NaN or infinity in the residual or Jacobian that the halving cannot avoid ends the
-   path at once (``non-finite residual``), keeping every converged point.
-
-The weights ``W`` are ``1/n`` on the ``n`` unknowns and ``1/load_scale^2`` on the load,
-so the arclength does not grow with the mesh or with the units of the load.  ``P(load) = base + load * direction`` is affine; everything
-in it is a parameter of the bordered system.
-"""
+"""The bordered Newton corrector of arclength continuation, and the systems it corrects."""
 
 from __future__ import annotations
 
@@ -32,20 +8,13 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..discretisation.buffered import BufferedCall
-from ..discretisation.problem import Problem
-from ..errors import ConvergenceError
-from .inertia import negative_eigenvalues as count_inertia
-from .newton import accepted_residual, control_name, newton_rootfinder, solve_tolerance, solver_cache
-from .options import ContinuationOptions
-
-# max_iter 6: a corrector needing more is on a step too long, and halving the step is
-# cheaper than more iterations (AUTO's default is 5).  No line search: from the
-# predictor full Newton steps converge, and where they do not, backtracking only spends
-# residual evaluations (up to eight an iteration at N = 1600) before the step is halved;
-# CasADi's line search also cannot see NaN (its norm skips them), see newton_steps
-CONTINUATION_DEFAULTS = ContinuationOptions()
-SEARCH_MAX_ITER = 20  # corrector iterations of a point on a chord (limit, bifurcation and event searches)
+from ...discretisation.buffered import BufferedCall
+from ...discretisation.problem import Problem
+from ...errors import ConvergenceError
+from ..inertia import negative_eigenvalues as count_inertia
+from ..newton import control_name, newton_rootfinder, solve_tolerance, solver_cache
+from ..options import ContinuationOptions
+from .steps import weighted_norm
 
 
 class ResidualSystem:
@@ -159,7 +128,7 @@ def build_corrector(problem: Problem | ResidualSystem, control, options: Continu
     j_fun = ca.Function(f"bordered_jacobian_{tag}", [u, data], [j, ca.vertcat(r_y, arc)], ["u", "data"],
                         ["jacobian", "residual"])
     if compiled:
-        from ..discretisation.compiled import compiled as compile_functions
+        from ...discretisation.compiled import compiled as compile_functions
 
         loaded = compile_functions([g_fun, j_fun])
         g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
@@ -175,30 +144,6 @@ def build_corrector(problem: Problem | ResidualSystem, control, options: Continu
     return corrector
 
 
-def extrapolate(arclengths: list[float], points: list[np.ndarray], s: float) -> np.ndarray:
-    """Lagrange extrapolation through the last (at most four) points, at arclength ``s``."""
-    k = min(4, len(points))
-    ss = arclengths[-k:]
-    us = points[-k:]
-    out = np.zeros_like(us[-1])
-    for i in range(k):
-        weight = 1.0
-        for j in range(k):
-            if j != i:
-                weight *= (s - ss[j]) / (ss[i] - ss[j])
-        out = out + weight * us[i]
-    return out
-
-
-def arclength_weights(n: int, load_scale: float = 1.0) -> np.ndarray:
-    """Weights of the arclength metric: ``1/n`` per unknown, ``1/load_scale^2`` on the load."""
-    return np.concatenate([np.full(n, 1.0 / n), [1.0 / load_scale**2]])
-
-
-def weighted_norm(v: np.ndarray, weights: np.ndarray) -> float:
-    return math.sqrt(float(np.dot(weights * v, v)))
-
-
 def tangent_load_rate(corrector: Corrector, u: np.ndarray, data: np.ndarray) -> float:
     """``d load / d sigma`` at ``u``: the load component of ``J_b^-1 e_last``.
 
@@ -210,30 +155,6 @@ def tangent_load_rate(corrector: Corrector, u: np.ndarray, data: np.ndarray) -> 
     rhs[-1] = 1.0
     v = np.asarray(ca.solve(j, ca.DM(rhs), "csparse")).ravel()
     return float(v[-1])
-
-
-@dataclass
-class PathPoint:
-    """One converged point of a path: ``u = (y, load)``, its arclength and effort."""
-
-    u: np.ndarray
-    s: float
-    iterations: int
-    ds: float
-    residual_norm: float
-
-    @property
-    def load(self) -> float:
-        return float(self.u[-1])
-
-
-@dataclass
-class Trace:
-    """Raw output of :func:`trace`: the points and why the path ended."""
-
-    points: list[PathPoint]
-    termination: str
-    message: str = ""
 
 
 def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarray
@@ -356,190 +277,7 @@ def first_tangent(problem: Problem | ResidualSystem, control: str, u: np.ndarray
     return t / weighted_norm(t, weights)
 
 
-def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, start_load: float, base: np.ndarray,
-          direction: np.ndarray, *, ds: float = 0.05, ds_min: float = 1e-7, ds_max: float = 1.0,
-          max_steps: int = 200, increasing: bool = True, options: dict | None = None,
-          history: list[PathPoint] | None = None, monitor=None, load_scale: float = 1.0, step_cap=None) -> Trace:
-    """Follow the path from a converged ``start`` (unknowns) at ``start_load``.
-
-    ``monitor(point)`` is called at each accepted point and may return a termination
-    reason (a string) to stop.  ``step_cap(point)``, called after it, may return an upper
-    bound on the next step length (or ``None``).  ``history`` (earlier points, oldest first, ending with the
-    start) lets a restarted path use the same predictor as the original.
-    A ``KeyboardInterrupt`` ends the path with reason ``interrupted``, keeping all points.
-    """
-    opts = ContinuationOptions.of(options)
-    if hasattr(problem, "check_direction"):
-        problem.check_direction(direction)
-    corrector = build_corrector(problem, control, opts)  # the user's options: a given tolerance is kept
-    n = corrector.size
-    weights = arclength_weights(n, load_scale)
-    u0 = np.concatenate([np.asarray(start, dtype=float), [start_load]])
-    points = list(history) if history else [PathPoint(u0, 0.0, 0, ds, 0.0)]
-    sign = 1.0 if increasing else -1.0
-    termination, message = "max steps", ""
-    steps = 0
-    try:
-        while steps < max_steps:
-            last = points[-1]
-            if len(points) == 1:
-                t = first_tangent(problem, control, last.u, base, direction, weights, sign)
-                u_pred = last.u + ds * t
-            else:
-                with np.errstate(all="ignore"):
-                    u_pred = extrapolate([p.s for p in points], [p.u for p in points], last.s + ds)
-                step = u_pred - last.u
-                length = weighted_norm(step, weights)
-                if np.isfinite(length) and length > 0:
-                    t = step / length
-                else:  # degenerate history (repeated arclengths): restart from the tangent
-                    t = first_tangent(problem, control, last.u, base, direction, weights, sign)
-                    u_pred = last.u + ds * t
-            data = corrector.data(base, direction, last.u, t, weights, ds)
-            u, iterations, norm = solve_on_hyperplane(corrector, u_pred, data)
-            if u is None:
-                if not np.isfinite(norm):  # caught at once: a NaN is never a trial to retry
-                    termination = "non-finite residual"
-                    message = f"NaN or infinity in the residual or Jacobian near load {u_pred[-1]:.6g}"
-                    break
-                ds *= 0.5
-                if ds < ds_min:
-                    termination = "step too small"
-                    message = f"corrector failed (residual {norm:.2e}) with ds below {ds_min:g}"
-                    break
-                continue
-            true_ds = weighted_norm(u - last.u, weights)
-            point = PathPoint(u, last.s + true_ds, iterations, ds, norm)
-            points.append(point)
-            steps += 1
-            reason = monitor(point) if monitor else None
-            if reason:
-                termination = reason
-                break
-            factor = min(2.0, max(0.5, opts.target_iterations / max(iterations, 1)))
-            ds = min(ds_max, ds * factor)
-            cap = step_cap(point) if step_cap else None
-            if cap is not None:
-                ds = max(min(ds, cap), ds_min)
-    except KeyboardInterrupt:
-        termination, message = "interrupted", "interrupted by the user"
-    return Trace(points, termination, message)
-
-
-def next_step(point: PathPoint, options: ContinuationOptions | dict | None = None, ds_max: float = 1.0) -> float:
-    """The step length the path takes after ``point`` (used to restart a path)."""
-    opts = ContinuationOptions.of(options)
-    factor = min(2.0, max(0.5, opts.target_iterations / max(point.iterations, 1)))
-    return min(ds_max, point.ds * factor)
-
-
 def negative_count(problem: Problem | ResidualSystem, control: str, u: np.ndarray, base: np.ndarray,
                    direction: np.ndarray) -> int:
     """Negative eigenvalues of the (symmetric) Jacobian ``J_y`` at ``u``."""
     return count_inertia(problem.jacobian_function(control)(u[:-1], base + u[-1] * direction)[0])
-
-
-class ChordSearch:
-    """Points on the hyperplane through ``a`` normal to the chord ``a -> b`` (for locating)."""
-
-    def __init__(self, problem, control: str, a: PathPoint, b: PathPoint, base: np.ndarray, direction: np.ndarray,
-                 weights: np.ndarray, tolerance: float | None = None):
-        # its guesses lie on a chord (across a fold, far from the curve): more iterations
-        # than a path step, which halves its step instead, and the line search (without
-        # it the limit of the delta = 1 tube, a slack corner, was not located)
-        # the path's own tolerance (None: the default) is kept as given
-        options = ContinuationOptions(max_iter=SEARCH_MAX_ITER, line_search=True, tolerance=tolerance)
-        self.corrector = build_corrector(problem, control, options)
-        self.a, self.base, self.direction, self.weights = a, base, direction, weights
-        chord = b.u - a.u
-        self.length = weighted_norm(chord, weights)
-        self.t = chord / self.length
-        self.last = a.u
-
-    def point(self, sigma: float) -> tuple[np.ndarray | None, np.ndarray]:
-        data = self.corrector.data(self.base, self.direction, self.a.u, self.t, self.weights, sigma)
-        guess = self.last + (sigma - weighted_norm(self.last - self.a.u, self.weights)) * self.t
-        u, _, _ = solve_on_hyperplane(self.corrector, guess, data)
-        if u is None:  # second try from the straight chord
-            u, _, _ = solve_on_hyperplane(self.corrector, self.a.u + sigma * self.t, data)
-        if u is not None:
-            self.last = u
-        return u, data
-
-
-def locate_limit(search: ChordSearch) -> np.ndarray | None:
-    """The limit point between ``a`` and ``b``: zero of ``d load / d sigma`` (Illinois)."""
-    def rate(sigma: float) -> tuple[float, np.ndarray] | None:
-        u, data = search.point(sigma)
-        return None if u is None else (tangent_load_rate(search.corrector, u, data), u)
-
-    length = search.length
-    s_lo, s_hi = 1e-9 * length, length
-    lo, hi = rate(s_lo), rate(s_hi)
-    if lo is None or hi is None or np.sign(lo[0]) == np.sign(hi[0]):
-        return None
-    (f_lo, best), (f_hi, _) = lo, hi
-    for _ in range(60):
-        s = s_hi - f_hi * (s_hi - s_lo) / (f_hi - f_lo)
-        got = rate(s)
-        if got is None:
-            return None
-        f, best = got
-        if f == 0:
-            break
-        if np.sign(f) == np.sign(f_hi):
-            s_hi, f_hi = s, f
-            f_lo *= 0.5
-        else:
-            s_lo, f_lo = s, f
-            f_hi *= 0.5
-        if abs(s_hi - s_lo) < 1e-7 * length:
-            break
-    return best
-
-
-def locate_change(search: ChordSearch, key, load_tolerance: float = 1e-8, max_bisections: int = 60
-                  ) -> tuple[np.ndarray, np.ndarray] | None:
-    """Bisect along the chord for the change of ``key(u)`` between ``a`` and ``b``.
-
-    Returns the bracketing states ``(before, after)``, whose loads differ by at most
-    ``load_tolerance * (1 + |load|)``.
-    """
-    lo_u, hi_u = search.a.u, None
-    s_lo, s_hi = 0.0, search.length
-    hi_u, _ = search.point(s_hi)
-    if hi_u is None:
-        return None
-    k_lo = key(lo_u)
-    if key(hi_u) == k_lo:
-        return None
-    for _ in range(max_bisections):
-        if abs(hi_u[-1] - lo_u[-1]) <= load_tolerance * (1 + abs(hi_u[-1])) and s_hi - s_lo < 1e-6 * search.length:
-            break
-        s = 0.5 * (s_lo + s_hi)
-        u, _ = search.point(s)
-        if u is None:
-            return None
-        if key(u) == k_lo:
-            s_lo, lo_u = s, u
-        else:
-            s_hi, hi_u = s, u
-    return lo_u, hi_u
-
-
-def solve_at(system: Problem | ResidualSystem, control: str, guess: np.ndarray, parameters: np.ndarray,
-             tolerance: float = 1e-10) -> np.ndarray | None:
-    """Newton at fixed parameters from ``guess`` (cached rootfinder); ``None`` if it fails."""
-    tolerance = accepted_residual(tolerance, system)
-    key = ("fixed-parameter newton", control_name(control), tolerance)
-    cache = solver_cache(system)
-    if key not in cache:
-        cache[key] = newton_rootfinder(
-            f"newton_fixed_{control_name(control).replace('-', '_')}", system.residual_function(control),
-            system.jacobian_function(control), tolerance=tolerance, max_iter=30)
-    try:
-        y = np.asarray(cache[key](guess, parameters)).ravel()
-    except RuntimeError:
-        return None
-    r = np.asarray(system.residual_function(control)(y, parameters)).ravel()
-    return y if np.all(np.isfinite(r)) and np.max(np.abs(r)) <= tolerance else None
