@@ -14,7 +14,7 @@ membrane's free nodal values, the element stretches of the pre-stretch and the s
 the thinnest end), so each value of ``q`` is its own experiment with its own
 pre-stretch. The pressure ``p`` is an unknown. ``J_Y phi`` is one forward-mode
 directional derivative (``casadi.jtimes``). The extended system is continued in ``q`` by
-the same arclength continuation as every path (:func:`~wrinkle_casadi.solvers.continuation.trace`
+the same continuation driver as every path (:func:`~wrinkle_casadi.solvers.continuation.follow_path`
 on a :class:`~wrinkle_casadi.solvers.continuation.ResidualSystem`). Where two limit points
 meet and vanish (a cusp in the ``(q, p)`` plane), the curve in ``(U, q)`` stays smooth and
 ``q`` turns. The cusp is located as a limit point of ``q`` along the fold curve, by
@@ -50,11 +50,15 @@ from .results.branch import Branch
 from .results.files import ArrayAttributes, read_npz, write_npz
 from .solvers.continuation import (
     ChordSearch,
+    Continuation,
+    FollowedPath,
     PathPoint,
     ResidualSystem,
     arclength_weights,
+    follow_path,
     locate_limit,
-    trace,
+    progress_observer,
+    turning_points,
 )
 from .solvers.newton import newton_rootfinder, solver_cache
 
@@ -329,8 +333,6 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
         raise ConvergenceError(f"the extended system did not converge at the {limit} p = {u0[fold.n]:.6g}")
     u0 = refined
     weights = arclength_weights(u0.size)
-    accepted = [PathPoint(np.append(u0, start_value), 0.0, 0, ds, 0.0)]
-    collected = [fold.point(u0, base + start_value * direction)]
     sampled: list[tuple[float, dict]] = []
     wanted = sorted(float(v) for v in samples)
 
@@ -346,6 +348,11 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
                          curvature=q["curvature"])
         return entry
 
+    view: dict = {}
+
+    def points_now() -> list[PathPoint]:
+        return view["path"].points
+
     def crossings(k: int) -> None:
         """Samples crossed by the step from point ``k`` to ``k + 1``.
 
@@ -353,7 +360,7 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
         the predictor's); the crossings are the roots of its parameter in ``(s_k, s_k+1]``,
         and the states there are the guesses of the exact solves.
         """
-        near = accepted[max(0, k - 2) : k + 2]
+        near = points_now()[max(0, k - 2) : k + 2]
         arcs = np.array([p.s for p in near])
         stack = np.array([p.u for p in near])
 
@@ -365,7 +372,7 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
         grid = np.linspace(arcs[-2], arcs[-1], 17)
         for value in wanted:
             g = [at(s)[-1] - value for s in grid]
-            g[0], g[-1] = accepted[k].load - value, accepted[k + 1].load - value
+            g[0], g[-1] = points_now()[k].load - value, points_now()[k + 1].load - value
             for i in range(grid.size - 1):
                 if not (g[i] * g[i + 1] < 0 or (g[i + 1] == 0 and i + 1 < grid.size)):
                     continue
@@ -389,64 +396,57 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
         interpolated in the square root of its distance from the turn.
         """
         for side, sign in ((k, 1.0), (k + 1, -1.0)):
-            a, turn = accepted[side].load, float(at[-1])
+            a, turn = points_now()[side].load, float(at[-1])
             for value in wanted:
                 inside = (value - a) * (turn - value) > 0 if side == k else (value - a) * (turn - value) >= 0
                 if inside and value != turn:
                     ratio = np.sqrt((turn - value) / (turn - a))
-                    entry = sample(exact((at + ratio * (accepted[side].u - at))[:-1], value)[0], value)
+                    entry = sample(exact((at + ratio * (points_now()[side].u - at))[:-1], value)[0], value)
                     sampled.append((side + sign * 0.5 * (1 - ratio), entry))
 
-    def monitor(point: PathPoint) -> str | None:
-        previous = accepted[-1]
-        value = point.load
-        # the curve stays on the start's side of ``to`` until it crosses it, whatever its turns
-        reached = to is not None and (value - to) * (1 if increasing else -1) >= 0
-        if not reached and not (low <= value <= high and allowed(case, parameter, value)):
-            return "bound"
-        accepted.append(point)
-        if reached:
-            w = (to - previous.load) / (value - previous.load)
-            solved, _ = exact((previous.u + w * (point.u - previous.u))[:-1], to)
-            if solved is not None:
-                accepted[-1] = PathPoint(np.append(solved, to), point.s, point.iterations, point.ds, 0.0)
-            collected.append(fold.point(accepted[-1].u[:-1], base + accepted[-1].load * direction))
-            crossings(len(accepted) - 2)
-            return "reached target"
-        q = fold.point(point.u[:-1], base + value * direction)
-        collected.append(q)
-        if np.sign(q["curvature"]) == np.sign(collected[-2]["curvature"]):
-            crossings(len(accepted) - 2)
-        else:  # the curvature changes sign where the parameter turns: sampled once the turn is located
-            turning.append(len(accepted) - 2)
-        if progress:
-            progress(len(collected) - 1, q)
-        if q["volume_ratio"] >= max_volume_ratio:
-            return "bound"
+    def sampling(path: FollowedPath, point: PathPoint, record: dict) -> str | None:
+        """Samples crossed by the last step; cusps (sign changes of ``p''``) are sampled once located."""
+        view["path"] = path
+        k = len(path.points) - 2
+        if path.reached or np.sign(record["curvature"]) == np.sign(path.records[-2]["curvature"]):
+            crossings(k)
+        else:  # the curvature changes sign where the parameter turns
+            turning.append(k)
         return None
+
+    def volume_bound(path: FollowedPath, point: PathPoint, record: dict) -> str | None:
+        return "bound" if record["volume_ratio"] >= max_volume_ratio else None
 
     turning: list[int] = []
     if start_value in wanted:
         sampled.append((0.0, sample(u0, start_value)))
-    raw = trace(system, parameter, u0, start_value, base, direction, ds=ds, max_steps=max_steps,
-                increasing=increasing, options=options, monitor=monitor)
-    points = accepted
+    def inside(value: float) -> bool:
+        return low <= value <= high and allowed(case, parameter, value)
+
+    def fixed(guess: np.ndarray, value: float) -> tuple[np.ndarray, float] | None:
+        solved = exact(guess, value)[0]
+        return None if solved is None else (solved, 0.0)
+
+    continuation = Continuation(system, parameter, base, direction, [PathPoint(np.append(u0, start_value), 0.0, 0, ds,
+                                                                              0.0)],
+                                record=lambda u: fold.point(u[:-1], base + u[-1] * direction), solve_fixed=fixed)
+    followed = follow_path(continuation, to=to, increasing=increasing, inside=inside,
+                           observers=(sampling, progress_observer(progress), volume_bound), ds=ds,
+                           max_steps=max_steps, options=options)
+    view["path"] = followed
+    points, collected = followed.points, followed.records
     values = np.array([p.load for p in points])
     cusps = []
-    for k in range(1, len(points) - 1):
-        if (values[k] - values[k - 1]) * (values[k + 1] - values[k]) < 0:
-            u = locate_limit(ChordSearch(system, parameter, points[k - 1], points[k + 1], base, direction, weights))
-            located = u is not None
-            at = u if located else points[k].u
-            q = fold.point(at[:-1], base + at[-1] * direction)
-            cusps.append({parameter: float(at[-1]), "pressure": q["pressure"], "volume_ratio": q["volume_ratio"],
-                          "curvature": q["curvature"],
-                          "turn": "maximum" if values[k] > values[k - 1] else "minimum",
-                          "between": [k - 1, k + 1], "located": located})
-            step = next((j for j in (k - 1, k) if j in turning), None)
-            if located and step is not None:
-                turning.remove(step)
-                turn_crossings(step, u)
+    for k, u, turn in turning_points(system, parameter, points, base, direction, weights):
+        located = u is not None
+        at = u if located else points[k].u
+        q = fold.point(at[:-1], base + at[-1] * direction)
+        cusps.append({parameter: float(at[-1]), "pressure": q["pressure"], "volume_ratio": q["volume_ratio"],
+                      "curvature": q["curvature"], "turn": turn, "between": [k - 1, k + 1], "located": located})
+        step = next((j for j in (k - 1, k) if j in turning), None)
+        if located and step is not None:
+            turning.remove(step)
+            turn_crossings(step, u)
     for step in turning:  # a sign change of the curvature without a located turn
         crossings(step)
     sampled = [entry for _, entry in sorted(sampled, key=lambda item: item[0])]
@@ -460,8 +460,8 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
     arrays["kind"] = np.array([q["kind"] for q in collected])
     start = {parameter: start_value, "kind": limit, "pressure": float(u0[n]),
              "volume_ratio": collected[0]["volume_ratio"], "path_pressure": found[0]["pressure"]}
-    return FoldCurve(case=membrane.case.to_dict(), parameter=parameter, termination=raw.termination,
-                     message=raw.message, arrays=arrays, cusps=cusps, samples=sampled, start=start,
+    return FoldCurve(case=membrane.case.to_dict(), parameter=parameter, termination=followed.termination,
+                     message=followed.message, arrays=arrays, cusps=cusps, samples=sampled, start=start,
                      timing={"build_s": membrane.build_seconds, "fold_s": time.perf_counter() - began,
                              "steps": len(points) - 1,
                              "newton_iterations": int(sum(p.iterations for p in points))},

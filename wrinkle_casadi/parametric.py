@@ -40,13 +40,14 @@ from .path import bound_reached
 from .results.branch import Branch
 from .results.wrinkles import wrinkled_intervals
 from .solvers.continuation import (
-    ChordSearch,
+    Continuation,
+    FollowedPath,
     PathPoint,
     ResidualSystem,
-    arclength_weights,
-    locate_limit,
+    follow_path,
+    progress_observer,
     solve_at,
-    trace,
+    turning_points,
 )
 
 # ranges of the geometric parameters; a material parameter ranges from its declared minimum
@@ -213,48 +214,31 @@ def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: floa
                 "r": nodes[0::2], "z": nodes[1::2], "wrinkled": wrinkled_intervals(l1, l2, problem.grid),
                 "negative_eigenvalues": membrane.negative_eigenvalues(para.control, y, full)}
 
-    collected = [quantities(np.append(u0, start_value))]
-    accepted = [PathPoint(np.append(u0, start_value), 0.0, 0, ds, 0.0)]
+    def inside(value: float) -> bool:
+        return (low < value < high or (parameter != "M" and value == low)) and allowed(membrane.case, parameter, value)
 
-    def monitor(point: PathPoint) -> str | None:
-        value = point.load
-        previous = accepted[-1]
-        reached = to is not None and (value - to) * (1 if increasing else -1) >= 0
-        inside = (low < value < high or (parameter != "M" and value == low)) and allowed(membrane.case, parameter,
-                                                                                        value)
-        if not reached and not inside:
-            return "bound"
-        accepted.append(point)
-        if reached:
-            w = (to - previous.load) / (value - previous.load)
-            guess = (previous.u + w * (point.u - previous.u))[:-1]
-            exact = solve_at(para.system, parameter, guess, base + to * direction)
-            if exact is not None:
-                accepted[-1] = PathPoint(np.append(exact, to), point.s, point.iterations, point.ds, 0.0)
-            collected.append(quantities(accepted[-1].u))
-            return "reached target"
-        q = quantities(point.u)
-        collected.append(q)
-        if progress:
-            progress(len(collected) - 1, q)
-        return bound_reached(q, max_volume_ratio, max_radius)
+    def fixed(guess: np.ndarray, value: float) -> tuple[np.ndarray, float] | None:
+        exact = solve_at(para.system, parameter, guess, base + value * direction)
+        return None if exact is None else (exact, 0.0)
 
-    raw = trace(para.system, parameter, u0, start_value, base, direction, ds=ds, ds_max=ds_max, max_steps=max_steps,
-                increasing=increasing, options=options, monitor=monitor)
-    points = accepted
-    weights = arclength_weights(u0.size)
+    def bounds(path: FollowedPath, point: PathPoint, record: dict) -> str | None:
+        return bound_reached(record, max_volume_ratio, max_radius)
+
+    start = [PathPoint(np.append(u0, start_value), 0.0, 0, ds, 0.0)]
+    continuation = Continuation(para.system, parameter, base, direction, start, record=quantities, solve_fixed=fixed)
+    followed = follow_path(continuation, to=to, increasing=increasing, inside=inside,
+                           observers=(progress_observer(progress), bounds), ds=ds, ds_max=ds_max, max_steps=max_steps,
+                           options=options)
+    points, collected = followed.points, followed.records
     loads = np.array([p.load for p in points])
     limit_points = []
-    for k in range(1, len(points) - 1):
-        if (loads[k] - loads[k - 1]) * (loads[k + 1] - loads[k]) < 0:
-            u = locate_limit(ChordSearch(para.system, parameter, points[k - 1], points[k + 1], base, direction,
-                                         weights))
-            if u is not None:
-                q = quantities(u)
-                limit_points.append({"load": q["load"], parameter: q["load"], "pressure": q["pressure"],
-                                     "volume_ratio": q["volume_ratio"],
-                                     "fluid_level": None if np.isnan(q["fluid_level"]) else q["fluid_level"],
-                                     "kind": "maximum" if loads[k] > loads[k - 1] else "minimum"})
+    for _, u, kind in turning_points(para.system, parameter, points, base, direction, continuation.weights):
+        if u is not None:
+            q = quantities(u)
+            limit_points.append({"load": q["load"], parameter: q["load"], "pressure": q["pressure"],
+                                 "volume_ratio": q["volume_ratio"],
+                                 "fluid_level": None if np.isnan(q["fluid_level"]) else q["fluid_level"],
+                                 "kind": kind})
     arrays = {"load": loads, "arclength": np.array([p.s for p in points]),
               "iterations": np.array([p.iterations for p in points]), "step": np.array([p.ds for p in points]),
               "residual_norm": np.array([p.residual_norm for p in points]),
@@ -262,8 +246,8 @@ def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: floa
     for name in ("pressure", "volume_ratio", "fluid_level", "top_position", "max_radius", "r", "z",
                  "negative_eigenvalues"):
         arrays[name] = np.array([q[name] for q in collected])
-    termination = raw.termination
-    return Branch(case=membrane.case.to_dict(), control=parameter, termination=termination, message=raw.message,
+    termination = followed.termination
+    return Branch(case=membrane.case.to_dict(), control=parameter, termination=termination, message=followed.message,
                   arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
                   timing={"build_s": membrane.build_seconds, "path_s": time.perf_counter() - began,
                           "steps": len(points) - 1, "newton_iterations": int(sum(p.iterations for p in points))},

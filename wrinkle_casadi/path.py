@@ -32,14 +32,17 @@ from .results.branch import Branch
 from .results.wrinkles import wrinkled_intervals
 from .solvers.continuation import (
     ChordSearch,
+    Continuation,
+    FollowedPath,
     PathPoint,
     arclength_weights,
+    follow_path,
     locate_change,
     locate_limit,
     negative_count,
     next_step,
-    trace,
-    weighted_norm,
+    progress_observer,
+    turning_points,
 )
 from .solvers.ipopt import ipopt_solve
 from .solvers.newton import newton_solve, solve_tolerance
@@ -191,39 +194,29 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     if to is not None and to <= start_load:
         raise InputError(f"--to must be above the path's start {start_load:g} for control {control.name}, got {to:g}")
     tolerance = options.tolerance  # None: the default, raised above the rounding floor
-    collected = [point_quantities(membrane, control, p.u, base, direction) for p in history]
-    accepted: list[PathPoint] = list(history)
 
-    def monitor(point: PathPoint) -> str | None:
-        previous = accepted[-1]
-        accepted.append(point)
-        if to is not None and point.load >= to:
-            w = (to - previous.load) / (point.load - previous.load)
-            guess = (previous.u + w * (point.u - previous.u))[:-1]
-            try:
-                y, _, norm = newton_solve(problem, control, guess, base + to * direction, options.newton())
-                u = np.append(y, to)  # the target point, at its own arclength from the previous point
-                accepted[-1] = PathPoint(u, previous.s + weighted_norm(u - previous.u, weights), point.iterations,
-                                         point.ds, norm)
-            except ConvergenceError:
-                pass  # keep the overshooting point
-            collected.append(point_quantities(membrane, control, accepted[-1].u, base, direction))
-            return "reached target"
-        q = point_quantities(membrane, control, point.u, base, direction)
-        collected.append(q)
-        if progress:
-            progress(len(collected) - 1, q)
-        return bound_reached(q, max_volume_ratio, max_radius)
+    def fixed(guess: np.ndarray, load: float) -> tuple[np.ndarray, float] | None:
+        try:
+            y, _, norm = newton_solve(problem, control, guess, base + load * direction, options.newton())
+        except ConvergenceError:
+            return None
+        return y, norm
 
-    def step_cap(point: PathPoint) -> float | None:
+    def bounds(path: FollowedPath, point: PathPoint, record: dict) -> str | None:
+        return bound_reached(record, max_volume_ratio, max_radius)
+
+    def step_cap(path: FollowedPath, point: PathPoint) -> float | None:
         """The next step's bound that keeps the change of V/Vpre near ``max_volume_step``."""
-        change = abs(collected[-1]["volume_ratio"] - collected[-2]["volume_ratio"])
-        return (point.s - accepted[-2].s) * max_volume_step / change if change > 0 else None
+        change = abs(path.records[-1]["volume_ratio"] - path.records[-2]["volume_ratio"])
+        return (point.s - path.points[-2].s) * max_volume_step / change if change > 0 else None
 
-    raw = trace(problem, control, history[-1].u[:-1], start_load, base, direction, ds=ds, ds_max=ds_max,
-                max_steps=max_steps, options=options, monitor=monitor, load_scale=load_scale(membrane, control),
-                history=history, step_cap=step_cap if max_volume_step is not None else None)
-    points = accepted
+    continuation = Continuation(problem, control, base, direction, history,
+                                record=lambda u: point_quantities(membrane, control, u, base, direction),
+                                solve_fixed=fixed, load_scale=load_scale(membrane, control))
+    followed = follow_path(continuation, to=to, observers=(progress_observer(progress), bounds), ds=ds,
+                           ds_max=ds_max, max_steps=max_steps, options=options,
+                           step_cap=step_cap if max_volume_step is not None else None)
+    points, collected = followed.points, followed.records
     path_seconds = time.perf_counter() - began
     negatives = [membrane.negative_eigenvalues(control, p.u[:-1], base + p.load * direction) for p in points]
     loads = np.array([p.load for p in points])
@@ -232,14 +225,11 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         return ChordSearch(problem, control, points[k0], points[k1], base, direction, weights, tolerance)
 
     limit_points, turning = [], set()
-    for k in range(1, len(points) - 1):
-        if (loads[k] - loads[k - 1]) * (loads[k + 1] - loads[k]) < 0:
-            turning.update((k, k + 1))
-            u = locate_limit(search(k - 1, k + 1))
-            located = u is not None
-            q = point_quantities(membrane, control, u if located else points[k].u, base, direction)
-            limit_points.append({**_summary_of_point(q), "kind": "maximum" if loads[k] > loads[k - 1] else "minimum",
-                                 "between": [k - 1, k + 1], "located": located})
+    for k, u, kind in turning_points(problem, control, points, base, direction, weights, tolerance):
+        turning.update((k, k + 1))
+        located = u is not None
+        q = point_quantities(membrane, control, u if located else points[k].u, base, direction)
+        limit_points.append({**_summary_of_point(q), "kind": kind, "between": [k - 1, k + 1], "located": located})
     bifurcations = []
     for k in range(1, len(points)):
         if (negatives[k] - negatives[k - 1]) % 2 == 1 and k not in turning:
@@ -279,7 +269,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     }
     for name in ("pressure", "volume_ratio", "fluid_level", "top_position", "max_radius", "r", "z"):
         arrays[name] = np.array([q[name] for q in collected])
-    return Branch(case=membrane.case.to_dict(), control=control.name, termination=raw.termination, message=raw.message,
+    return Branch(case=membrane.case.to_dict(), control=control.name, termination=followed.termination, message=followed.message,
                   arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
                   bifurcation_points=bifurcations, events=events,
                   timing={"build_s": membrane.build_seconds, "path_s": path_seconds,

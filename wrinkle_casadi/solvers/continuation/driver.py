@@ -108,3 +108,128 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
 def next_step(point: PathPoint, options: ContinuationOptions | dict | None = None, ds_max: float = 1.0) -> float:
     """The step length the path takes after ``point`` (used to restart a path)."""
     return adapted_step(point.ds, point.iterations, ContinuationOptions.of(options), ds_max)
+
+
+@dataclass
+class Continuation:
+    """A continuation problem: a system, its line of parameters, a start and what each point records.
+
+    Load paths, parameter paths and fold curves are different ``Continuation``\\ s handed to
+    the same driver, :func:`follow_path`.
+
+    Parameters
+    ----------
+    system : Problem or ResidualSystem
+        The residual ``R(y, parameters)`` and its exact derivatives.
+    control : object
+        The key of ``system``'s functions (a control, or the name of a case parameter).
+    base, direction : numpy.ndarray
+        The parameters at load ``t`` are ``base + t * direction``.
+    history : list of PathPoint
+        Converged points the path starts from, oldest first (one for a fresh start; up
+        to four for a restart, so that the predictor is the original path's).
+    record : callable
+        ``record(u) -> dict``: the quantities of a point ``u = (y, load)``.
+    solve_fixed : callable, optional
+        ``solve_fixed(guess, load) -> (y, residual norm)`` or ``None``: the equilibrium at
+        a fixed load from a guess of ``y`` (for a target load).
+    load_scale : float
+        Scale of the load in the arclength metric.
+    """
+
+    system: Problem | ResidualSystem
+    control: object
+    base: np.ndarray
+    direction: np.ndarray
+    history: list[PathPoint]
+    record: object
+    solve_fixed: object = None
+    load_scale: float = 1.0
+
+    @property
+    def weights(self) -> np.ndarray:
+        return arclength_weights(self.history[-1].u.size - 1, self.load_scale)
+
+
+@dataclass
+class FollowedPath:
+    """The points of :func:`follow_path`, their records, and why the path ended."""
+
+    points: list[PathPoint]
+    records: list[dict]
+    termination: str
+    message: str = ""
+    reached: bool = False  # the last point is the target (set before the observers see it)
+
+
+def follow_path(problem: Continuation, *, to: float | None = None, increasing: bool = True, inside=None,
+                observers=(), ds: float = 0.05, ds_max: float = 1.0, max_steps: int = 200,
+                options: ContinuationOptions | dict | None = None, step_cap=None) -> FollowedPath:
+    """Follow ``problem`` from its history with :func:`trace`, observing every accepted point.
+
+    At each accepted point, in turn:
+
+    * ``inside(load)`` (if given) false before the target is reached ends the path
+      (``bound``), without the point;
+    * the load reaching ``to`` (from the start's side) is a target hit: the point is
+      replaced by the exact solution at ``to`` (``problem.solve_fixed``, at its own
+      arclength from the previous point; the overshooting point is kept if that fails),
+      recorded, shown to the observers, and the path ends (``reached target``);
+    * otherwise the point is recorded and each observer ``observer(path, point, record)``
+      is called; the first that returns a reason (a string) ends the path.
+
+    ``step_cap(path, point)`` may bound the next step.  Returns every point and record
+    (the history's included).
+    """
+    history = list(problem.history)
+    path = FollowedPath(history, [problem.record(p.u) for p in history], "max steps")
+    sign = 1.0 if increasing else -1.0
+    weights = problem.weights
+
+    def monitor(point: PathPoint) -> str | None:
+        previous = path.points[-1]
+        reached = to is not None and (point.load - to) * sign >= 0
+        if not reached and inside is not None and not inside(point.load):
+            return "bound"
+        path.points.append(point)
+        if reached:
+            w = (to - previous.load) / (point.load - previous.load)
+            guess = (previous.u + w * (point.u - previous.u))[:-1]
+            solved = problem.solve_fixed(guess, to) if problem.solve_fixed else None
+            if solved is not None:
+                u = np.append(solved[0], to)
+                path.points[-1] = PathPoint(u, previous.s + weighted_norm(u - previous.u, weights), point.iterations,
+                                            point.ds, solved[1])
+            record = problem.record(path.points[-1].u)
+            path.records.append(record)
+            path.reached = True
+            for observer in observers:
+                if observer:
+                    observer(path, path.points[-1], record)
+            return "reached target"
+        record = problem.record(point.u)
+        path.records.append(record)
+        for observer in observers:
+            reason = observer(path, point, record) if observer else None
+            if reason:
+                return reason
+        return None
+
+    cap = (lambda point: step_cap(path, point)) if step_cap else None
+    start = history[-1]
+    raw = trace(problem.system, problem.control, start.u[:-1], start.load, problem.base, problem.direction, ds=ds,
+                ds_max=ds_max, max_steps=max_steps, increasing=increasing, options=options, monitor=monitor,
+                load_scale=problem.load_scale, history=history, step_cap=cap)
+    path.termination, path.message = raw.termination, raw.message
+    return path
+
+
+def progress_observer(callback):
+    """An observer that reports ``callback(index, record)`` at every point (``None``: no observer)."""
+    if callback is None:
+        return None
+
+    def observe(path: FollowedPath, point: PathPoint, record: dict) -> None:
+        callback(len(path.records) - 1, record)
+
+    return observe

@@ -118,3 +118,21 @@ def solve_at(system: Problem | ResidualSystem, control: str, guess: np.ndarray, 
         return None
     r = np.asarray(system.residual_function(control)(y, parameters)).ravel()
     return y if np.all(np.isfinite(r)) and np.max(np.abs(r)) <= tolerance else None
+
+
+def turning_points(system: Problem | ResidualSystem, control, points: list[PathPoint], base: np.ndarray,
+                   direction: np.ndarray, weights: np.ndarray, tolerance: float | None = None
+                   ) -> list[tuple[int, np.ndarray | None, str]]:
+    """Where the load turns along ``points``: ``(k, u, kind)`` for each sampled turn at point ``k``.
+
+    ``u`` is the limit point located on the chord of the neighbours ``k - 1`` and ``k + 1``
+    (:func:`locate_limit`), ``None`` if it could not be located; ``kind`` is ``maximum``
+    or ``minimum`` of the load.
+    """
+    loads = np.array([p.load for p in points])
+    found = []
+    for k in range(1, len(points) - 1):
+        if (loads[k] - loads[k - 1]) * (loads[k + 1] - loads[k]) < 0:
+            search = ChordSearch(system, control, points[k - 1], points[k + 1], base, direction, weights, tolerance)
+            found.append((k, locate_limit(search), "maximum" if loads[k] > loads[k - 1] else "minimum"))
+    return found
