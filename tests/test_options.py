@@ -20,7 +20,7 @@ def test_user_values_override_defaults_one_by_one():
 
 
 @pytest.mark.parametrize("kind, value, message", [
-    (NewtonOptions, {"max_iters": 3}, "unknown Newton option 'max_iters'; allowed: tolerance, max_iter, linear_solver"),
+    (NewtonOptions, {"max_iters": 3}, "unknown Newton option 'max_iters'; allowed: tolerance, max_iter, linear_solver, line_search"),
     (ContinuationOptions, {"target": 3}, "unknown continuation option 'target'; allowed: tolerance, max_iter"),
     (IpoptOptions, {"tol": 1e-8}, "unknown Ipopt option 'tol'; allowed: tolerance, ipopt.<name of an Ipopt option>"),
     (NewtonOptions, {"tolerance": -1.0}, "Newton option tolerance must be a positive number or None"),
@@ -43,3 +43,24 @@ def test_a_misspelt_option_is_not_ignored_by_a_solve():
         membrane.solve(w.Load("pressure", 0.2), solver="ipopt", options={"max_iter": 3})
     typed = membrane.solve(w.Load("pressure", 0.2), options=NewtonOptions(tolerance=1e-6))
     assert typed.residual_norm <= 1e-6
+
+
+def test_one_newton_wrapper_returns_the_outcome_with_a_named_reason():
+    import casadi as ca
+    import numpy as np
+
+    from wrinkle_casadi.solvers.continuation import ResidualSystem
+    from wrinkle_casadi.solvers.newton import newton, newton_solve
+
+    y, p = ca.MX.sym("y", 1), ca.MX.sym("p", 1)
+    system = ResidualSystem(ca.Function("r", [y, p], [y**2 - p]))
+    good = newton(system, "x", np.array([3.0]), np.array([4.0]))
+    assert good.converged and abs(good.y[0] - 2.0) < 1e-12 and good.residual_norm <= good.tolerance
+    none = newton(system, "x", np.array([3.0]), np.array([-1.0]), {"max_iter": 5})
+    assert not none.converged and none.reason.startswith("Newton stopped with residual")
+    assert none.residual_norm > none.tolerance and none.y is not None
+    with pytest.raises(w.ConvergenceError, match="Newton stopped with residual"):
+        newton_solve(system, "x", np.array([3.0]), np.array([-1.0]), {"max_iter": 5})
+    logarithm = ResidualSystem(ca.Function("log", [y, p], [ca.log(y) - p]))
+    nan = newton(logarithm, "x", np.array([-1.0]), np.array([0.0]))
+    assert not nan.converged and "non-finite" in nan.reason

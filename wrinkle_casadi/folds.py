@@ -60,7 +60,8 @@ from .solvers.continuation import (
     progress_observer,
     turning_points,
 )
-from .solvers.newton import newton_rootfinder, solver_cache
+from .solvers.newton import newton
+from .solvers.options import NewtonOptions
 
 FORMAT = "wrinkle_casadi.fold_curve/1"
 ARRAYS = ("value", "pressure", "volume_ratio", "max_radius", "curvature", "kind", "arclength", "iterations",
@@ -181,17 +182,8 @@ def solve_fixed(system: ResidualSystem, guess: np.ndarray, parameters: np.ndarra
     the curve, the first full step often raises the residual before Newton converges
     quadratically, and the backtracking then stalls far from the solution.
     """
-    key = ("fold newton", tolerance)
-    cache = solver_cache(system)
-    if key not in cache:
-        cache[key] = newton_rootfinder("fold_newton", system.residual_function(), system.jacobian_function(),
-                                              tolerance=tolerance, max_iter=30, line_search=False)
-    try:
-        u = np.asarray(cache[key](guess, parameters)).ravel()
-    except RuntimeError:
-        return None
-    r = np.asarray(system.residual_function()(u, parameters)).ravel()
-    return u if np.all(np.isfinite(r)) and np.max(np.abs(r)) <= tolerance else None
+    outcome = newton(system, "fold", guess, parameters, NewtonOptions(tolerance=tolerance, line_search=False))
+    return outcome.y if outcome.converged else None
 
 
 # ---------------------------------------------------------------------------- the result

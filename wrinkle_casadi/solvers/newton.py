@@ -114,13 +114,13 @@ def rootfinder(problem: Problem, control, options: NewtonOptions | dict | None =
     """The cached CasADi rootfinder of a control: ``solve(y0, parameters) -> y``."""
     opts = NewtonOptions.of(options)
     tolerance = solve_tolerance(opts, problem)
-    key = ("rootfinder", control_name(control), tolerance, opts.max_iter, opts.linear_solver)
+    key = ("rootfinder", control_name(control), tolerance, opts.max_iter, opts.linear_solver, opts.line_search)
     cache = solver_cache(problem)
     if key not in cache:
         cache[key] = newton_rootfinder(
             f"newton_{control_name(control).replace('-', '_')}", problem.residual_function(control),
             problem.jacobian_function(control), tolerance=tolerance, max_iter=opts.max_iter,
-            linear_solver=opts.linear_solver)
+            linear_solver=opts.linear_solver, line_search=opts.line_search)
     return cache[key]
 
 
@@ -130,29 +130,67 @@ def residual_norm(problem: Problem, control, y: np.ndarray, parameters: np.ndarr
     return float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else float("nan")
 
 
-def newton_solve(problem: Problem, control, start: np.ndarray, parameters: np.ndarray,
-                 options: NewtonOptions | dict | None = None) -> tuple[np.ndarray, int, float]:
-    """One Newton solve from ``start``; returns ``(y, iterations, residual norm)``.
+@dataclass(frozen=True)
+class NewtonOutcome:
+    """The outcome of one Newton solve: the state, its residual norm, and why it failed.
 
-    Raises :class:`ConvergenceError` if the residual norm is above the tolerance or not
-    finite, whatever the rootfinder reported.
+    ``reason`` is ``None`` for a converged solve, otherwise one line naming why: an
+    evaluation error inside CasADi, a non-finite residual or state, a residual above the
+    tolerance, or a state that crosses the axis.  ``y`` is the last iterate (``None``
+    after an evaluation error).
+    """
+
+    y: np.ndarray | None
+    iterations: int
+    residual_norm: float
+    tolerance: float
+    reason: str | None = None
+
+    @property
+    def converged(self) -> bool:
+        return self.reason is None
+
+
+def newton(system, control, start: np.ndarray, parameters: np.ndarray,
+           options: NewtonOptions | dict | None = None) -> NewtonOutcome:
+    """One Newton solve of ``system`` (a problem or a residual system) at fixed parameters.
+
+    The rootfinder is cached per system, control and options; the answer is judged by the
+    residual norm computed here, whatever the rootfinder reported, and (for a problem) by
+    the meridian staying off the axis.  Never raises for a failed solve: see
+    :class:`NewtonOutcome`.
     """
     opts = NewtonOptions.of(options)
-    tolerance = solve_tolerance(opts, problem)
-    solver = rootfinder(problem, control, opts)
+    tolerance = solve_tolerance(opts, system)
+    solver = rootfinder(system, control, opts)
     try:
         y = np.asarray(solver(start, parameters)).ravel()
     except RuntimeError as exc:  # evaluation errors inside CasADi
-        raise ConvergenceError(f"Newton failed in CasADi: {str(exc).splitlines()[-1]}") from exc
+        return NewtonOutcome(None, 0, float("nan"), tolerance, f"Newton failed in CasADi: {str(exc).splitlines()[-1]}")
     iterations = int(solver.stats().get("iter_count", 0))
-    norm = residual_norm(problem, control, y, parameters)
+    norm = residual_norm(system, control, y, parameters)
     if not np.isfinite(norm) or not np.all(np.isfinite(y)):
-        raise ConvergenceError("Newton produced a non-finite residual or state")
+        return NewtonOutcome(y, iterations, norm, tolerance, "Newton produced a non-finite residual or state")
     if norm > tolerance:
-        raise ConvergenceError(f"Newton stopped with residual {norm:.2e} > tolerance {tolerance:.1e} "
-                               f"after {iterations} iterations")
-    check_physical(problem, y)
-    return y, iterations, norm
+        return NewtonOutcome(y, iterations, norm, tolerance, f"Newton stopped with residual {norm:.2e} > tolerance "
+                             f"{tolerance:.1e} after {iterations} iterations")
+    smallest = system.smallest_radius(y) if hasattr(system, "smallest_radius") else float("inf")
+    if not smallest > 0:
+        return NewtonOutcome(y, iterations, norm, tolerance, f"the solution crosses the axis (smallest radius "
+                             f"{smallest:.3g}); it is not a physical state")
+    return NewtonOutcome(y, iterations, norm, tolerance)
+
+
+def newton_solve(problem: Problem, control, start: np.ndarray, parameters: np.ndarray,
+                 options: NewtonOptions | dict | None = None) -> tuple[np.ndarray, int, float]:
+    """:func:`newton` that raises: returns ``(y, iterations, residual norm)``.
+
+    Raises :class:`ConvergenceError` with the outcome's reason if the solve failed.
+    """
+    outcome = newton(problem, control, start, parameters, options)
+    if not outcome.converged:
+        raise ConvergenceError(outcome.reason)
+    return outcome.y, outcome.iterations, outcome.residual_norm
 
 
 def check_physical(problem: Problem, y: np.ndarray) -> None:

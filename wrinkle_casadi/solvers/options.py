@@ -12,7 +12,7 @@ the user gives is kept exactly.
 >>> NewtonOptions.of({"max_iters": 10})
 Traceback (most recent call last):
 ...
-wrinkle_casadi.errors.InputError: unknown Newton option 'max_iters'; allowed: tolerance, max_iter, linear_solver
+wrinkle_casadi.errors.InputError: unknown Newton option 'max_iters'; allowed: tolerance, max_iter, linear_solver, line_search
 """
 
 from __future__ import annotations
@@ -81,16 +81,21 @@ class NewtonOptions(_Options):
         Newton iterations of one solve.
     linear_solver : str
         CasADi linear solver plugin of the Newton steps.
+    line_search : bool
+        Backtrack a step that does not lower the residual (CasADi's line search).
     """
 
     tolerance: float | None = None
     max_iter: int = 30
     linear_solver: str = "csparse"
+    line_search: bool = True
     label: ClassVar[str] = "Newton"
 
     def __post_init__(self) -> None:
         _tolerance(self.label, self.tolerance)
         _positive_integer(self.label, "max_iter", self.max_iter)
+        if not isinstance(self.line_search, bool):
+            raise InputError(f"Newton option line_search must be true or false, got {self.line_search!r}")
         if not isinstance(self.linear_solver, str) or not self.linear_solver:
             raise InputError(f"Newton option linear_solver must be a CasADi linear solver name, got "
                              f"{self.linear_solver!r}")

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ...discretisation.problem import Problem
-from ..newton import accepted_residual, control_name, newton_rootfinder, solver_cache
-from ..options import ContinuationOptions
+from ..newton import newton
+from ..options import ContinuationOptions, NewtonOptions
 from .corrector import ResidualSystem, build_corrector, solve_on_hyperplane, tangent_load_rate
 from .driver import PathPoint
 from .steps import weighted_norm
@@ -103,21 +103,11 @@ def locate_change(search: ChordSearch, key, load_tolerance: float = 1e-8, max_bi
 
 
 def solve_at(system: Problem | ResidualSystem, control: str, guess: np.ndarray, parameters: np.ndarray,
-             tolerance: float = 1e-10) -> np.ndarray | None:
-    """Newton at fixed parameters from ``guess`` (cached rootfinder); ``None`` if it fails."""
-    tolerance = accepted_residual(tolerance, system)
-    key = ("fixed-parameter newton", control_name(control), tolerance)
-    cache = solver_cache(system)
-    if key not in cache:
-        cache[key] = newton_rootfinder(
-            f"newton_fixed_{control_name(control).replace('-', '_')}", system.residual_function(control),
-            system.jacobian_function(control), tolerance=tolerance, max_iter=30)
-    try:
-        y = np.asarray(cache[key](guess, parameters)).ravel()
-    except RuntimeError:
-        return None
-    r = np.asarray(system.residual_function(control)(y, parameters)).ravel()
-    return y if np.all(np.isfinite(r)) and np.max(np.abs(r)) <= tolerance else None
+             tolerance: float | None = None) -> np.ndarray | None:
+    """Newton at fixed parameters from ``guess`` (:func:`~wrinkle_casadi.solvers.newton.newton`);
+    ``None`` if it fails.  ``tolerance=None`` is the default, raised above the rounding floor."""
+    outcome = newton(system, control, guess, parameters, NewtonOptions(tolerance=tolerance))
+    return outcome.y if outcome.converged else None
 
 
 def turning_points(system: Problem | ResidualSystem, control, points: list[PathPoint], base: np.ndarray,
