@@ -28,10 +28,11 @@ from .config import (
     read_case_file,
 )
 from .errors import ConvergenceError, InputError, WrinkleError
+from .model.controls import CONTROLS, control_of, default_control
 from .model.material import material_names
 
 PROG = "wrinkle-casadi"
-LOAD_CONTROLS = ("pressure", "volume", "fluid-level", "fluid-volume")
+LOAD_CONTROLS = tuple(CONTROLS)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -147,7 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "and energy, with a manifest and a small check program.")
     _add_case_options(codegen)
     run = codegen.add_argument_group("export")
-    run.add_argument("--control", choices=("pressure", "volume", "fluid-level", "fluid-volume"), default="pressure",
+    run.add_argument("--control", choices=LOAD_CONTROLS, default="pressure",
                      help="which residual to export (default pressure)")
     run.add_argument("--out", metavar="DIR", required=True, help="output folder")
     run.add_argument("--compile", action="store_true", help="build a shared library and check it against "
@@ -293,7 +294,7 @@ def cmd_path(args: argparse.Namespace) -> int:
             raise InputError(f"--control must be one of {', '.join(allowed)} (the {case.material.name} material), "
                              f"got {args.control!r}")
     load = build_load(options) if parametric else None
-    control = args.control or ("fluid-level" if case.fluid_density is not None else "pressure")
+    control = args.control or default_control(case.fluid_density is not None).name
     for name in ("ds", "max_volume_ratio", "max_radius", "to", "max_volume_step"):
         value = getattr(args, name)
         if value is not None and not math.isfinite(value):
@@ -315,10 +316,8 @@ def cmd_path(args: argparse.Namespace) -> int:
 
     membrane = Membrane(case, compiled=args.compiled)
     to = args.to
-    if to is not None and control in ("volume", "fluid-volume"):
-        from .path import FLUID_VOLUME_START
-
-        start = 1.0 if control == "volume" else FLUID_VOLUME_START
+    if to is not None and not parametric and control_of(control).ratio:
+        start = control_of(control).path_start
         if to <= start:  # checked in the user's units, the ratio to the pre-stretched volume
             raise InputError(f"--to for control {control} is a ratio to the pre-stretched volume and must be "
                              f"above the path's start {start:g}, got {to:g}")

@@ -19,6 +19,7 @@ from typing import Any
 
 from .case import Case, Dimensions, Load
 from .errors import InputError
+from .model.controls import CONTROLS
 from .model.material import ALIASES, MATERIALS, MooneyRivlin, Parameter, material_class, material_from_dict
 from .model.thickness import LinearThickness, UniformThickness, read_thickness_csv
 
@@ -27,7 +28,7 @@ MATERIAL_OPTIONS: dict[str, tuple[str, Parameter]] = {
     p.key: (name, p) for name, cls in MATERIALS.items() for p in cls.parameters}
 CASE_KEYS = ("aspect", "material", *MATERIAL_OPTIONS, "delta", "M", "thickness_file", "nodes", "energy", "switch",
              "smooth_width", "prestretch", "end", "axial_force", "fluid_density")
-LOAD_KEYS = ("pressure", "volume_ratio", "fluid_level", "fluid_volume_ratio")
+LOAD_KEYS = tuple(c.load_kind.replace("-", "_") for c in CONTROLS.values())
 DIMENSION_KEYS = ("radius_mm", "length_mm", "thickness_mm", "c1_mpa", "c2_mpa", "density_kg_m3", "gravity_m_s2")
 REQUIRED_DIMENSIONS = ("radius_mm", "length_mm", "thickness_mm", "c1_mpa")
 RUN_KEYS = ("solver",)

@@ -49,7 +49,6 @@ from .solvers.newton import newton_solve, solve_tolerance
 from .solvers.options import ContinuationOptions, IpoptOptions
 
 CONTROLS = tuple(CONTROL_REGISTRY)
-FLUID_VOLUME_START = CONTROL_REGISTRY["fluid-volume"].path_start  # Vf/Vpre where a fluid-volume path starts
 
 
 def load_direction(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, np.ndarray]:
