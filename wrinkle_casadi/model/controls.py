@@ -77,6 +77,8 @@ class Control:
         the top position, tried in turn.
     minimum : tuple or None
         ``(bound, inclusive, meaning)``: the smallest load value allowed, and what it is.
+    failure_hint : str
+        What to try when load stepping to a positive value finds no equilibrium.
     """
 
     name: str
@@ -97,6 +99,7 @@ class Control:
     path_start_solve: bool = False
     caps: tuple[float, ...] = (1.0,)
     minimum: tuple[float, bool, str] | None = None
+    failure_hint: str = ""
 
     @property
     def constrained(self) -> bool:
@@ -154,7 +157,8 @@ class Control:
 
 CONTROLS: dict[str, Control] = {
     c.name: c for c in (
-        Control("pressure", "pressure", "pressure", description="gas pressure p"),
+        Control("pressure", "pressure", "pressure", description="gas pressure p",
+                failure_hint="above the limit pressure? try volume control"),
         Control("volume", "volume-ratio", "volume", unknown="pressure", unknown_symbol="p", quantity="volume",
                 held=(("density", 0.0),), ratio=True, ipopt="multiplier", parameters=("volume",), rest=1.0, path_start=1.0,
                 minimum=(0.0, False, "relative to the pre-stretched volume"),
