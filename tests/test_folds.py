@@ -175,7 +175,7 @@ def test_bad_input():
     with pytest.raises(w.InputError, match="pressure path of the same case"):
         follow_fold(membrane, path=follow(membrane, "volume", to=1.5 * membrane.prestretch_volume))
     compiled = tube(nodes=21)
-    compiled.problem.compiled = True  # as if built with compiled=True, without compiling anything
+    object.__setattr__(compiled.problem, "compiled", True)  # as if built with compiled=True, without compiling
     with pytest.raises(w.InputError, match="compiled=False"):
         FoldSystem(compiled)
     with pytest.raises(w.ConvergenceError, match="no located maximum"):

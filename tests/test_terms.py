@@ -125,3 +125,13 @@ def test_load_limits_come_from_the_registry(kind, value, message):
     with pytest.raises(w.InputError) as error:
         w.Load(kind, value)
     assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_the_assembled_problem_is_immutable():
+    problem = Problem(w.Case(**CASE))
+    with pytest.raises(AttributeError, match="immutable"):
+        problem.terms = ()
+    with pytest.raises(ValueError):
+        problem.thickness[0] = 2.0
+    problem.residual_function("pressure")  # derived functions are still built on first use
+    assert problem.residual_function("pressure") is problem.residual_function("pressure")

@@ -124,8 +124,16 @@ class Problem:
         self.parameter_layout = layout_map
         self.parameter_size = len(names) + n
         self._material_names = tuple(case.material.parameter_names)
-        self.cache: dict[Any, Any] = {}  # derived functions and solvers, built on first use
+        self._derived: dict[Any, Any] = {}  # derived functions, built once on first use
         self._build()
+        for array in (self.grid, self.element_lengths, self.midpoints, self.thickness, self.free):
+            array.flags.writeable = False
+        self._frozen = True
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if getattr(self, "_frozen", False):
+            raise AttributeError(f"a Problem is immutable once built: {name!r} cannot be set")
+        super().__setattr__(name, value)
 
     # ------------------------------------------------------------------ parameters
     def parameters(self, **values: Any) -> np.ndarray:
@@ -247,7 +255,7 @@ class Problem:
         The energy is the case's (relaxed or standard) density, so the derivatives give the
         membrane forces ``T1 = h W1/lambda2``, ``T2 = h W2/lambda1``.
         """
-        if "stresses" not in self.cache:
+        if "stresses" not in self._derived:
             l1, l2 = ca.SX.sym("lambda1"), ca.SX.sym("lambda2")
             own = [ca.SX.sym(name) for name in self.membrane.parameters]
             w = self.membrane.density(l1, l2, dict(zip(self.membrane.parameters, own)))
@@ -256,10 +264,10 @@ class Problem:
             a, b = ca.MX.sym("lambda1", 1, self.elements), ca.MX.sym("lambda2", 1, self.elements)
             params = ca.MX.sym("parameters", self.parameter_size)
             own_mx = [params[self.parameter_layout[name].start] for name in self.membrane.parameters]
-            self.cache["stresses"] = ca.Function(
+            self._derived["stresses"] = ca.Function(
                 "stresses", [a, b, params], mapped(a, b, *own_mx),
                 ["lambda1", "lambda2", "parameters"], ["energy_density", "dW_dl1", "dW_dl2"])
-        return self.cache["stresses"]
+        return self._derived["stresses"]
 
     # ------------------------------------------------------------------ controls
     def unknowns(self, control: str | Control) -> tuple[ca.MX, ca.MX]:
@@ -317,12 +325,12 @@ class Problem:
         The three pieces of the continuation's bordered Jacobian, symbolic (not compiled).
         """
         self.symbolic_functions(control)
-        return self.cache[("tangent system", control_of(control).name)]
+        return self._derived[("tangent system", control_of(control).name)]
 
     def export_energy_function(self, control: str | Control) -> ca.Function:
         """``energy(y, parameters) -> (potential, quantities...)`` from the kernels."""
         self.symbolic_functions(control)
-        return self.cache[("export energy", control_of(control).name)]
+        return self._derived[("export energy", control_of(control).name)]
 
     def energy_call(self, control: str | Control) -> BufferedCall:
         """:attr:`energy` as a :class:`BufferedCall` (compiled with ``control``'s kernels in compiled mode).
@@ -331,13 +339,13 @@ class Problem:
         mode no interpreted evaluation either.
         """
         key = ("energy call", self.compiled)
-        if key not in self.cache:
+        if key not in self._derived:
             energy = self.energy
             if self.compiled:
                 self._functions(control)
-                energy = self.cache["compiled energy"]
-            self.cache[key] = BufferedCall(energy)
-        return self.cache[key]
+                energy = self._derived["compiled energy"]
+            self._derived[key] = BufferedCall(energy)
+        return self._derived[key]
 
     @cached_property
     def residual_floor(self) -> float:
@@ -382,32 +390,32 @@ class Problem:
         """Residual and Jacobian by ``casadi.hessian`` of ``L`` (independent check of the assembly)."""
         ctrl = control_of(control)
         key = ("reference", ctrl.name)
-        if key not in self.cache:
+        if key not in self._derived:
             y, stationary = self.unknowns(ctrl)
             hessian, gradient = ca.hessian(stationary, y)
             name = ctrl.name.replace("-", "_")
-            self.cache[key] = (
+            self._derived[key] = (
                 ca.Function(f"reference_residual_{name}", [y, self._params], [gradient], ["y", "parameters"],
                             ["residual"]),
                 ca.Function(f"reference_jacobian_{name}", [y, self._params], [hessian, gradient],
                             ["y", "parameters"], ["jacobian", "residual"]),
             )
-        return self.cache[key]
+        return self._derived[key]
 
     def _functions(self, control: str | Control) -> tuple[ca.Function, ...]:
         ctrl = control_of(control)
-        if ctrl.name not in self.cache:
+        if ctrl.name not in self._derived:
             functions = self.symbolic_functions(ctrl)
-            self.cache[ctrl.name] = self._compiled(ctrl, functions) if self.compiled else functions
-        return self.cache[ctrl.name]
+            self._derived[ctrl.name] = self._compiled(ctrl, functions) if self.compiled else functions
+        return self._derived[ctrl.name]
 
     def symbolic_functions(self, control: str | Control) -> tuple:
         """``(residual, jacobian, band, load_derivative)`` assembled from the kernels, before compilation."""
         ctrl = control_of(control)
         key = ("symbolic", ctrl.name)
-        if key not in self.cache:
-            self.cache[key] = _Assembly(self, ctrl).functions()
-        return self.cache[key]
+        if key not in self._derived:
+            self._derived[key] = _Assembly(self, ctrl).functions()
+        return self._derived[key]
 
     def _compiled(self, control: Control, functions: tuple) -> tuple[ca.Function, ...]:
         """Residual, band and load derivative compiled; the sparse Jacobian rebuilt around the band."""
@@ -415,7 +423,7 @@ class Problem:
 
         residual, _, band, load_derivative = functions
         loaded = compiled([residual, band, load_derivative, self.energy])
-        self.cache.setdefault("compiled energy", loaded[self.energy.name()])
+        self._derived.setdefault("compiled energy", loaded[self.energy.name()])
         y = ca.MX.sym("y", residual.size1_in(0))
         params = ca.MX.sym("parameters", self.parameter_size)
         band_v, border, corner, res = loaded[band.name()](y, params)
@@ -448,8 +456,8 @@ class _Assembly:
         """
         problem, control = self.problem, self.control
         key = ("kernel", control.unknown, second)
-        if key in problem.cache:
-            return problem.cache[key]
+        if key in problem._derived:
+            return problem._derived[key]
         symbols = problem._element_symbols()
         element, scalars = problem._element(symbols)
         q = element.q
@@ -502,7 +510,7 @@ class _Assembly:
                 outputs.append(d_gxi)
         inputs = [*symbols, direction] if second else symbols
         kernel = ca.Function("element_kernel" if second else "element_gradient_kernel", inputs, outputs)
-        problem.cache[key] = kernel
+        problem._derived[key] = kernel
         return kernel
 
     @staticmethod
@@ -622,8 +630,8 @@ class _Assembly:
         """
         problem, control = self.problem, self.control
         key = ("global kernel", control.name, second)
-        if key in problem.cache:
-            return problem.cache[key]
+        if key in problem._derived:
+            return problem._derived[key]
         z = ca.SX.sym("z_N")
         vector = ca.SX.sym("scalars", len(problem.scalar_names))
         scalars = {name: vector[k] for k, name in enumerate(problem.scalar_names)}
@@ -643,7 +651,7 @@ class _Assembly:
             outputs += [ca.jacobian(g_z, z), along(g_z), ca.jacobian(g_z, xi), ca.jacobian(g_xi, xi), along(g_xi)]
         inputs = [z, vector, direction] if second else [z, vector]
         function = ca.Function("node_terms" if second else "node_terms_gradient", inputs, outputs)
-        problem.cache[key] = function
+        problem._derived[key] = function
         return function
 
     def gather_vector(self, block: list[ca.MX], interior: ca.MX, extras: dict[int, Any]) -> ca.MX:
@@ -736,7 +744,7 @@ class _Assembly:
         first = self.assemble(second=False)
         y, params = first["y"], first["params"]
         residual = ca.Function(f"residual_{name}", [y, params], [first["residual"]], io, ["residual"])
-        problem.cache[("export energy", control.name)] = ca.Function(
+        problem._derived[("export energy", control.name)] = ca.Function(
             f"energy_{name}", [y, params], [first["potential"], *first["quantities"]], io,
             ["potential", *problem.quantity_names])
         full = self.assemble(second=True)
@@ -747,7 +755,7 @@ class _Assembly:
         tangent = ca.Function(f"tangent_system_{name}", [y, params, direction],
                               [jacobian, full["residual"], derivative],
                               ["y", "parameters", "direction"], ["jacobian", "residual", "derivative"])
-        problem.cache[("tangent system", control.name)] = tangent
+        problem._derived[("tangent system", control.name)] = tangent
         zero = ca.DM.zeros(problem.parameter_size)
         at_rest = ca.substitute([jacobian, full["residual"], full["band"], ca.densify(full["border"]),
                                  ca.densify(full["corner"])], [direction], [zero])
