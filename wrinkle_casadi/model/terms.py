@@ -31,6 +31,7 @@ import casadi as ca
 
 from .material import Material
 from .relaxation import membrane_energy
+from .variations import Fields, cross, dot, integrand_second_variation, membrane_second_variation
 
 
 @dataclass(frozen=True)
@@ -106,16 +107,10 @@ class MembraneTerm:
         ``H = c (W11 a a' + W12 (a b' + b a') + W22 b b' + W1 d2l1/dq2)``, ``c = 2 pi h dZ``.
         The second derivative is ``None`` unless ``second``.
         """
-        l1s, l2s = ca.SX.sym("l1"), ca.SX.sym("l2")
-        names = self.parameters
-        inputs = [ca.SX.sym(name) for name in names]
-        w = self.density(l1s, l2s, dict(zip(names, inputs)))
-        hess, grad = ca.hessian(w, ca.vertcat(l1s, l2s))
-        law = ca.Function("stretch_derivatives", [l1s, l2s, *inputs],
-                          [w, grad[0], grad[1], hess[0, 0], hess[0, 1], hess[1, 1]])
+        law = self.law()
         q = element.q
         l1, l2 = element.lambda1, element.lambda2
-        w, w1, w2, w11, w12, w22 = law(l1, l2, *(scalars[name] for name in names))
+        w, w1, w2, w11, w12, w22 = law(l1, l2, *(scalars[name] for name in self.parameters))
         scale = 2 * math.pi * element.h * element.dz
         a, b = ca.gradient(l1, q), ca.gradient(l2, q)
         gradient = scale * (w1 * a + w2 * b)
@@ -125,6 +120,21 @@ class MembraneTerm:
         cross = w12 * (ca.mtimes(a, b.T) + ca.mtimes(b, a.T))
         hessian = scale * (w11 * ca.mtimes(a, a.T) + cross + w22 * ca.mtimes(b, b.T) + w1 * ca.hessian(l1, q)[0])
         return energy, {"internal": energy}, gradient, hessian
+
+    def law(self) -> ca.Function:
+        """``(l1, l2, *parameters) -> (W, W1, W2, W11, W12, W22)``: the energy law and its derivatives."""
+        l1s, l2s = ca.SX.sym("l1"), ca.SX.sym("l2")
+        inputs = [ca.SX.sym(name) for name in self.parameters]
+        w = self.density(l1s, l2s, dict(zip(self.parameters, inputs)))
+        hess, grad = ca.hessian(w, ca.vertcat(l1s, l2s))
+        return ca.Function("stretch_derivatives", [l1s, l2s, *inputs],
+                           [w, grad[0], grad[1], hess[0, 0], hess[0, 1], hess[1, 1]])
+
+    variation_rule: str = "midpoint"  # the element rule of the axisymmetric energy
+
+    def second_variation(self, base: Fields, delta: Fields, scalars: Mapping[str, Any]) -> Any:
+        """``D^2 (h W)[delta]`` at one point (:func:`~wrinkle_casadi.model.variations.membrane_second_variation`)."""
+        return membrane_second_variation(self.law(), tuple(scalars[name] for name in self.parameters), base, delta)
 
 
 @dataclass(frozen=True)
@@ -144,6 +154,16 @@ class GasTerm:
     def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
         volume = self.volume(element)
         return -scalars["pressure"] * volume, {"volume": volume}
+
+    variation_rule: str = "gauss"  # the volume integrand is cubic in Z: two Gauss points are exact
+
+    @staticmethod
+    def integrand(fields: Fields, scalars: Mapping[str, Any]) -> Any:
+        """``-p x . (x_T x x_Z) / 3``: the gas term per unit reference area (divergence theorem)."""
+        return -scalars["pressure"] * dot(fields.x, cross(fields.x_t, fields.x_z)) / 3
+
+    def second_variation(self, base: Fields, delta: Fields, scalars: Mapping[str, Any]) -> Any:
+        return integrand_second_variation(self.integrand, base, delta, scalars)
 
 
 @dataclass(frozen=True)
@@ -168,3 +188,14 @@ class FluidTerm:
     def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
         work, volume = self.work_and_volume(element, scalars["level"])
         return -scalars["density"] * work, {"fluid_work": work, "fluid_volume": volume}
+
+    variation_rule: str = "gauss"
+
+    @staticmethod
+    def integrand(fields: Fields, scalars: Mapping[str, Any]) -> Any:
+        """``rho Q(zw - z) (x_T x x_Z)_z``: the fluid term per unit reference area, ``Q(s) = max(s, 0)^2 / 2``."""
+        below = ca.fmax(scalars["level"] - fields.x[2], 0)
+        return scalars["density"] * below**2 / 2 * cross(fields.x_t, fields.x_z)[2]
+
+    def second_variation(self, base: Fields, delta: Fields, scalars: Mapping[str, Any]) -> Any:
+        return integrand_second_variation(self.integrand, base, delta, scalars)

@@ -1,0 +1,224 @@
+"""Non-axisymmetric stability: K_n per wave number against independent references (docs/theory.md)."""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.discretisation.modes import GAUSS, HALF_BAND, ModeAnalysis
+from wrinkle_casadi.model.variations import Fields
+
+CASE = dict(nodes=11, aspect=4, delta=1.2, thickness=w.LinearThickness(0.7), fluid_density=0.3)
+
+
+def dense(band: np.ndarray) -> np.ndarray:
+    """A symmetric matrix from upper band storage."""
+    n = band.shape[1]
+    out = np.zeros((n, n))
+    for row in range(HALF_BAND + 1):
+        offset = HALF_BAND - row
+        idx = np.arange(offset, n)
+        out[idx - offset, idx] = band[row, offset:]
+        out[idx, idx - offset] = band[row, offset:]
+    return out
+
+
+def state_of(result: w.Result) -> np.ndarray:
+    nodes = np.empty(2 * result.nodes["r"].size)
+    nodes[0::2], nodes[1::2] = result.nodes["r"], result.nodes["z"]
+    return nodes
+
+
+def brute_force(problem, nodes: np.ndarray, parameters: np.ndarray, n: int, angles: int) -> np.ndarray:
+    """K_n from the two-dimensional potential summed over ``angles`` equally spaced angles.
+
+    Fields in the cylindrical basis at each angle, the principal stretches from the
+    eigenvalues of the metric, the gas and fluid integrands of the divergence theorem,
+    the element rules of the kernel; the Hessian in all nodal (a, b, c) at zero, then the
+    interior block.  Independent of the cos/sin split and of the stretch expansion.
+    """
+    n_el = problem.elements
+    q = ca.SX.sym("q", 3 * (n_el + 1))
+    lay = problem.parameter_layout
+    value = {name: float(parameters[lay[name].start]) for name in problem.scalar_names}
+    membrane, gas, fluid = problem.terms
+    law_names = membrane.parameters
+    thickness = parameters[lay["thickness"]]
+    total = 0
+    for e in range(n_el):
+        r0, z0, r1, z1 = nodes[2 * e : 2 * e + 4]
+        dz = problem.element_lengths[e]
+        for term, points in ((membrane, (0.5,)), (gas, GAUSS), (fluid, GAUSS)):
+            for s in points:
+                for k in range(angles):
+                    t = 2 * math.pi * k / angles
+                    cs, sn = math.cos(n * t), math.sin(n * t)
+                    a0, b0, c0, a1, b1, c1 = (q[3 * e + i] for i in range(6))
+                    a, b, c = (1 - s) * a0 + s * a1, (1 - s) * b0 + s * b1, (1 - s) * c0 + s * c1
+                    az, bz, cz = (a1 - a0) / dz, (b1 - b0) / dz, (c1 - c0) / dz
+                    r, z = (1 - s) * r0 + s * r1, (1 - s) * z0 + s * z1
+                    x = (r + a * cs, b * sn, z + c * cs)
+                    xz = ((r1 - r0) / dz + az * cs, bz * sn, (z1 - z0) / dz + cz * cs)
+                    xt = (-(n * a + b) * sn, r + (a + n * b) * cs, -n * c * sn)
+                    weight = dz / len(points) * 2 * math.pi / angles
+                    if term is membrane:
+                        c11 = xz[0] ** 2 + xz[1] ** 2 + xz[2] ** 2
+                        c22 = xt[0] ** 2 + xt[1] ** 2 + xt[2] ** 2
+                        c12 = xz[0] * xt[0] + xz[1] * xt[1] + xz[2] * xt[2]
+                        root = ca.sqrt(((c11 - c22) / 2) ** 2 + c12**2)
+                        l1, l2 = ca.sqrt((c11 + c22) / 2 + root), ca.sqrt((c11 + c22) / 2 - root)
+                        if (r1 - r0) ** 2 + (z1 - z0) ** 2 < (r * dz) ** 2:
+                            l1, l2 = l2, l1  # l1 is the meridional stretch of the state
+                        density = membrane.density(l1, l2, {k2: value[k2] for k2 in law_names})
+                        total = total + weight * float(thickness[e]) * density
+                    else:
+                        total = total + weight * term.integrand(Fields(x, xz, xt), value)
+    hessian = ca.Function("h", [q], [ca.hessian(total, q)[0]])(np.zeros(q.numel()))
+    return np.array(hessian)[3 : 3 * n_el, 3 : 3 * n_el]
+
+
+@pytest.fixture(scope="module")
+def gas_state():
+    membrane = w.Membrane(w.Case(**CASE))
+    load = w.Load("pressure", 0.35)
+    result = membrane.solve(load)
+    return membrane, state_of(result), membrane.load_parameters(load), result
+
+
+@pytest.fixture(scope="module")
+def fluid_state():
+    membrane = w.Membrane(w.Case(**CASE))
+    load = w.Load("fluid-level", 3.0)
+    result = membrane.solve(load)
+    return membrane, state_of(result), membrane.load_parameters(load), result
+
+
+@pytest.mark.parametrize("which", ["gas_state", "fluid_state"])
+@pytest.mark.parametrize("n", [1, 3])
+def test_kn_equals_the_two_dimensional_potential_summed_over_angles(request, which, n):
+    membrane, nodes, params, _ = request.getfixturevalue(which)
+    analysis = ModeAnalysis(membrane.problem)
+    a, b, c = (dense(m) for m in analysis.coefficients(nodes, params))
+    ours = a + n * b + n * n * c
+    reference = brute_force(membrane.problem, nodes, params, n, angles=4 * n + 4)
+    scale = np.max(np.abs(reference))
+    assert np.max(np.abs(ours - reference)) <= 1e-10 * scale
+    # doubling the number of angles changes nothing: the angle rule is exact
+    doubled = brute_force(membrane.problem, nodes, params, n, angles=8 * n + 8)
+    assert np.max(np.abs(doubled - reference)) <= 1e-12 * scale
+
+
+def test_ac_block_of_k0_is_the_axisymmetric_hessian_for_gas(gas_state):
+    membrane, nodes, params, _ = gas_state
+    problem = membrane.problem
+    analysis = ModeAnalysis(problem)
+    kernel = analysis.kernel(zero=True)
+    n_el = problem.elements
+    symbols = [ca.MX.sym("nodes", nodes.size), ca.MX.sym("parameters", params.size)]
+    r, z = symbols[0][0::2].T, symbols[0][1::2].T
+    scalars, _ = problem._scalars(symbols[1])
+    dz, _ = problem._lengths()
+    out = kernel.map(n_el)(r[:, :n_el], z[:, :n_el], r[:, 1:], z[:, 1:],
+                           symbols[1][problem.parameter_layout["thickness"]].T, dz, scalars)
+    values = np.array(ca.Function("k0", symbols, [ca.densify(ca.vertcat(*out))])(nodes, params))
+    k0 = dense(analysis.band(values))
+    ac = np.sort(np.concatenate([np.arange(0, k0.shape[0], 3), np.arange(2, k0.shape[0], 3)]))
+    axisymmetric = np.array(ca.densify(problem.jacobian_function("pressure")(nodes[problem.free], params)[0]))
+    assert np.max(np.abs(k0[np.ix_(ac, ac)] - axisymmetric)) <= 1e-10 * np.max(np.abs(axisymmetric))
+    assert np.max(np.abs(k0[1::3, 1::3])) == 0.0  # b is a rigid rotation for n = 0
+
+
+def test_kn_is_quadratic_in_n(gas_state):
+    """Three coefficients give every wave number: K_7 against the two-dimensional potential."""
+    membrane, nodes, params, _ = gas_state
+    a, b, c = (dense(m) for m in ModeAnalysis(membrane.problem).coefficients(nodes, params))
+    reference = brute_force(membrane.problem, nodes, params, 7, angles=32)
+    assert np.max(np.abs(a + 7 * b + 49 * c - reference)) <= 1e-10 * np.max(np.abs(reference))
+
+
+def test_a_tense_state_at_small_pressure_is_stable_for_every_n():
+    membrane = w.Membrane(w.Case(nodes=41, delta=1.2))
+    load = w.Load("pressure", 0.3)
+    result = membrane.solve(load)
+    assert result.wrinkled == []
+    check = ModeAnalysis(membrane.problem).check(state_of(result), membrane.load_parameters(load), 32,
+                                                 eigenvalues=True)
+    assert check.stable and check.critical_wave_number is None
+    values = [v for _, v in check.lowest_eigenvalues]
+    assert min(values) > 0 and np.all(np.diff(values) > 0)  # stiffer with n
+
+
+def test_pressure_and_volume_control_give_the_same_kn(gas_state):
+    membrane, nodes, params, result = gas_state
+    by_volume = membrane.solve(w.Load("volume-ratio", result.volume_ratio))
+    same = membrane.load_parameters(w.Load("volume-ratio", result.volume_ratio))
+    same = membrane._with(same, pressure=by_volume.pressure)
+    analysis = ModeAnalysis(membrane.problem)
+    for ours, theirs in zip(analysis.coefficients(nodes, params), analysis.coefficients(state_of(by_volume), same)):
+        assert np.max(np.abs(ours - theirs)) <= 1e-8 * np.max(np.abs(ours))
+
+
+def checked(case: w.Case, load: w.Load, n_max: int, **flags):
+    membrane = w.Membrane(case)
+    result = membrane.solve(load)
+    params = membrane.load_parameters(load)
+    if load.control.constrained:
+        unknown = result.pressure if load.control.unknown == "pressure" else result.fluid_level
+        params = membrane._with(params, **{load.control.unknown: unknown})
+    return result, ModeAnalysis(membrane.problem).check(state_of(result), params, n_max, **flags)
+
+
+REFERENCE = dict(nodes=81, thickness=w.LinearThickness(0.5), delta=1.5)
+
+
+def test_a_hoop_wrinkled_band_carrying_gas_pressure_is_unstable_at_large_n_inside_the_band():
+    """The local instability of relaxed states whose wrinkled part carries pressure."""
+    result, check = checked(w.Case(**REFERENCE), w.Load("volume-ratio", 1.5), 64, mode=True)
+    (band,) = result.wrinkled
+    assert band["kind"] == "hoop" and 0.8 < band["start"] < 0.9
+    critical = check.critical_wave_number
+    assert critical is not None and critical > 8  # long waves stay stable
+    assert check.unstable_wave_numbers == tuple(range(critical, 65))  # and every shorter one is unstable
+    amplitude = np.abs(check.mode["a"]) + np.abs(check.mode["b"]) + np.abs(check.mode["c"])
+    peak = result.nodes["Z"][np.argmax(amplitude)] / result.case["aspect"]
+    assert check.mode["n"] == critical and band["start"] < peak <= band["end"]
+
+
+def test_a_band_above_the_fluid_level_is_stable():
+    result, check = checked(w.Case(**REFERENCE, fluid_density=0.2), w.Load("fluid-level", 4.0), 64)
+    (band,) = result.wrinkled
+    start = np.interp(band["start"] * result.case["aspect"], result.nodes["Z"], result.nodes["z"])
+    assert start > result.fluid_level  # the band lies wholly above the surface
+    assert check.stable
+
+
+def test_compressive_hoop_stress_of_the_standard_energy_is_unstable_at_large_n():
+    result, check = checked(w.Case(**REFERENCE, energy="standard"), w.Load("volume-ratio", 1.5), 32)
+    assert np.min(result.elements["sigma2"]) < 0
+    assert check.critical_wave_number is not None and check.unstable_wave_numbers[-1] == 32
+
+
+def test_the_critical_wave_number_does_not_depend_on_the_mass_matrix():
+    membrane = w.Membrane(w.Case(**REFERENCE))
+    load = w.Load("volume-ratio", 1.5)
+    result = membrane.solve(load)
+    params = membrane._with(membrane.load_parameters(load), pressure=result.pressure)
+    analysis = ModeAnalysis(membrane.problem)
+    with_mass = analysis.check(state_of(result), params, 48)
+    a, b, c = (dense(m) for m in analysis.coefficients(state_of(result), params))
+    plain = [n for n in range(1, 49) if np.linalg.eigvalsh(a + n * b + n * n * c)[0] < 0]
+    assert tuple(plain) == with_mass.unstable_wave_numbers and plain
+
+
+def test_lowest_eigenvalue_converges_with_the_mesh():
+    """At fixed n, on a tense state: the differences shrink like N^-2."""
+    values = []
+    for nodes in (21, 41, 81):
+        _, check = checked(w.Case(nodes=nodes, delta=1.2), w.Load("pressure", 0.3), 4, eigenvalues=True)
+        values.append(dict(check.lowest_eigenvalues)[4])
+    first, second = abs(values[1] - values[0]), abs(values[2] - values[1])
+    assert 3.0 < first / second < 5.0
