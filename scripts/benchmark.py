@@ -36,7 +36,7 @@ import wrinkle_casadi as w
 from wrinkle_casadi.discretisation.buffered import BufferedCall
 from wrinkle_casadi.discretisation.compiled import build, generate
 from wrinkle_casadi.numpy_model import gas_residual, gas_volume
-from wrinkle_casadi.path import follow, ipopt_volume_sequence, load_direction, load_scale, path_start
+from wrinkle_casadi.path import load_direction, load_scale, path_start
 from wrinkle_casadi.solvers.continuation import trace
 
 
@@ -131,10 +131,10 @@ def per_size(make, control: str, n: int, repeats: int) -> dict:
                            problem.export_energy_function(control)], folder)
         row["c_bytes"] = os.path.getsize(source)
         row["compile_s"] = median_time(lambda: build(source, os.path.join(folder, "lib.so")), repeats)
-    row["follow_compiled_s"] = median_time(lambda: follow(compiled, control, max_volume_ratio=bound), repeats)
+    row["follow_compiled_s"] = median_time(lambda: w.follow(compiled, control, max_volume_ratio=bound), repeats)
     row["follow_with_build_s"] = median_time(
-        lambda: follow(w.Membrane(make(n), compiled=True), control, max_volume_ratio=bound), repeats)
-    branch = follow(compiled, control, max_volume_ratio=bound)
+        lambda: w.follow(w.Membrane(make(n), compiled=True), control, max_volume_ratio=bound), repeats)
+    branch = w.follow(compiled, control, max_volume_ratio=bound)
     row["limit_points"] = len(branch.limit_points)
     return row
 
@@ -147,7 +147,7 @@ def baselines(n: int, repeats: int, fd: bool) -> dict:
 
     membrane = w.Membrane(tube(n))
     compiled = w.Membrane(tube(n), compiled=True)
-    branch = follow(compiled, "volume", to=4.0 * membrane.prestretch_volume)
+    branch = w.follow(compiled, "volume", to=4.0 * membrane.prestretch_volume)
     ratios = branch.volume_ratio[1:]
     problem = membrane.problem
     geometry = dict(grid=problem.grid, bottom_radius=membrane.prestretch.bottom_radius,
@@ -197,10 +197,10 @@ def baselines(n: int, repeats: int, fd: bool) -> dict:
     timings["SciPy Newton + spsolve, exact sparse Jacobian"] = median_time(scipy_exact, repeats)
     out["exact_max_pressure_difference"] = float(np.max(np.abs(scipy_exact() - branch.pressure[1:])))
     timings["Ipopt volume control, sequence of minimisations"] = median_time(
-        lambda: ipopt_volume_sequence(membrane, ratios), repeats)
+        lambda: w.ipopt_volume_sequence(membrane, ratios), repeats)
     timings["ours, arclength, interpreted"] = median_time(
-        lambda: follow(membrane, "volume", to=4.0 * vpre), repeats)
-    timings["ours, arclength, compiled"] = median_time(lambda: follow(compiled, "volume", to=4.0 * vpre), repeats)
+        lambda: w.follow(membrane, "volume", to=4.0 * vpre), repeats)
+    timings["ours, arclength, compiled"] = median_time(lambda: w.follow(compiled, "volume", to=4.0 * vpre), repeats)
     out["timings"] = timings
     return out
 

@@ -13,7 +13,9 @@ which is the same as ``wrinkle-casadi study dimensional --outdir results``.  Dat
 the numbers (``dimensional.json``) and the figures (PNG) go to the output folder.
 """
 
-from wrinkle_casadi.studies.dimensional import main
+import wrinkle_casadi as w
+
+main = w.load_study("dimensional").main
 
 if __name__ == "__main__":
     main()

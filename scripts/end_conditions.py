@@ -7,7 +7,9 @@ the same as ``wrinkle-casadi study end_conditions --outdir results``.  It writes
 (``.npz``/CSV), the numbers behind the claims (``end_conditions.json``) and the figures (PNG).
 """
 
-from wrinkle_casadi.studies.end_conditions import main
+import wrinkle_casadi as w
+
+main = w.load_study("end_conditions").main
 
 if __name__ == "__main__":
     main()

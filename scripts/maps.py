@@ -22,7 +22,6 @@ import os
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.path import follow
 
 
 def extent(bands: list[dict]) -> float:
@@ -32,7 +31,7 @@ def extent(bands: list[dict]) -> float:
 def extent_map(cases, control, axis, value_of, bound):
     rows = []
     for case in cases:
-        branch = follow(w.Membrane(case), control, max_volume_ratio=bound, max_steps=400, ds_max=0.3)
+        branch = w.follow(w.Membrane(case), control, max_volume_ratio=bound, max_steps=400, ds_max=0.3)
         x = value_of(branch)
         e = np.array([extent(b) for b in branch.wrinkled])
         # the stable part of the path: up to the first point where the load turns back
@@ -67,7 +66,7 @@ def main(argv=None) -> dict:
     limits = np.full((limit_deltas.size, limit_ms.size), np.nan)
     for i, d in enumerate(limit_deltas):
         for j, m in enumerate(limit_ms):
-            branch = follow(w.Membrane(w.Case(nodes=args.nodes, delta=d, thickness=w.LinearThickness(m))),
+            branch = w.follow(w.Membrane(w.Case(nodes=args.nodes, delta=d, thickness=w.LinearThickness(m))),
                             "pressure", max_volume_ratio=25.0, max_steps=400)
             maxima = [lp["pressure"] for lp in branch.limit_points if lp["kind"] == "maximum"]
             if maxima:
@@ -76,13 +75,11 @@ def main(argv=None) -> dict:
              thicknesses=thicknesses, volumes=volumes, volume_map=volume_map, limit_deltas=limit_deltas,
              limit_ms=limit_ms, limits=limits)
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     def draw(x, y, z, xlabel, ylabel, title, label, name, vmin=0.0):
-        fig, ax = plt.subplots(figsize=(6.4, 4.6))
+        fig = Figure(figsize=(6.4, 4.6))
+        ax = fig.subplots()
         mesh = ax.pcolormesh(x, y, z, shading="nearest", cmap="magma_r", vmin=vmin)
         fig.colorbar(mesh, ax=ax, label=label)
         ax.set_xlabel(xlabel)
@@ -90,7 +87,6 @@ def main(argv=None) -> dict:
         ax.set_title(title, fontsize=10)
         fig.tight_layout()
         fig.savefig(os.path.join(args.outdir, name), dpi=120)
-        plt.close(fig)
 
     draw(levels, deltas, level_map, r"fill level $z_w/A_0$", r"pre-stretch $\delta$",
          f"wrinkled extent, fluid filling (L = 8, M = 0.5, rho = 0.2, {args.nodes} nodes)",

@@ -7,7 +7,9 @@ the same as ``wrinkle-casadi study medium --outdir results``.  It writes the dat
 (``.npz``/CSV), the numbers behind the claims (``medium.json``) and the figures (PNG).
 """
 
-from wrinkle_casadi.studies.medium import main
+import wrinkle_casadi as w
+
+main = w.load_study("medium").main
 
 if __name__ == "__main__":
     main()

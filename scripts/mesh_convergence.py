@@ -13,7 +13,9 @@ which is the same as ``wrinkle-casadi study mesh_convergence --outdir results``.
 the numbers (``mesh_convergence.json``) and the figures (PNG) go to the output folder.
 """
 
-from wrinkle_casadi.studies.mesh_convergence import main
+import wrinkle_casadi as w
+
+main = w.load_study("mesh_convergence").main
 
 if __name__ == "__main__":
     main()

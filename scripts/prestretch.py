@@ -7,7 +7,9 @@ the same as ``wrinkle-casadi study prestretch --outdir results``.  It writes the
 (``.npz``/CSV), the numbers behind the claims (``prestretch.json``) and the figures (PNG).
 """
 
-from wrinkle_casadi.studies.prestretch import main
+import wrinkle_casadi as w
+
+main = w.load_study("prestretch").main
 
 if __name__ == "__main__":
     main()

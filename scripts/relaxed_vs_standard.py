@@ -7,7 +7,9 @@ the same as ``wrinkle-casadi study relaxed_vs_standard --outdir results``.  It w
 (``.npz``/CSV), the numbers behind the claims (``relaxed_vs_standard.json``) and the figures (PNG).
 """
 
-from wrinkle_casadi.studies.relaxed_vs_standard import main
+import wrinkle_casadi as w
+
+main = w.load_study("relaxed_vs_standard").main
 
 if __name__ == "__main__":
     main()

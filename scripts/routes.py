@@ -13,7 +13,9 @@ which is the same as ``wrinkle-casadi study routes --outdir results``.  Data (CS
 the numbers (``routes.json``) and the figures (PNG) go to the output folder.
 """
 
-from wrinkle_casadi.studies.routes import main
+import wrinkle_casadi as w
+
+main = w.load_study("routes").main
 
 if __name__ == "__main__":
     main()

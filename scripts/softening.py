@@ -14,7 +14,9 @@ which is the same as ``wrinkle-casadi study softening --outdir results``.  Data 
 the numbers (``softening.json``) and the figures (PNG) go to the output folder.
 """
 
-from wrinkle_casadi.studies.softening import main
+import wrinkle_casadi as w
+
+main = w.load_study("softening").main
 
 if __name__ == "__main__":
     main()

@@ -7,7 +7,9 @@ the same as ``wrinkle-casadi study thickness --outdir results``.  It writes the 
 (``.npz``/CSV), the numbers behind the claims (``thickness.json``) and the figures (PNG).
 """
 
-from wrinkle_casadi.studies.thickness import main
+import wrinkle_casadi as w
+
+main = w.load_study("thickness").main
 
 if __name__ == "__main__":
     main()

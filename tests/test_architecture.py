@@ -72,3 +72,119 @@ def test_the_check_can_fail():
     """An upward import in a model module is seen by the same functions."""
     found = _internal_imports(PACKAGE / "model" / "material.py", "from ..membrane import Membrane\n")
     assert found == {"membrane"} and _layer("membrane") > _layer("model")
+
+
+# ---------------------------------------------------------------- the public API
+ROOT = PACKAGE.parent
+PUBLIC_ONLY = sorted([*ROOT.joinpath("scripts").glob("*.py"), *PACKAGE.joinpath("studies").glob("*.py")])
+
+# modules of the package that the files under a path may import besides the package root, and why
+ALLOWED = {
+    # the studies' own plumbing (arguments, CSV and JSON files, figures, the reference case
+    # and the drawings several studies share): no part of the modelling interface, so the
+    # package root does not export it
+    "wrinkle_casadi/studies/": {"wrinkle_casadi.studies.common"},
+    # the benchmark times the internals themselves: the continuation loop alone (trace and
+    # the path's start and load direction), one kernel call through BufferedCall, C
+    # generation and compilation, and the hand-written NumPy residual as a baseline
+    "scripts/benchmark.py": {"wrinkle_casadi.discretisation.buffered", "wrinkle_casadi.discretisation.compiled",
+                     "wrinkle_casadi.numpy_model", "wrinkle_casadi.path", "wrinkle_casadi.solvers.continuation"},
+}
+
+
+def _public_names() -> set[str]:
+    import wrinkle_casadi
+
+    return {*wrinkle_casadi.__all__, "__version__"}
+
+
+def _is_module(dotted: str) -> bool:
+    where = ROOT.joinpath(*dotted.split("."))
+    return where.with_suffix(".py").is_file() or where.joinpath("__init__.py").is_file()
+
+
+def _absolute(path: pathlib.Path, node: ast.ImportFrom) -> str:
+    """The module an ``ImportFrom`` names, with a relative one resolved inside the package."""
+    if not node.level:
+        return node.module or ""
+    package = ["wrinkle_casadi", *path.relative_to(PACKAGE).parts[:-1]]
+    base = package[: len(package) - node.level + 1]
+    return ".".join([*base, node.module] if node.module else base)
+
+
+def public_api_violations(path: pathlib.Path, source: str | None = None) -> list[str]:
+    """Imports of ``path`` that reach past the package root, and ``w.name`` that is not public."""
+    tree = ast.parse(path.read_text() if source is None else source)
+    public = _public_names()
+    modules: set[str] = set()  # package modules imported
+    roots: set[str] = set()  # names bound to the package root
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name == "wrinkle_casadi":
+                    roots.add(alias.asname or alias.name)
+                elif alias.name.startswith("wrinkle_casadi."):
+                    modules.add(alias.name)
+        elif isinstance(node, ast.ImportFrom):
+            module = _absolute(path, node)
+            if module != "wrinkle_casadi" and not module.startswith("wrinkle_casadi."):
+                continue
+            for alias in node.names:
+                if _is_module(f"{module}.{alias.name}"):
+                    modules.add(f"{module}.{alias.name}")
+                elif module != "wrinkle_casadi":
+                    modules.add(module)
+                elif alias.name not in public:
+                    found.append(f"from wrinkle_casadi import {alias.name} (not in __all__)")
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in roots
+                and node.attr not in public):
+            found.append(f"{node.value.id}.{node.attr} (not in __all__)")
+    where = path.relative_to(ROOT).as_posix()
+    own = set().union(*(allowed for prefix, allowed in ALLOWED.items() if where.startswith(prefix)))
+    found += [f"imports {m}" for m in sorted(modules - own)]
+    return found
+
+
+@pytest.mark.parametrize("path", PUBLIC_ONLY, ids=lambda p: str(p.relative_to(ROOT)))
+def test_scripts_and_studies_use_the_public_api(path):
+    assert public_api_violations(path) == []
+
+
+def test_the_public_api_check_can_fail():
+    source = ("import wrinkle_casadi as w\nfrom wrinkle_casadi.path import follow\nfrom wrinkle_casadi import studies\n"
+              "from wrinkle_casadi import trace\nfrom . import medium\nw.Membrane, w.point_quantities\n")
+    found = public_api_violations(PACKAGE / "studies" / "thickness.py", source)
+    assert found == ["from wrinkle_casadi import trace (not in __all__)", "w.point_quantities (not in __all__)",
+                     "imports wrinkle_casadi.path", "imports wrinkle_casadi.studies",
+                     "imports wrinkle_casadi.studies.medium"]
+    assert public_api_violations(PACKAGE / "studies" / "thickness.py", "from . import common\n") == []
+
+
+def test_all_is_true():
+    """``__all__`` names every public name of the package root once, and each one resolves."""
+    import inspect
+
+    import wrinkle_casadi as w
+
+    assert len(set(w.__all__)) == len(w.__all__)
+    for name in w.__all__:
+        assert getattr(w, name) is not None, name
+    defined = {name for name, value in vars(w).items()
+               if not name.startswith("_") and not inspect.ismodule(value) and name not in ("annotations", "Any")}
+    assert defined <= set(w.__all__), defined - set(w.__all__)
+
+
+def test_importing_the_package_needs_neither_casadi_nor_matplotlib():
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['casadi'] = None\n"
+            "import wrinkle_casadi as w\n"
+            "eager = [n for n in w.__all__ if n not in w._LAZY]\n"
+            "assert all(getattr(w, n) is not None for n in eager)\n"
+            "assert 'matplotlib' not in sys.modules, 'matplotlib imported'\n"
+            "assert 'wrinkle_casadi.sweep' not in sys.modules, 'the sweep package imported'\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 0, run.stderr

@@ -3,8 +3,41 @@
 Tension-field (relaxed-energy) membrane model of Patil, Nordmark and Eriksson (2015),
 formulated symbolically in CasADi, solved by Newton steps or by Ipopt energy minimisation.
 
-The modules that need CasADi (``Membrane``, ``solve``, ``Problem``) load on first use, so
-that results can be read and plotted where CasADi is not installed.
+The public names, by topic:
+
+Input
+    :class:`Case`, :class:`Load`, :class:`Dimensions`, :func:`case_from_dict`; the
+    thickness profiles :class:`UniformThickness`, :class:`LinearThickness`,
+    :class:`TabulatedThickness`, :class:`CallableThickness`, :func:`read_thickness_csv`;
+    the materials :class:`MooneyRivlin`, :class:`Gent`, :class:`Ogden`; the controls
+    :data:`CONTROLS` and :func:`control_of`.
+Solving
+    :class:`Membrane`, :func:`solve`, :class:`Problem`; the solver options
+    :class:`NewtonOptions`, :class:`IpoptOptions`, :class:`ContinuationOptions`.
+Paths
+    :func:`follow` (a load path by arclength continuation), :func:`follow_parameter` (a
+    case parameter at a fixed load), :func:`follow_fold` (a limit point in a second
+    parameter), :func:`ipopt_volume_sequence` (Ipopt minimisations at given volumes).
+Results
+    :class:`Result`, :class:`Branch`, :class:`FoldCurve` (NumPy only, saved as ``.npz``).
+Figures
+    :func:`plot_profile`, :func:`plot_path`, :func:`path_figure` (Matplotlib).
+Code, sweeps and studies
+    :func:`export_code` (C source of the residual, band and energy), :func:`run_sweep`
+    and :func:`load_spec` (parameter sweeps), :func:`load_study` (a study of the paper).
+Errors
+    :class:`WrinkleError` and its subclasses :class:`InputError`,
+    :class:`ConvergenceError`, :class:`ResultFileError`.
+
+``import wrinkle_casadi`` needs NumPy alone: the names that need CasADi (or Matplotlib,
+or the sweep machinery) load on first use, so that results can be read where CasADi is
+not installed.
+
+>>> import wrinkle_casadi as w
+>>> w.control_of("volume-ratio").name
+'volume'
+>>> sorted(w.CONTROLS)
+['fluid-level', 'fluid-volume', 'pressure', 'volume']
 """
 
 from __future__ import annotations
@@ -15,6 +48,8 @@ __version__ = "0.1.0"
 
 from .case import Case, Dimensions, Load, case_from_dict  # noqa: E402
 from .errors import ConvergenceError, InputError, ResultFileError, WrinkleError  # noqa: E402
+from .model.controls import CONTROLS, control_of  # noqa: E402
+from .model.material import Gent, MooneyRivlin, Ogden  # noqa: E402
 from .model.thickness import (  # noqa: E402
     CallableThickness,
     LinearThickness,
@@ -22,21 +57,36 @@ from .model.thickness import (  # noqa: E402
     UniformThickness,
     read_thickness_csv,
 )
+from .results.branch import Branch  # noqa: E402
 from .results.result import Result  # noqa: E402
+from .solvers.options import ContinuationOptions, IpoptOptions, NewtonOptions  # noqa: E402
 
-_LAZY = {"Membrane": "membrane", "solve": "membrane", "Problem": "discretisation.problem",
-         "MooneyRivlin": "model.material", "Gent": "model.material",
-         "Ogden": "model.material"}
+# name -> "module" (the attribute of that name) or "module:attribute", loaded on first use
+_LAZY = {
+    "Membrane": "membrane", "solve": "membrane", "Problem": "discretisation.problem",
+    "follow": "path", "ipopt_volume_sequence": "path", "follow_parameter": "parametric",
+    "follow_fold": "folds", "FoldCurve": "folds", "export_code": "codegen:export",
+    "run_sweep": "sweep", "load_spec": "sweep",
+    "plot_profile": "plotting", "plot_path": "plotting", "path_figure": "plotting",
+    "load_study": "studies:load",
+}
 
 __all__ = ["Case", "Dimensions", "Load", "case_from_dict", "ConvergenceError", "InputError",
-           "ResultFileError", "WrinkleError", "CallableThickness", "LinearThickness",
-           "TabulatedThickness", "UniformThickness", "read_thickness_csv", "Result", *_LAZY]
+           "ResultFileError", "WrinkleError", "CONTROLS", "control_of", "Gent", "MooneyRivlin", "Ogden",
+           "CallableThickness", "LinearThickness", "TabulatedThickness", "UniformThickness",
+           "read_thickness_csv", "Branch", "Result", "ContinuationOptions", "IpoptOptions",
+           "NewtonOptions", *_LAZY]
 
 
 def __getattr__(name: str) -> Any:
+    """The lazily loaded names of :data:`_LAZY`, imported on each access (PEP 562)."""
     if name in _LAZY:
         import importlib
 
-        module = importlib.import_module(f".{_LAZY[name]}", __name__)
-        return getattr(module, name)
+        module, _, attribute = _LAZY[name].partition(":")
+        return getattr(importlib.import_module(f".{module}", __name__), attribute or name)
     raise AttributeError(f"module 'wrinkle_casadi' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})

@@ -18,7 +18,7 @@ NAMES = ("prestretch", "medium", "thickness", "end_conditions", "relaxed_vs_stan
 def load(name: str):
     """The study module called ``name`` (see :data:`NAMES`)."""
     if name not in NAMES:
-        from ..errors import InputError
+        from .. import InputError
 
         raise InputError(f"study must be one of {', '.join(NAMES)} or all, got {name!r}")
     return importlib.import_module(f".{name}", __name__)

@@ -1,4 +1,11 @@
-"""Shared plumbing of the study modules: arguments, output files, figure style."""
+"""Shared plumbing of the study modules: arguments, output files, figures and drawings.
+
+The studies import the package's public names (``import wrinkle_casadi as w``) and this
+module; nothing else of the package.  It holds what is particular to the studies and is
+no part of the modelling interface: the command-line arguments, atomic CSV and JSON
+writing, Matplotlib figures built without ``pyplot`` (so no backend is selected), the
+reference case, and the drawings that several studies share.
+"""
 
 from __future__ import annotations
 
@@ -6,9 +13,13 @@ import argparse
 import csv
 import json
 import os
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
+
+import wrinkle_casadi as w
+
+HOOP_COLOUR = "tab:red"
 
 
 def parse(name: str, question: str, argv: Sequence[str] | None, nodes: int) -> argparse.Namespace:
@@ -56,35 +67,170 @@ def write_json(path: str, data: dict) -> str:
     return path
 
 
-def figure(*args: Any, **kwargs: Any):
-    """``matplotlib.pyplot.subplots`` with the Agg backend."""
-    import matplotlib
+def figure(*args: Any, figsize: tuple[float, float] | None = None, **kwargs: Any):
+    """A figure and its grid of axes, as ``matplotlib.pyplot.subplots`` makes them.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    The figure is a :class:`matplotlib.figure.Figure` that no ``pyplot`` state holds, so
+    no backend is selected and nothing has to be closed.
 
-    return plt.subplots(*args, **kwargs)
+    Parameters
+    ----------
+    *args, **kwargs
+        Passed to :meth:`matplotlib.figure.Figure.subplots` (``nrows``, ``ncols``,
+        ``sharex``, ``gridspec_kw``, ...).
+    figsize : tuple of float, optional
+        Width and height in inches.
+
+    Returns
+    -------
+    (matplotlib.figure.Figure, axes)
+        The figure and what :meth:`~matplotlib.figure.Figure.subplots` returns.
+
+    Examples
+    --------
+    >>> fig, (ax, bx) = figure(1, 2, figsize=(6, 3))
+    >>> len(fig.axes)
+    2
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*args, **kwargs)
 
 
 def save_figure(fig: Any, path: str) -> str:
-    import matplotlib.pyplot as plt
+    """Lay out ``fig`` tightly and write it to ``path`` (PNG at 130 dpi).
 
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str
+        The file to write; its suffix gives the format.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     fig.tight_layout()
     fig.savefig(path, dpi=130)
-    plt.close(fig)
     return path
 
 
-def follow(*args: Any, **kwargs: Any):
-    """:func:`wrinkle_casadi.path.follow` that lets Ctrl-C stop the study.
+def follow(*args: Any, **kwargs: Any) -> w.Branch:
+    """:func:`wrinkle_casadi.follow` that lets Ctrl-C stop the study.
 
     ``follow`` keeps an interrupted path and returns it (so ``wrinkle-casadi path`` can
     save it); inside a study an interruption should end the study instead, with the
     studies already finished kept on disk.
-    """
-    from ..path import follow as follow_path
 
-    branch = follow_path(*args, **kwargs)
+    Parameters
+    ----------
+    *args, **kwargs
+        Those of :func:`wrinkle_casadi.follow`.
+
+    Returns
+    -------
+    Branch
+        The path, which ended otherwise than by an interruption.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        If the path was interrupted.
+    """
+    branch = w.follow(*args, **kwargs)
     if branch.termination == "interrupted":
         raise KeyboardInterrupt
     return branch
+
+
+def reference_case(nodes: int, **changes) -> w.Case:
+    """The reference case of the studies (``docs/theory.md`` section 1): L = 8, M = 0.5, delta = 1.5, rho = 0.2."""
+    fields = dict(aspect=8.0, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2, nodes=nodes)
+    fields.update(changes)
+    return w.Case(**fields)
+
+
+def hoop_band(wrinkled: list[dict]) -> tuple[float, float]:
+    """``(start, end)`` in ``Z/L`` covering the hoop-wrinkled intervals, NaN if none."""
+    hoop = [b for b in wrinkled if b["kind"] == "hoop"]
+    if not hoop:
+        return float("nan"), float("nan")
+    return min(b["start"] for b in hoop), max(b["end"] for b in hoop)
+
+
+def draw_meridian(ax, result, *, colour: str = "k", band_colour: str = HOOP_COLOUR, prestretch: bool = True,
+                  fluid: bool = True, label: str | None = None, side: int = 0, lw: float = 1.4) -> None:
+    """Deformed meridian to scale in the ``(r, z)`` plane, with the wrinkled elements coloured.
+
+    ``side`` 0 draws both halves (mirrored about the axis), +1 or -1 one half only.
+    """
+    r, z = result.nodes["r"], result.nodes["z"]
+    signs = (1, -1) if side == 0 else (side,)
+    if prestretch and "r_prestretch" in result.nodes:
+        for sign in signs:
+            ax.plot(sign * result.nodes["r_prestretch"], result.nodes["z_prestretch"], ":", color="0.45", lw=0.9)
+    if fluid and result.fluid_level is not None and result.fluid_level > 0:
+        level = min(result.fluid_level, z[-1])
+        below = z <= level
+        zz = np.concatenate([z[below], [level]])
+        rr = np.concatenate([r[below], [np.interp(level, z, r)]])
+        left, right = (-rr, rr) if side == 0 else ((0 * rr, rr) if side > 0 else (-rr, 0 * rr))
+        ax.fill_betweenx(zz, left, right, color="tab:cyan", alpha=0.3, lw=0)
+        ax.plot([left[-1], right[-1]], [level, level], color="tab:cyan", lw=1.2)
+    for sign in signs:
+        ax.plot(sign * r, z, color=colour, lw=lw, label=label if sign == signs[0] else None)
+    state = result.elements["state"]
+    for e in np.flatnonzero(state != 0):
+        for sign in signs:
+            ax.plot(sign * r[e : e + 2], z[e : e + 2], color=band_colour, lw=4.5, solid_capstyle="butt", zorder=4)
+    for k in (0, -1):
+        x0 = -r[k] if side <= 0 else 0.0
+        x1 = r[k] if side >= 0 else 0.0
+        ax.plot([x0, x1], [z[k], z[k]], "k-", lw=2.5)
+    ax.axvline(0, color="0.7", lw=0.6, ls="-.")
+
+
+KIND_COLOURS = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}
+
+
+def _overlap(a: dict, b: dict) -> bool:
+    return a["kind"] == b["kind"] and a["start"] <= b["end"] + 1e-9 and b["start"] <= a["end"] + 1e-9
+
+
+def draw_bands(ax, x: np.ndarray, wrinkled: list[list[dict]], colour: str | None = None, label: str | None = None,
+               alpha: float = 0.4, lines: bool = True) -> None:
+    """The wrinkled intervals along a path as filled regions of ``Z/L`` against ``x``.
+
+    Consecutive points are joined where two intervals of the same kind overlap (so a band
+    that splits draws two regions from one); each point's intervals are also drawn as a
+    thin vertical line (unless ``lines`` is false).  ``colour`` overrides the colour by kind.
+    """
+    seen = set()
+    for k, bands in enumerate(wrinkled):
+        for band in bands:
+            c = colour or KIND_COLOURS[band["kind"]]
+            tag = label if colour else f"{band['kind']}-wrinkled"
+            if lines:
+                ax.plot([x[k]] * 2, [band["start"], band["end"]], color=c, lw=0.4, alpha=min(1.0, 2 * alpha))
+            if tag not in seen:
+                ax.fill([], [], color=c, alpha=alpha, lw=0, label=tag)  # the legend entry
+            seen.add(tag)
+            if k + 1 < len(wrinkled):
+                for nxt in wrinkled[k + 1]:
+                    if _overlap(band, nxt):
+                        ax.fill([x[k], x[k + 1], x[k + 1], x[k]], [band["start"], nxt["start"], nxt["end"], band["end"]],
+                                color=c, alpha=alpha, lw=0)
+
+
+def legend_row(fig, row, handles: list, ncol: int | None = None, fontsize: float = 8.5) -> None:
+    """Replace a row of axes (made for it, e.g. with ``height_ratios``) by one legend spanning it."""
+    spec = row[0].get_gridspec()
+    index = row[0].get_subplotspec().rowspan.start
+    for ax in row:
+        ax.remove()
+    holder = fig.add_subplot(spec[index, :])
+    holder.axis("off")
+    holder.legend(handles=handles, loc="center", ncol=ncol or len(handles), fontsize=fontsize, frameon=False)

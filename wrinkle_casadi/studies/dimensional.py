@@ -46,8 +46,8 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.studies.common import follow
 from wrinkle_casadi.studies import common
+from wrinkle_casadi.studies.common import follow
 
 NAME = "dimensional"
 QUESTION = ("The reference case in mm, kPa and ml: bottom pressure, water volume, wrinkled band and bulge at each "

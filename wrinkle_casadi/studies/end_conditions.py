@@ -50,12 +50,8 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.studies.common import follow
-from wrinkle_casadi.results.branch import Branch
-
-from . import common
-from .medium import draw_meridian, hoop_band
-from .thickness import draw_bands, legend_row
+from wrinkle_casadi.studies import common
+from wrinkle_casadi.studies.common import draw_bands, draw_meridian, follow, hoop_band, legend_row
 
 NAME = "end_conditions"
 QUESTION = "How do a fixed top, a dead axial force and a closed free end change the inflation and its wrinkles?"
@@ -72,9 +68,9 @@ def _case(nodes: int, **end) -> w.Case:
     return w.Case(aspect=8.0, delta=1.5, thickness=w.LinearThickness(0.5), nodes=nodes, **end)
 
 
-def seed_branch(membrane, control: str, y: np.ndarray, load: float) -> Branch:
+def seed_branch(membrane, control: str, y: np.ndarray, load: float) -> w.Branch:
     """A one-point branch at a converged state, to start :func:`follow` there (``restart``)."""
-    return Branch(case=membrane.case.to_dict(), control=control, termination="seed", message="",
+    return w.Branch(case=membrane.case.to_dict(), control=control, termination="seed", message="",
                   arrays={"load": np.array([load]), "arclength": np.array([0.0]), "iterations": np.array([0]),
                           "step": np.array([0.02]), "residual_norm": np.array([0.0]),
                           "unknowns": np.array([np.asarray(y, dtype=float)])},

@@ -44,32 +44,14 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.studies.common import follow
-
-from . import common
-from .thickness import legend_row
+from wrinkle_casadi.studies import common
+from wrinkle_casadi.studies.common import HOOP_COLOUR, draw_meridian, follow, hoop_band, legend_row, reference_case
 
 NAME = "medium"
 QUESTION = "Gas or fluid at equal volume: where does the wrinkled band sit and how does it change along the filling?"
 
 VOLUMES = (1.5, 2.0, 3.0)
 V_END = 4.0
-HOOP_COLOUR = "tab:red"
-
-
-def reference_case(nodes: int, **changes) -> w.Case:
-    """The reference case of the studies (``docs/theory.md`` section 1): L = 8, M = 0.5, delta = 1.5, rho = 0.2."""
-    fields = dict(aspect=8.0, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2, nodes=nodes)
-    fields.update(changes)
-    return w.Case(**fields)
-
-
-def hoop_band(wrinkled: list[dict]) -> tuple[float, float]:
-    """``(start, end)`` in ``Z/L`` covering the hoop-wrinkled intervals, NaN if none."""
-    hoop = [b for b in wrinkled if b["kind"] == "hoop"]
-    if not hoop:
-        return float("nan"), float("nan")
-    return min(b["start"] for b in hoop), max(b["end"] for b in hoop)
 
 
 def material_level(r_z: tuple[np.ndarray, np.ndarray], grid: np.ndarray, level: float) -> float:
@@ -78,38 +60,6 @@ def material_level(r_z: tuple[np.ndarray, np.ndarray], grid: np.ndarray, level: 
     if level >= z[-1]:
         return float(grid[-1])
     return float(np.interp(level, z, grid))
-
-
-def draw_meridian(ax, result, *, colour: str = "k", band_colour: str = HOOP_COLOUR, prestretch: bool = True,
-                  fluid: bool = True, label: str | None = None, side: int = 0, lw: float = 1.4) -> None:
-    """Deformed meridian to scale in the ``(r, z)`` plane, with the wrinkled elements coloured.
-
-    ``side`` 0 draws both halves (mirrored about the axis), +1 or -1 one half only.
-    """
-    r, z = result.nodes["r"], result.nodes["z"]
-    signs = (1, -1) if side == 0 else (side,)
-    if prestretch and "r_prestretch" in result.nodes:
-        for sign in signs:
-            ax.plot(sign * result.nodes["r_prestretch"], result.nodes["z_prestretch"], ":", color="0.45", lw=0.9)
-    if fluid and result.fluid_level is not None and result.fluid_level > 0:
-        level = min(result.fluid_level, z[-1])
-        below = z <= level
-        zz = np.concatenate([z[below], [level]])
-        rr = np.concatenate([r[below], [np.interp(level, z, r)]])
-        left, right = (-rr, rr) if side == 0 else ((0 * rr, rr) if side > 0 else (-rr, 0 * rr))
-        ax.fill_betweenx(zz, left, right, color="tab:cyan", alpha=0.3, lw=0)
-        ax.plot([left[-1], right[-1]], [level, level], color="tab:cyan", lw=1.2)
-    for sign in signs:
-        ax.plot(sign * r, z, color=colour, lw=lw, label=label if sign == signs[0] else None)
-    state = result.elements["state"]
-    for e in np.flatnonzero(state != 0):
-        for sign in signs:
-            ax.plot(sign * r[e : e + 2], z[e : e + 2], color=band_colour, lw=4.5, solid_capstyle="butt", zorder=4)
-    for k in (0, -1):
-        x0 = -r[k] if side <= 0 else 0.0
-        x1 = r[k] if side >= 0 else 0.0
-        ax.plot([x0, x1], [z[k], z[k]], "k-", lw=2.5)
-    ax.axvline(0, color="0.7", lw=0.6, ls="-.")
 
 
 def main(argv=None) -> dict:

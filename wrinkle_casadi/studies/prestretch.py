@@ -45,9 +45,8 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
+from wrinkle_casadi.studies import common
 from wrinkle_casadi.studies.common import follow
-
-from . import common
 
 NAME = "prestretch"
 QUESTION = "How does the axial pre-stretch move (and remove) the pressure maximum of a gas-inflated tube?"
@@ -163,9 +162,9 @@ def main(argv=None) -> dict:
     common.write_json(os.path.join(args.outdir, NAME + ".json"), summary)
 
     # ------------------------------------------------------------------ figures
-    import matplotlib.pyplot as plt
+    import matplotlib
 
-    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(SHOWN)))
+    colours = matplotlib.colormaps["viridis"](np.linspace(0.0, 0.85, len(SHOWN)))
     fig, axes = common.figure(1, 2, figsize=(11, 4.6), sharey=True)
     for ax, (label, m) in zip(axes, THICKNESSES):
         for colour, delta in zip(colours, SHOWN):

@@ -50,9 +50,8 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-
-from . import common
-from .medium import draw_meridian, reference_case
+from wrinkle_casadi.studies import common
+from wrinkle_casadi.studies.common import draw_meridian, reference_case
 
 NAME = "relaxed_vs_standard"
 QUESTION = "Does the standard model's compressive hoop stress sit where the relaxed model wrinkles, and what differs?"

@@ -49,9 +49,8 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.path import ipopt_volume_sequence
-from wrinkle_casadi.studies.common import follow
 from wrinkle_casadi.studies import common
+from wrinkle_casadi.studies.common import follow
 
 NAME = "routes"
 QUESTION = ("Do Ipopt energy minimisation and Newton residual solving find the same equilibria, at what cost "
@@ -153,7 +152,7 @@ def sequence(membrane: w.Membrane) -> dict:
     a = branch.arrays
     ratios = a["volume_ratio"][1:]
     began = time.perf_counter()
-    pressures = ipopt_volume_sequence(membrane, ratios)
+    pressures = w.ipopt_volume_sequence(membrane, ratios)
     sequence_seconds = time.perf_counter() - began
     return {"volume_ratio": ratios, "path_pressure": a["pressure"][1:], "sequence_pressure": pressures,
             "difference": np.abs(pressures - a["pressure"][1:]), "points": int(ratios.size),

@@ -64,8 +64,8 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.studies.common import follow
 from wrinkle_casadi.studies import common
+from wrinkle_casadi.studies.common import follow
 
 NAME = "softening"
 QUESTION = ("Is the membrane soft where it is wrinkled? Stiffness dp/dV (gas) and d(rho zw)/dVf (fluid) "
@@ -331,7 +331,6 @@ def plot_paths(paths: dict, numbers: dict, path: str, nodes: int) -> str:
 
 
 def plot_relation(paths: dict, path: str, nodes: int) -> str:
-    import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
     fig, axes = common.figure(1, 2, figsize=(11, 4.3))
@@ -349,7 +348,7 @@ def plot_relation(paths: dict, path: str, nodes: int) -> str:
                     (p["extent"][order][-1], p["stiffness"][order][-1]), xytext=(25, 25), textcoords="offset points",
                     fontsize=8, arrowprops=dict(arrowstyle="->", lw=0.6))
         ax.plot(p["extent"][order], p["stiffness"][order], color="0.7", lw=0.6, zorder=0)
-        bar = plt.colorbar(points, ax=ax)
+        bar = fig.colorbar(points, ax=ax)
         bar.set_label(r"$V/V_{pre}$ (log scale)" if medium == "gas" else r"$V_f/V_{pre}$ (log scale)")
         candidates = (1, 1.5, 2, 3, 5, 8) if medium == "gas" else (0.01, 0.1, 1, 8)
         ticks = [t for t in candidates if norm.vmin <= t <= norm.vmax]

@@ -40,58 +40,14 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.studies.common import follow
-
-from . import common
+from wrinkle_casadi.studies import common
+from wrinkle_casadi.studies.common import draw_bands, follow, legend_row
 
 NAME = "thickness"
 QUESTION = "How do the size and the sign of 1 - M change where the membrane wrinkles under gas and fluid?"
 
 MS = (0.5, 0.75, 1.0, 1.25, 1.5)
 V_END = 4.0
-KIND_COLOURS = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}
-
-
-def _overlap(a: dict, b: dict) -> bool:
-    return a["kind"] == b["kind"] and a["start"] <= b["end"] + 1e-9 and b["start"] <= a["end"] + 1e-9
-
-
-def draw_bands(ax, x: np.ndarray, wrinkled: list[list[dict]], colour: str | None = None, label: str | None = None,
-               alpha: float = 0.4, lines: bool = True) -> None:
-    """The wrinkled intervals along a path as filled regions of ``Z/L`` against ``x``.
-
-    Consecutive points are joined where two intervals of the same kind overlap (so a band
-    that splits draws two regions from one); each point's intervals are also drawn as a
-    thin vertical line (unless ``lines`` is false).  ``colour`` overrides the colour by kind.
-    """
-    seen = set()
-    for k, bands in enumerate(wrinkled):
-        for band in bands:
-            c = colour or KIND_COLOURS[band["kind"]]
-            tag = label if colour else f"{band['kind']}-wrinkled"
-            if lines:
-                ax.plot([x[k]] * 2, [band["start"], band["end"]], color=c, lw=0.4, alpha=min(1.0, 2 * alpha))
-            if tag not in seen:
-                ax.fill([], [], color=c, alpha=alpha, lw=0, label=tag)  # the legend entry
-            seen.add(tag)
-            if k + 1 < len(wrinkled):
-                for nxt in wrinkled[k + 1]:
-                    if _overlap(band, nxt):
-                        ax.fill([x[k], x[k + 1], x[k + 1], x[k]], [band["start"], nxt["start"], nxt["end"], band["end"]],
-                                color=c, alpha=alpha, lw=0)
-
-
-def legend_row(fig, row, handles: list, ncol: int | None = None, fontsize: float = 8.5) -> None:
-    """Replace a row of axes (made for it, e.g. with ``height_ratios``) by one legend spanning it."""
-    spec = row[0].get_gridspec()
-    index = row[0].get_subplotspec().rowspan.start
-    for ax in row:
-        ax.remove()
-    holder = fig.add_subplot(spec[index, :])
-    holder.axis("off")
-    holder.legend(handles=handles, loc="center", ncol=ncol or len(handles), fontsize=fontsize, frameon=False)
-
-
 def _case(m: float, nodes: int) -> w.Case:
     thickness = w.UniformThickness() if m == 1.0 else w.LinearThickness(m)
     return w.Case(aspect=8.0, delta=1.5, thickness=thickness, fluid_density=0.2, nodes=nodes)
