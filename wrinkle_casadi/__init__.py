@@ -21,7 +21,10 @@ Paths
 Results
     :class:`Result`, :class:`Branch`, :class:`FoldCurve` (NumPy only, saved as ``.npz``).
 Figures
-    :func:`plot_profile`, :func:`plot_path`, :func:`path_figure` (Matplotlib).
+    :func:`plot_profile` (:func:`plot_meridian` and :func:`plot_stretches` of a result),
+    :func:`plot_path` (:func:`plot_load_path` and :func:`plot_band_map` of a path),
+    :func:`path_figure` (Matplotlib; drawn on the caller's axes or on figures that no
+    ``pyplot`` state holds, with the backend left alone).
 Code, sweeps and studies
     :func:`export_code` (C source of the residual, band and energy), :func:`run_sweep`
     and :func:`load_spec` (parameter sweeps), :func:`load_study` (a study of the paper).
@@ -67,7 +70,8 @@ _LAZY = {
     "follow": "path", "ipopt_volume_sequence": "path", "follow_parameter": "parametric",
     "follow_fold": "folds", "FoldCurve": "folds", "export_code": "codegen:export",
     "run_sweep": "sweep", "load_spec": "sweep",
-    "plot_profile": "plotting", "plot_path": "plotting", "path_figure": "plotting",
+    "plot_profile": "plotting", "plot_meridian": "plotting", "plot_stretches": "plotting",
+    "plot_path": "plotting", "plot_load_path": "plotting", "plot_band_map": "plotting", "path_figure": "plotting",
     "load_study": "studies:load",
 }
 

@@ -1,45 +1,144 @@
-"""Figures of results (Matplotlib, Agg backend; NumPy results only, never CasADi).
+"""Figures of results and paths (Matplotlib; NumPy results only, never CasADi).
 
 The deformed meridian is drawn to scale in the ``(r, z)`` plane, mirrored about the axis,
 with the wrinkled elements coloured by kind and the fluid surface shaded.
+
+Every function draws on axes the caller gives (``ax``, or ``axes`` for the two-panel
+figures) or, without them, on a :class:`matplotlib.figure.Figure` of its own that no
+``pyplot`` state holds: this module never selects a Matplotlib backend and never
+imports ``pyplot``, so it can be used beside any interactive backend, and a figure it
+makes needs no closing.  The two-panel functions write the figure to ``path`` when one
+is given (the command line's ``--plot``).
+
+======================  ===============================================================
+function                draws
+======================  ===============================================================
+:func:`plot_meridian`   the deformed meridian of a result (one axes)
+:func:`plot_stretches`  the stretches along ``Z/L`` and the wrinkled intervals (one axes)
+:func:`plot_profile`    both of them, side by side, with a heading (two axes)
+:func:`plot_load_path`  the load against the volume (or a case parameter) along a path
+:func:`plot_band_map`   the wrinkled intervals along a path
+:func:`plot_path`       both of them, side by side, with a heading (two axes)
+======================  ===============================================================
 """
 
 from __future__ import annotations
 
-import matplotlib
+from typing import Any, Sequence
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
-from .model.controls import control_of  # noqa: E402
-from .model.material import material_from_dict  # noqa: E402
-from .results.result import Result  # noqa: E402
-from .results.wrinkles import HOOP, MERIDIONAL, SLACK  # noqa: E402
+from .model.controls import control_of
+from .model.material import material_from_dict
+from .results.branch import Branch
+from .results.result import Result
+from .results.wrinkles import STATE_NAMES, TENSE
 
 PARAMETER_LABELS = {"delta": r"pre-stretch $\delta$", "M": "thickness parameter $M$",
                     "alpha": r"Mooney-Rivlin ratio $\alpha = C_2/C_1$"}
+KIND_COLOURS = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}
+KIND_LABELS = {"hoop": "hoop-wrinkled (wrinkles along the meridian)",
+               "meridional": "meridian-wrinkled (wrinkles around the hoop)", "slack": "slack"}
+DPI = 130
 
 
 def parameter_label(case: dict, parameter: str) -> str:
-    """Axis label of a case parameter: a fixed label, or the material's declared meaning."""
+    """Axis label of a case parameter: a fixed label, or the material's declared meaning.
+
+    Parameters
+    ----------
+    case : dict
+        The case as a dictionary (``Case.to_dict()``, ``Branch.case``).
+    parameter : str
+        ``delta``, ``M`` or a flat parameter of the case's material.
+
+    Returns
+    -------
+    str
+        The label.
+
+    Raises
+    ------
+    InputError
+        If ``parameter`` is none of these.
+
+    Examples
+    --------
+    >>> import wrinkle_casadi as w
+    >>> parameter_label(w.Case(material=w.Gent(20.0)).to_dict(), "jm")
+    'jm (Gent lock, the largest I1 - 3)'
+    """
     if parameter in PARAMETER_LABELS:
         return PARAMETER_LABELS[parameter]
     meaning = material_from_dict(case["material"]).declaration(parameter).meaning
     return f"{parameter} ({meaning})"
 
-KIND_STYLE = {HOOP: ("tab:red", "hoop-wrinkled (wrinkles along the meridian)"),
-              MERIDIONAL: ("tab:blue", "meridian-wrinkled (wrinkles around the hoop)"),
-              SLACK: ("tab:gray", "slack")}
+
+def _axes(ax: Any, **figure: Any) -> Any:
+    """``ax``, or the single axes of a figure of its own."""
+    if ax is not None:
+        return ax
+    from matplotlib.figure import Figure
+
+    return Figure(**figure).subplots()
 
 
-def plot_profile(result: Result, path: str, title: str | None = None) -> str:
-    """Deformed meridian (to scale) and stretches along ``Z/L``; writes ``path`` (PNG)."""
-    nodes, el = result.nodes, result.elements
+def _pair(axes: Sequence[Any] | None, figsize: tuple[float, float], **grid: Any) -> tuple[Any, Any, bool]:
+    """``(left, right, own)``: the two axes given, or those of a figure of its own (``own``)."""
+    if axes is not None:
+        left, right = axes
+        return left, right, False
+    from matplotlib.figure import Figure
+
+    left, right = Figure(figsize=figsize).subplots(1, 2, **grid)
+    return left, right, True
+
+
+def _finish(fig: Any, own: bool, heading: str, path: str | None) -> Any:
+    """Heading and layout on a figure of its own, then the file, if asked for."""
+    if own:
+        fig.suptitle(heading, fontsize=10)
+        fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=DPI)
+    return fig
+
+
+def _shape(case: dict) -> str:
+    thickness = case["thickness"]
+    return f"M = {thickness['M']:g}" if thickness.get("kind") == "linear" else f"thickness {thickness.get('kind')}"
+
+
+def plot_meridian(result: Result, ax: Any = None) -> Any:
+    """Draw the deformed meridian of ``result`` to scale, mirrored about the axis.
+
+    Wrinkled elements are coloured by kind, the pre-stretched meridian is dashed and the
+    fluid below its level is shaded.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a figure of its own if not given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> import wrinkle_casadi as w
+    >>> from matplotlib.figure import Figure
+    >>> result = w.solve(w.Case(nodes=21, aspect=4, delta=1.2), w.Load("pressure", 0.5))
+    >>> ax = Figure().subplots()
+    >>> plot_meridian(result, ax) is ax
+    True
+    """
+    ax = _axes(ax, figsize=(4, 5.6))
+    nodes = result.nodes
     r, z = nodes["r"], nodes["z"]
-    length = result.case["aspect"]
-    s = el["Z"] / length
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 5.6), gridspec_kw={"width_ratios": [1, 1.6]})
     if "r_prestretch" in nodes:
         for sign in (1, -1):
             ax.plot(sign * nodes["r_prestretch"], nodes["z_prestretch"], "k--", lw=0.8,
@@ -49,16 +148,18 @@ def plot_profile(result: Result, path: str, title: str | None = None) -> str:
         level = min(result.fluid_level, z[-1])
         zz = np.concatenate([z[below], [level]])
         rr = np.concatenate([r[below], [np.interp(level, z, r)]])
-        ax.fill_betweenx(zz, -rr, rr, color="tab:cyan", alpha=0.25, lw=0, label=f"fluid, $z_w$ = {result.fluid_level:.3g}")
+        ax.fill_betweenx(zz, -rr, rr, color="tab:cyan", alpha=0.25, lw=0,
+                         label=f"fluid, $z_w$ = {result.fluid_level:.3g}")
     for sign in (1, -1):
         ax.plot(sign * r, z, color="k", lw=1.6, label="deformed" if sign == 1 else None)
-    state = el["state"]
-    for code, (colour, label) in KIND_STYLE.items():
-        picked = np.flatnonzero(state == code)
-        for k, e in enumerate(picked):
+    state = result.elements["state"]
+    for code, kind in enumerate(STATE_NAMES):
+        if code == TENSE:
+            continue
+        for k, e in enumerate(np.flatnonzero(state == code)):
             for sign in (1, -1):
-                ax.plot(sign * r[e : e + 2], z[e : e + 2], color=colour, lw=4, solid_capstyle="butt",
-                        label=label if (k == 0 and sign == 1) else None)
+                ax.plot(sign * r[e : e + 2], z[e : e + 2], color=KIND_COLOURS[kind], lw=4, solid_capstyle="butt",
+                        label=KIND_LABELS[kind] if (k == 0 and sign == 1) else None)
     ax.plot([-r[0], r[0]], [z[0], z[0]], "k-", lw=3)
     ax.plot([-r[-1], r[-1]], [z[-1], z[-1]], "k-", lw=3)
     ax.set_aspect("equal")
@@ -66,115 +167,243 @@ def plot_profile(result: Result, path: str, title: str | None = None) -> str:
     ax.set_ylabel("height $z/A_0$")
     ax.set_title("meridian (to scale)")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=7, frameon=False)
+    return ax
 
-    bx.plot(s, el["lambda1"], label=r"meridional stretch $\lambda_1$")
-    bx.plot(s, el["lambda2"], label=r"hoop stretch $\lambda_2 = r$")
-    bx.plot(s, el["lambda1"] ** -0.5, "k:", label=r"natural width $\lambda_1^{-1/2}$")
-    for w in result.wrinkled:
-        colour = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}[w["kind"]]
-        bx.axvspan(w["start"], w["end"], color=colour, alpha=0.15)
-    bx.set_xlim(0, 1)
-    bx.set_xlabel("undeformed position $Z/L$")
-    bx.set_ylabel("stretch")
-    bx.legend(fontsize=8)
-    bx.grid(alpha=0.3)
-    bands = ", ".join(f"{w['kind']} [{w['start']:.3f}, {w['end']:.3f}]" for w in result.wrinkled) or "none"
-    bx.set_title(f"wrinkled (Z/L): {bands}", fontsize=9)
-    thickness = result.case["thickness"]
-    shape = f"M = {thickness['M']:g}" if thickness.get("kind") == "linear" else f"thickness {thickness.get('kind')}"
+
+def plot_stretches(result: Result, ax: Any = None) -> Any:
+    """Draw the two stretches and the natural width along ``Z/L``, the wrinkled intervals shaded.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a figure of its own if not given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on; its title lists the wrinkled intervals.
+    """
+    ax = _axes(ax, figsize=(6, 4.5))
+    el = result.elements
+    s = el["Z"] / result.case["aspect"]
+    ax.plot(s, el["lambda1"], label=r"meridional stretch $\lambda_1$")
+    ax.plot(s, el["lambda2"], label=r"hoop stretch $\lambda_2 = r$")
+    ax.plot(s, el["lambda1"] ** -0.5, "k:", label=r"natural width $\lambda_1^{-1/2}$")
+    for band in result.wrinkled:
+        ax.axvspan(band["start"], band["end"], color=KIND_COLOURS[band["kind"]], alpha=0.15)
+    ax.set_xlim(0, 1)
+    ax.set_xlabel("undeformed position $Z/L$")
+    ax.set_ylabel("stretch")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    bands = ", ".join(f"{b['kind']} [{b['start']:.3f}, {b['end']:.3f}]" for b in result.wrinkled) or "none"
+    ax.set_title(f"wrinkled (Z/L): {bands}", fontsize=9)
+    return ax
+
+
+def plot_profile(result: Result, path: str | None = None, title: str | None = None, *,
+                 axes: Sequence[Any] | None = None) -> Any:
+    """Draw the deformed meridian (:func:`plot_meridian`) and the stretches (:func:`plot_stretches`).
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium.
+    path : str, optional
+        A file to write the figure to (its suffix gives the format, PNG at 130 dpi).
+    title : str, optional
+        The figure's heading; by default the case, the load and the axisymmetric stability.
+    axes : pair of matplotlib.axes.Axes, optional
+        Where to draw the meridian and the stretches. Without them the figure is its own
+        and gets the heading; a caller's figure keeps its own heading and layout.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+
+    Examples
+    --------
+    >>> import wrinkle_casadi as w
+    >>> result = w.solve(w.Case(nodes=21, aspect=4, delta=1.2), w.Load("pressure", 0.5))
+    >>> [ax.get_title() for ax in plot_profile(result).axes]
+    ['meridian (to scale)', 'wrinkled (Z/L): none']
+    """
+    left, right, own = _pair(axes, (10, 5.6), gridspec_kw={"width_ratios": [1, 1.6]})
+    plot_meridian(result, left)
+    plot_stretches(result, right)
+    case = result.case
     if result.fluid_level is not None:
         load = (f"fluid level $z_w$ = {result.fluid_level:.4g}, $V_f/V_{{pre}}$ = {result.fluid_volume_ratio:.4g}, "
-                f"$\\rho$ = {result.case['fluid_density']:g}")
+                f"$\\rho$ = {case['fluid_density']:g}")
     else:
         load = f"p = {result.pressure:.4g}, $V/V_{{pre}}$ = {result.volume_ratio:.4g}"
-    stable = "stable" if result.stability["stable"] else f"unstable ({result.stability['negative_eigenvalues']} neg. eig.)"
-    head = title or (f"L = {length:g}, {shape}, $\\delta$ = {result.case['delta']:g}; {load}; "
-                     f"axisymmetric: {stable}")
-    fig.suptitle(head, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    stability = result.stability
+    stable = "stable" if stability["stable"] else f"unstable ({stability['negative_eigenvalues']} neg. eig.)"
+    heading = title or (f"L = {case['aspect']:g}, {_shape(case)}, $\\delta$ = {case['delta']:g}; {load}; "
+                        f"axisymmetric: {stable}")
+    return _finish(left.figure, own, heading, path)
 
 
-def plot_path(branch, path: str, title: str | None = None) -> str:
-    """Equilibrium path (limit and bifurcation points marked) and the wrinkled extent along it."""
-    fig = path_figure(branch, title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
-
-
-def path_figure(branch, title: str | None = None):
-    """The Matplotlib figure of :func:`plot_path` (left: the path; right: the wrinkled bands)."""
+def _path_axes(branch: Branch) -> tuple[np.ndarray, np.ndarray, str, str, Any]:
+    """``(x, y, xlabel, ylabel, xy)`` of a path's plot, ``xy(point)`` placing a located point."""
     a = branch.arrays
-    parametric = bool(branch.fixed_load)  # a case parameter continued at a fixed load
-    fluid = control_of(branch.fixed_load["kind"]).fluid if parametric else control_of(branch.control).fluid
-    if parametric:  # the case parameter across, the volume ratio up
-        volume, load_y = a["load"], a["volume_ratio"]
-        xlabel, ylabel = parameter_label(branch.case, branch.control), r"volume ratio $V/V_{pre}$"
+    if branch.fixed_load:  # a case parameter continued at a fixed load: the parameter across
+        return (a["load"], a["volume_ratio"], parameter_label(branch.case, branch.control),
+                r"volume ratio $V/V_{pre}$", lambda point: (point["load"], point["volume_ratio"]))
+    if control_of(branch.control).fluid:
+        return (a["volume_ratio"], a["fluid_level"], r"volume ratio $V/V_{pre}$", r"fluid level $z_w/A_0$",
+                lambda point: (point["volume_ratio"], point["fluid_level"]))
+    return (a["volume_ratio"], a["pressure"], r"volume ratio $V/V_{pre}$", r"pressure $p A_0/(C_1 H_0)$",
+            lambda point: (point["volume_ratio"], point["pressure"]))
 
-        def xy(point: dict) -> tuple[float, float]:
-            return point["load"], point["volume_ratio"]
-    else:
-        volume = a["volume_ratio"]
-        load_y = a["fluid_level"] if fluid else a["pressure"]
-        xlabel = r"volume ratio $V/V_{pre}$"
-        ylabel = r"fluid level $z_w/A_0$" if fluid else r"pressure $p A_0/(C_1 H_0)$"
 
-        def xy(point: dict) -> tuple[float, float]:
-            return point["volume_ratio"], point["fluid_level"] if fluid else point["pressure"]
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.8))
-    stable = a["negative_eigenvalues"] == 0
-    ax.plot(volume, load_y, "-", color="0.6", lw=1, zorder=1)
-    if np.any(stable):  # a legend entry only for what the path has
-        ax.plot(volume[stable], load_y[stable], "o", ms=3, color="tab:blue", label="axisymmetrically stable")
+def plot_load_path(branch: Branch, ax: Any = None) -> Any:
+    """Draw a path: the load against ``V/Vpre`` (or ``V/Vpre`` against a continued case parameter).
+
+    Points are marked stable (no negative eigenvalue) or unstable, limit points by
+    triangles and bifurcation points by squares; the legend names only what the path has.
+
+    Parameters
+    ----------
+    branch : Branch
+        The path (:func:`~wrinkle_casadi.path.follow` or
+        :func:`~wrinkle_casadi.parametric.follow_parameter`).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a figure of its own if not given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+    """
+    ax = _axes(ax, figsize=(5.5, 4.8))
+    x, y, xlabel, ylabel, xy = _path_axes(branch)
+    stable = branch.arrays["negative_eigenvalues"] == 0
+    ax.plot(x, y, "-", color="0.6", lw=1, zorder=1)
+    if np.any(stable):
+        ax.plot(x[stable], y[stable], "o", ms=3, color="tab:blue", label="axisymmetrically stable")
     if np.any(~stable):
-        ax.plot(volume[~stable], load_y[~stable], "o", ms=3, mfc="none", color="tab:red", label="unstable")
+        ax.plot(x[~stable], y[~stable], "o", ms=3, mfc="none", color="tab:red", label="unstable")
     for k, limit in enumerate(branch.limit_points):
         ax.plot(*xy(limit), "k^", ms=9, label="limit point" if k == 0 else None)
-    for k, bif in enumerate(branch.bifurcation_points):
-        if None not in xy(bif):
-            ax.plot(*xy(bif), "ks", ms=8, mfc="none", label="bifurcation point" if k == 0 else None)
+    for k, bifurcation in enumerate(branch.bifurcation_points):
+        if None not in xy(bifurcation):
+            ax.plot(*xy(bifurcation), "ks", ms=8, mfc="none", label="bifurcation point" if k == 0 else None)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    held = ""
-    if parametric:
-        held = f" at {branch.fixed_load['kind']} = {branch.fixed_load['value']:g}"
+    held = f" at {branch.fixed_load['kind']} = {branch.fixed_load['value']:g}" if branch.fixed_load else ""
     ax.set_title(f"equilibrium path ({branch.control} control{held})", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    colours = {"hoop": "tab:red", "meridional": "tab:blue", "slack": "tab:gray"}
+    return ax
+
+
+def plot_band_map(branch: Branch, ax: Any = None) -> Any:
+    """Draw the wrinkled intervals (``Z/L``) at each point of a path, against the path's abscissa.
+
+    The same band at consecutive points (same position in the list, same kind) is filled
+    between them. A path without a wrinkled element says so in the middle of the axes.
+
+    Parameters
+    ----------
+    branch : Branch
+        The path.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a figure of its own if not given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+    """
+    ax = _axes(ax, figsize=(5.5, 4.8))
+    x, _, xlabel, _, _ = _path_axes(branch)
     seen: set[str] = set()
-    bands_along = branch.wrinkled
-    for k, bands in enumerate(bands_along):
+    along = branch.wrinkled
+    for k, bands in enumerate(along):
         for i, band in enumerate(bands):
-            colour = colours[band["kind"]]
+            colour = KIND_COLOURS[band["kind"]]
             label = None if band["kind"] in seen else f"{band['kind']}-wrinkled"
             seen.add(band["kind"])
-            bx.plot([volume[k]] * 2, [band["start"], band["end"]], color=colour, lw=1, alpha=0.6, label=label)
-            if k + 1 < len(bands_along) and i < len(bands_along[k + 1]) and bands_along[k + 1][i]["kind"] == band["kind"]:
-                nxt = bands_along[k + 1][i]
-                bx.fill([volume[k], volume[k + 1], volume[k + 1], volume[k]],
-                        [band["start"], nxt["start"], nxt["end"], band["end"]], color=colour, alpha=0.35, lw=0)
-    bx.set_ylim(0, 1)
-    bx.set_xlabel(xlabel)
-    bx.set_ylabel(r"wrinkled part, undeformed position $Z/L$")
-    bx.set_title("wrinkled bands along the path", fontsize=10)
-    bx.grid(alpha=0.3)
+            ax.plot([x[k]] * 2, [band["start"], band["end"]], color=colour, lw=1, alpha=0.6, label=label)
+            if k + 1 < len(along) and i < len(along[k + 1]) and along[k + 1][i]["kind"] == band["kind"]:
+                following = along[k + 1][i]
+                ax.fill([x[k], x[k + 1], x[k + 1], x[k]], [band["start"], following["start"], following["end"],
+                        band["end"]], color=colour, alpha=0.35, lw=0)
+    ax.set_ylim(0, 1)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"wrinkled part, undeformed position $Z/L$")
+    ax.set_title("wrinkled bands along the path", fontsize=10)
+    ax.grid(alpha=0.3)
     if seen:
-        bx.legend(fontsize=8)
-    else:  # an empty panel would look like a failed plot, on an unrelated axis
-        bx.set_xlim(ax.get_xlim())
-        bx.text(0.5, 0.5, "no wrinkled element on this path", transform=bx.transAxes, ha="center", va="center",
+        ax.legend(fontsize=8)
+    else:  # an empty panel would look like a failed plot
+        ax.text(0.5, 0.5, "no wrinkled element on this path", transform=ax.transAxes, ha="center", va="center",
                 fontsize=9, color="0.4")
+    return ax
+
+
+def plot_path(branch: Branch, path: str | None = None, title: str | None = None, *,
+              axes: Sequence[Any] | None = None) -> Any:
+    """Draw a path (:func:`plot_load_path`) and the wrinkled bands along it (:func:`plot_band_map`).
+
+    Parameters
+    ----------
+    branch : Branch
+        The path.
+    path : str, optional
+        A file to write the figure to (its suffix gives the format, PNG at 130 dpi).
+    title : str, optional
+        The figure's heading; by default the case, the number of steps and how the path
+        ended.
+    axes : pair of matplotlib.axes.Axes, optional
+        Where to draw the path and the bands. Without them the figure is its own and gets
+        the heading; a caller's figure keeps its own heading and layout.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+
+    Examples
+    --------
+    >>> import wrinkle_casadi as w
+    >>> branch = w.follow(w.Membrane(w.Case(nodes=21, aspect=4, delta=1.2)), "pressure", to=0.5)
+    >>> figure = plot_path(branch)
+    >>> [t.get_text() for t in figure.axes[1].texts]
+    ['no wrinkled element on this path']
+    """
+    left, right, own = _pair(axes, (11, 4.8))
+    plot_load_path(branch, left)
+    plot_band_map(branch, right)
+    if not any(branch.wrinkled):  # the empty band panel on the path's own abscissa
+        right.set_xlim(left.get_xlim())
     case = branch.case
-    thickness = case["thickness"]
-    shape = f"M = {thickness['M']:g}" if thickness.get("kind") == "linear" else f"thickness {thickness.get('kind')}"
-    if branch.control == "M":
-        shape = "M varied"
+    shape = "M varied" if branch.control == "M" else _shape(case)
     stretch = "$\\delta$ varied" if branch.control == "delta" else f"$\\delta$ = {case['delta']:g}"
-    fig.suptitle(title or f"L = {case['aspect']:g}, {shape}, {stretch}, end {case['end']}; "
-                 f"{len(branch) - 1} steps, {branch.termination}", fontsize=10)
-    fig.tight_layout()
-    return fig
+    heading = title or (f"L = {case['aspect']:g}, {shape}, {stretch}, end {case['end']}; "
+                        f"{len(branch) - 1} steps, {branch.termination}")
+    return _finish(left.figure, own, heading, path)
+
+
+def path_figure(branch: Branch, title: str | None = None, *, axes: Sequence[Any] | None = None) -> Any:
+    """The figure of :func:`plot_path`, written to no file.
+
+    Parameters
+    ----------
+    branch : Branch
+        The path.
+    title : str, optional
+        The figure's heading.
+    axes : pair of matplotlib.axes.Axes, optional
+        Where to draw (see :func:`plot_path`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: the path; right: the wrinkled bands.
+    """
+    return plot_path(branch, None, title, axes=axes)
