@@ -88,3 +88,38 @@ def test_saved_files_follow_the_umask(fluid_result, tmp_path):
     finally:
         os.umask(old)
     assert stat.S_IMODE(os.stat(path).st_mode) == 0o644
+
+
+def test_records_read_as_attributes_and_as_mappings(fluid_result, tmp_path):
+    """Stability and wrinkled intervals are frozen records; files and JSON hold their dicts, in field order."""
+    import dataclasses
+
+    stability, band = fluid_result.stability, fluid_result.wrinkled[0]
+    assert isinstance(stability, w.Stability) and isinstance(band, w.WrinkledInterval)
+    assert stability.negative_eigenvalues == stability["negative_eigenvalues"] == 0 and stability.stable
+    assert (band.kind, band.end) == (band["kind"], band["end"]) == ("hoop", 1.0)
+    assert list(band) == ["start", "end", "kind"] and dict(band) == band.to_dict() == band
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        band.kind = "slack"
+    summary = fluid_result.summary()
+    assert summary["wrinkled"] == [b.to_dict() for b in fluid_result.wrinkled]
+    assert type(summary["stability"]) is dict and list(summary["stability"]) == list(stability)
+    path = fluid_result.save(str(tmp_path / "r.npz"))
+    with np.load(path) as data:
+        meta = json.loads(str(data["metadata"]))
+    assert meta["wrinkled"] == summary["wrinkled"] and meta["stability"] == summary["stability"]
+    # a result built from plain dictionaries holds the same records
+    again = dataclasses.replace(fluid_result, wrinkled=summary["wrinkled"], stability=summary["stability"])
+    assert again.wrinkled == fluid_result.wrinkled and again.stability == stability
+
+
+def test_a_file_with_a_foreign_record_is_refused(fluid_result, tmp_path):
+    path = fluid_result.save(str(tmp_path / "r.npz"))
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays["metadata"]))
+    meta["wrinkled"] = [{"start": 0.1, "kind": "hoop"}]
+    arrays["metadata"] = np.array(json.dumps(meta))
+    np.savez(path, **arrays)
+    with pytest.raises(w.ResultFileError, match="not a complete wrinkle_casadi result .*WrinkledInterval needs"):
+        w.Result.load(path)

@@ -19,7 +19,9 @@ Paths
     case parameter at a fixed load), :func:`follow_fold` (a limit point in a second
     parameter), :func:`ipopt_volume_sequence` (Ipopt minimisations at given volumes).
 Results
-    :class:`Result`, :class:`Branch`, :class:`FoldCurve` (NumPy only, saved as ``.npz``).
+    :class:`Result`, :class:`Branch`, :class:`FoldCurve` (NumPy only, saved as ``.npz``);
+    the records :class:`Stability` (``Result.stability``) and :class:`WrinkledInterval`
+    (``Result.wrinkled``, ``Branch.wrinkled``), read as attributes or as mappings.
 Figures
     :func:`plot_profile` (:func:`plot_meridian` and :func:`plot_stretches` of a result),
     :func:`plot_path` (:func:`plot_load_path` and :func:`plot_band_map` of a path),
@@ -61,6 +63,7 @@ from .model.thickness import (  # noqa: E402
     read_thickness_csv,
 )
 from .results.branch import Branch  # noqa: E402
+from .results.records import Stability, WrinkledInterval  # noqa: E402
 from .results.result import Result  # noqa: E402
 from .solvers.options import ContinuationOptions, IpoptOptions, NewtonOptions  # noqa: E402
 
@@ -78,7 +81,7 @@ _LAZY = {
 __all__ = ["Case", "Dimensions", "Load", "case_from_dict", "ConvergenceError", "InputError",
            "ResultFileError", "WrinkleError", "CONTROLS", "control_of", "Gent", "MooneyRivlin", "Ogden",
            "CallableThickness", "LinearThickness", "TabulatedThickness", "UniformThickness",
-           "read_thickness_csv", "Branch", "Result", "ContinuationOptions", "IpoptOptions",
+           "read_thickness_csv", "Branch", "Result", "Stability", "WrinkledInterval", "ContinuationOptions", "IpoptOptions",
            "NewtonOptions", *_LAZY]
 
 

@@ -241,7 +241,7 @@ def plot_profile(result: Result, path: str | None = None, title: str | None = No
     else:
         load = f"p = {result.pressure:.4g}, $V/V_{{pre}}$ = {result.volume_ratio:.4g}"
     stability = result.stability
-    stable = "stable" if stability["stable"] else f"unstable ({stability['negative_eigenvalues']} neg. eig.)"
+    stable = "stable" if stability.stable else f"unstable ({stability.negative_eigenvalues} neg. eig.)"
     heading = title or (f"L = {case['aspect']:g}, {_shape(case)}, $\\delta$ = {case['delta']:g}; {load}; "
                         f"axisymmetric: {stable}")
     return _finish(left.figure, own, heading, path)

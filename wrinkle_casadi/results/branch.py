@@ -11,7 +11,9 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ResultFileError
 from .files import ArrayAttributes, read_npz, write_npz
+from .records import WrinkledInterval
 
 FORMAT = "wrinkle_casadi.branch/1"
 ARRAYS = ("load", "pressure", "volume_ratio", "fluid_level", "top_position", "max_radius",
@@ -27,7 +29,7 @@ class Branch(ArrayAttributes):
     termination: str
     message: str
     arrays: dict[str, np.ndarray]
-    wrinkled: list[list[dict]]
+    wrinkled: list[list[WrinkledInterval]]
     limit_points: list[dict] = field(default_factory=list)
     bifurcation_points: list[dict] = field(default_factory=list)
     events: list[dict] = field(default_factory=list)
@@ -35,6 +37,13 @@ class Branch(ArrayAttributes):
     prestretch_volume: float = 1.0
     versions: dict = field(default_factory=dict)
     fixed_load: dict = field(default_factory=dict)  # the load held fixed when a case parameter is continued
+
+    def __post_init__(self) -> None:
+        # records from their dictionaries (a loaded file, a caller's dict)
+        self.wrinkled = [[WrinkledInterval.from_dict(band) for band in bands] for bands in self.wrinkled]
+
+    def _wrinkled_dicts(self) -> list[list[dict]]:
+        return [[band.to_dict() for band in bands] for bands in self.wrinkled]
 
     @property
     def loads(self) -> np.ndarray:
@@ -55,13 +64,14 @@ class Branch(ArrayAttributes):
 
     def summary(self) -> dict[str, Any]:
         a = self.arrays
+        wrinkled = self._wrinkled_dicts()
         points = []
         for k in range(len(self)):
             points.append({
                 "load": float(a["load"][k]), "pressure": float(a["pressure"][k]),
                 "volume_ratio": float(a["volume_ratio"][k]),
                 "fluid_level": None if np.isnan(a["fluid_level"][k]) else float(a["fluid_level"][k]),
-                "wrinkled": self.wrinkled[k], "negative_eigenvalues": int(a["negative_eigenvalues"][k]),
+                "wrinkled": wrinkled[k], "negative_eigenvalues": int(a["negative_eigenvalues"][k]),
             })
         return {"control": self.control, "termination": self.termination, "message": self.message,
                 "steps": len(self) - 1, "limit_points": self.limit_points,
@@ -72,7 +82,7 @@ class Branch(ArrayAttributes):
     def save(self, path: str, overwrite: bool = True) -> str:
         """Write ``path`` (``.npz`` with JSON metadata) atomically; returns the path written."""
         meta = {k: v for k, v in self.summary().items() if k != "points"}
-        meta["wrinkled"] = self.wrinkled
+        meta["wrinkled"] = self._wrinkled_dicts()
         meta["format"] = FORMAT
         return write_npz(path, {"metadata": np.array(json.dumps(meta)), **self.arrays}, overwrite)
 
@@ -80,8 +90,11 @@ class Branch(ArrayAttributes):
     def load(cls, path: str) -> "Branch":
         """Read a file written by :meth:`save` (NumPy only)."""
         meta, arrays = read_npz(path, "branch", FORMAT, required=("load", "unknowns", "r", "z"))
-        return cls(case=meta["case"], control=meta["control"], termination=meta["termination"],
-                   message=meta.get("message", ""), arrays=arrays, wrinkled=meta["wrinkled"],
-                   limit_points=meta["limit_points"], bifurcation_points=meta["bifurcation_points"],
-                   events=meta["events"], timing=meta["timing"], prestretch_volume=meta["prestretch_volume"],
-                   versions=meta.get("versions", {}), fixed_load=meta.get("fixed_load", {}))
+        try:
+            return cls(case=meta["case"], control=meta["control"], termination=meta["termination"],
+                       message=meta.get("message", ""), arrays=arrays, wrinkled=meta["wrinkled"],
+                       limit_points=meta["limit_points"], bifurcation_points=meta["bifurcation_points"],
+                       events=meta["events"], timing=meta["timing"], prestretch_volume=meta["prestretch_volume"],
+                       versions=meta.get("versions", {}), fixed_load=meta.get("fixed_load", {}))
+        except (KeyError, ValueError, TypeError) as exc:
+            raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi branch ({exc})") from None

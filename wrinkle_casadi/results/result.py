@@ -14,7 +14,9 @@ from typing import Any
 import numpy as np
 
 from ..model.controls import control_of
+from ..errors import ResultFileError
 from .files import read_npz, write_npz
+from .records import Stability, WrinkledInterval
 from .stability import AXISYMMETRIC_NOTE
 
 FORMAT = "wrinkle_casadi.result/1"
@@ -46,11 +48,16 @@ class Result:
     energy: float
     axial_force: float
     residual_norm: float
-    wrinkled: list[dict]
-    stability: dict
+    wrinkled: list[WrinkledInterval]
+    stability: Stability
     solver_stats: dict = field(default_factory=dict)
     timing: dict = field(default_factory=dict)
     versions: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # records from their dictionaries (a loaded file, a caller's dict)
+        object.__setattr__(self, "wrinkled", [WrinkledInterval.from_dict(band) for band in self.wrinkled])
+        object.__setattr__(self, "stability", Stability.from_dict(self.stability))
 
     # ----------------------------------------------------------- derived quantities
     @property
@@ -102,8 +109,8 @@ class Result:
             "end_radii": list(self.end_radii),
             "top_position": self.top_position,
             "max_radius": self.max_radius,
-            "wrinkled": self.wrinkled,
-            "stability": self.stability,
+            "wrinkled": [band.to_dict() for band in self.wrinkled],
+            "stability": self.stability.to_dict(),
             "solver_stats": self.solver_stats,
             "case": self.case,
             "timing": self.timing,
@@ -150,15 +157,17 @@ class Result:
         metadata, arrays = read_npz(path, "result", FORMAT)
         nodes = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("nodes.")}
         elements = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("elements.")}
-        kwargs = {k: metadata[k] for k in (
-            "case", "solver", "converged", "pressure", "volume", "prestretch_volume", "fluid_level",
-            "fluid_volume", "energy", "axial_force", "residual_norm", "wrinkled", "stability", "solver_stats",
-            "timing", "versions")}
-        return cls(nodes=nodes, elements=elements, loading=metadata["load"], **kwargs)
+        try:
+            kwargs = {k: metadata[k] for k in (
+                "case", "solver", "converged", "pressure", "volume", "prestretch_volume", "fluid_level",
+                "fluid_volume", "energy", "axial_force", "residual_norm", "wrinkled", "stability", "solver_stats",
+                "timing", "versions")}
+            return cls(nodes=nodes, elements=elements, loading=metadata["load"], **kwargs)
+        except (KeyError, ValueError, TypeError) as exc:
+            raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi result ({exc})") from None
 
 
-def stability_summary(negative: int, control: str) -> dict:
+def stability_summary(negative: int, control: str) -> Stability:
     """The ``stability`` entry of a result."""
     kind = "tangent space of the volume constraint" if control_of(control).constrained else "Hessian"
-    return {"negative_eigenvalues": int(negative), "stable": negative == 0, "control": control,
-            "of": kind, "note": AXISYMMETRIC_NOTE}
+    return Stability(int(negative), negative == 0, control, kind, AXISYMMETRIC_NOTE)

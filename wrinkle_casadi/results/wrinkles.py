@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .records import WrinkledInterval
+
 TENSE, HOOP, MERIDIONAL, SLACK = 0, 1, 2, 3
 STATE_NAMES = ("tense", "hoop", "meridional", "slack")
 
@@ -67,7 +69,7 @@ def boundary_position(k: int, state: np.ndarray, midpoints: np.ndarray,
     return float(0.5 * (za + zb))
 
 
-def wrinkled_intervals(l1: np.ndarray, l2: np.ndarray, grid: np.ndarray) -> list[dict]:
+def wrinkled_intervals(l1: np.ndarray, l2: np.ndarray, grid: np.ndarray) -> list[WrinkledInterval]:
     """List of ``{start, end, kind}`` (``Z/L``) of the non-tense parts of the membrane.
 
     ``grid`` are the undeformed node positions ``Z``.
@@ -78,7 +80,7 @@ def wrinkled_intervals(l1: np.ndarray, l2: np.ndarray, grid: np.ndarray) -> list
     length = grid[-1] - grid[0]
     midpoints = 0.5 * (grid[1:] + grid[:-1])
     state = classify(l1, l2)
-    intervals: list[dict] = []
+    intervals: list[WrinkledInterval] = []
     k = 0
     n = state.size
     while k < n:
@@ -90,7 +92,7 @@ def wrinkled_intervals(l1: np.ndarray, l2: np.ndarray, grid: np.ndarray) -> list
             k += 1
         start = grid[0] if first == 0 else boundary_position(first - 1, state, midpoints, l1, l2)
         end = grid[-1] if k == n - 1 else boundary_position(k, state, midpoints, l1, l2)
-        intervals.append({"start": float((start - grid[0]) / length), "end": float((end - grid[0]) / length),
-                          "kind": STATE_NAMES[int(state[first])]})
+        intervals.append(WrinkledInterval(float((start - grid[0]) / length), float((end - grid[0]) / length),
+                                          STATE_NAMES[int(state[first])]))
         k += 1
     return intervals
