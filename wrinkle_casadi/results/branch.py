@@ -22,7 +22,49 @@ ARRAYS = ("load", "pressure", "volume_ratio", "fluid_level", "top_position", "ma
 
 @dataclass
 class Branch(ArrayAttributes):
-    """Points of a path (index ``k``) and what was found along it."""
+    """Points of a path (index ``k``) and what was found along it.
+
+    Every entry of ``arrays`` is also an attribute (``branch.pressure``,
+    ``branch.volume_ratio``); ``len(branch)`` is the number of points.
+
+    Attributes
+    ----------
+    case : dict
+        The case (``Case.to_dict()``).
+    control : str
+        The control of a load path, or the case parameter of a parametric path.
+    termination : str
+        How the path ended (``reached target``, ``bound``, ``max steps``, ``step too small``,
+        ``non-finite residual``, ``interrupted``).
+    message : str
+        The continuation's message about the end.
+    arrays : dict of str to numpy.ndarray
+        Per point: ``load``, ``pressure``, ``volume_ratio``, ``fluid_level`` (NaN without a
+        fluid), ``top_position``, ``max_radius``, ``negative_eigenvalues``, ``iterations``,
+        ``step``, ``arclength``, ``residual_norm``, and the full ``unknowns``, ``r``, ``z``
+        (one row a point).
+    wrinkled : list of list of WrinkledInterval
+        The wrinkled intervals at each point.
+    limit_points, bifurcation_points, events : list of dict
+        The located points where the load turns, where the parity of the negative
+        eigenvalues changes without a turn, and where the wrinkled pattern changes
+        (``docs/theory.md`` section 12).
+    timing : dict
+        Seconds of the build and the path, steps and Newton iterations.
+    prestretch_volume : float
+        ``Vpre``, the enclosed volume of the pre-stretched state.
+    versions : dict
+        Versions of the package, CasADi and NumPy that computed it.
+    fixed_load : dict
+        The load held fixed when a case parameter is continued (empty for a load path).
+
+    Examples
+    --------
+    >>> import wrinkle_casadi as w
+    >>> branch = w.follow(w.Membrane(w.Case(nodes=21, aspect=4, delta=1.2)), "pressure", to=0.5)
+    >>> branch.termination, float(branch.pressure[-1]), branch.wrinkled[-1]
+    ('reached target', 0.5, [])
+    """
 
     case: dict
     control: str
@@ -54,7 +96,14 @@ class Branch(ArrayAttributes):
         return int(self.arrays["load"].size)
 
     def path_points(self) -> list:
-        """The points as continuation ``PathPoint`` objects (for a restart)."""
+        """The points as continuation ``PathPoint`` objects (for a restart).
+
+        Returns
+        -------
+        list of wrinkle_casadi.solvers.continuation.PathPoint
+            One a point: the unknowns with the load appended, arclength, iterations, step
+            and residual norm.
+        """
         from ..solvers.continuation import PathPoint
 
         a = self.arrays
@@ -63,6 +112,16 @@ class Branch(ArrayAttributes):
                 for k in range(len(self))]
 
     def summary(self) -> dict[str, Any]:
+        """JSON-ready dictionary of the path (the ``--json`` output of ``wrinkle-casadi path``).
+
+        Returns
+        -------
+        dict
+            ``control``, ``termination``, ``message``, ``steps``, ``limit_points``,
+            ``bifurcation_points``, ``events``, ``points`` (per point: load, pressure,
+            volume ratio, fluid level, wrinkled intervals, negative eigenvalues),
+            ``timing``, ``case``, ``prestretch_volume``, ``versions``, ``fixed_load``.
+        """
         a = self.arrays
         wrinkled = self._wrinkled_dicts()
         points = []
@@ -80,7 +139,25 @@ class Branch(ArrayAttributes):
                 "versions": self.versions, "fixed_load": self.fixed_load}
 
     def save(self, path: str, overwrite: bool = True) -> str:
-        """Write ``path`` (``.npz`` with JSON metadata) atomically; returns the path written."""
+        """Write the path to ``path`` (``.npz`` with a JSON ``metadata`` entry) atomically.
+
+        Parameters
+        ----------
+        path : str
+            The file; ``.npz`` is appended if missing.
+        overwrite : bool
+            Whether an existing file may be replaced.
+
+        Returns
+        -------
+        str
+            The path written.
+
+        Raises
+        ------
+        ResultFileError
+            If the file exists and ``overwrite`` is false, or the folder cannot be written.
+        """
         meta = {k: v for k, v in self.summary().items() if k != "points"}
         meta["wrinkled"] = self._wrinkled_dicts()
         meta["format"] = FORMAT
@@ -88,7 +165,28 @@ class Branch(ArrayAttributes):
 
     @classmethod
     def load(cls, path: str) -> "Branch":
-        """Read a file written by :meth:`save` (NumPy only)."""
+        """Read a file written by :meth:`save` (NumPy only, never unpickles).
+
+        Parameters
+        ----------
+        path : str
+            The file.
+
+        Returns
+        -------
+        Branch
+            The path.
+
+        Raises
+        ------
+        ResultFileError
+            If the file is missing, unreadable, of another format or incomplete.
+
+        Warns
+        -----
+        UserWarning
+            If another version of the package wrote it.
+        """
         meta, arrays = read_npz(path, "branch", FORMAT, required=("load", "unknowns", "r", "z"))
         try:
             return cls(case=meta["case"], control=meta["control"], termination=meta["termination"],

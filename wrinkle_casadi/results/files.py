@@ -1,4 +1,4 @@
-"""Atomic ``.npz`` writing shared by results and branches (NumPy only)."""
+"""Atomic ``.npz`` writing and checked reading, shared by results, branches and fold curves (NumPy only)."""
 
 from __future__ import annotations
 
@@ -11,10 +11,29 @@ from ..errors import ResultFileError
 
 
 def write_npz(path: str, arrays: dict, overwrite: bool = True) -> str:
-    """Write ``arrays`` to ``path`` (``.npz`` added if missing) through a temporary file.
+    """Write ``arrays`` to ``path`` through a temporary file in the same folder.
 
-    Raises :class:`ResultFileError` if the file exists and ``overwrite`` is false, or if
-    the folder cannot be written.  Returns the path written.
+    The file appears complete or not at all, with the permissions a plain ``open`` would
+    give it (the umask applies).
+
+    Parameters
+    ----------
+    path : str
+        The file; ``.npz`` is appended if missing.
+    arrays : dict of str to array_like
+        The entries of the file.
+    overwrite : bool
+        Whether an existing file may be replaced.
+
+    Returns
+    -------
+    str
+        The path written.
+
+    Raises
+    ------
+    ResultFileError
+        If the file exists and ``overwrite`` is false, or if the folder cannot be written.
     """
     if not path.endswith(".npz"):
         path = path + ".npz"
@@ -40,11 +59,36 @@ def write_npz(path: str, arrays: dict, overwrite: bool = True) -> str:
 
 
 def read_npz(path: str, kind: str, file_format: str, required: tuple[str, ...] = ()) -> tuple[dict, dict]:
-    """``(metadata, arrays)`` of a file written with a JSON ``metadata`` entry.
+    """Read a file written with a JSON ``metadata`` entry (never unpickles).
 
-    Raises :class:`ResultFileError` for a missing, unreadable, foreign (``format`` not
-    ``file_format``) or incomplete file (an array of ``required`` missing); warns if it was
-    written by another version of the package.  ``kind`` names the file in messages.
+    Parameters
+    ----------
+    path : str
+        The file.
+    kind : str
+        What the file holds, for messages (``"result"``, ``"branch"``).
+    file_format : str
+        The ``format`` its metadata must name.
+    required : tuple of str
+        Arrays the file must hold.
+
+    Returns
+    -------
+    metadata : dict
+        The parsed metadata.
+    arrays : dict of str to numpy.ndarray
+        The other entries.
+
+    Raises
+    ------
+    ResultFileError
+        For a missing, unreadable, foreign (``format`` not ``file_format``) or incomplete
+        file (an array of ``required`` missing).
+
+    Warns
+    -----
+    UserWarning
+        If another version of the package wrote it.
     """
     import json
     import warnings
@@ -71,7 +115,7 @@ def read_npz(path: str, kind: str, file_format: str, required: tuple[str, ...] =
 
 
 class ArrayAttributes:
-    """``obj.name`` for every entry of ``obj.arrays`` (branches and fold curves)."""
+    """Attribute access ``obj.name`` to every entry of ``obj.arrays`` (branches and fold curves)."""
 
     def __getattr__(self, name: str):
         arrays = self.__dict__.get("arrays", {})

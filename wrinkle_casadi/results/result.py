@@ -28,10 +28,49 @@ ELEMENT_FIELDS = ("Z", "lambda1", "lambda2", "thickness", "T1", "T2", "sigma1", 
 class Result:
     """One equilibrium (dimensionless; see :meth:`dimensional` for units).
 
-    ``nodes`` holds ``Z, r, z`` (and the pre-stretched ``r_prestretch, z_prestretch``) at
-    the ``N + 1`` nodes; ``elements`` holds ``Z`` (midpoint),
-    ``lambda1, lambda2, thickness, T1, T2, sigma1, sigma2`` and ``state`` (0 tense, 1 hoop,
-    2 meridional, 3 slack) at the ``N`` elements.
+    Lengths are in units of the radius ``A0``, pressures of ``C1 H0 / A0``, volumes of
+    ``A0^3`` (``docs/theory.md`` section 2).
+
+    Attributes
+    ----------
+    case : dict
+        The case (``Case.to_dict()``).
+    loading : dict
+        The load (``Load.to_dict()``), or ``{"kind": control}`` without one.
+    solver : str
+        ``"newton"`` or ``"ipopt"``.
+    converged : bool
+        Whether the solver converged (a result is only made of a converged solve).
+    nodes : dict of str to numpy.ndarray
+        ``Z, r, z`` at the ``N + 1`` nodes, and the pre-stretched ``r_prestretch,
+        z_prestretch``.
+    elements : dict of str to numpy.ndarray
+        At the ``N`` elements: ``Z`` (midpoint), ``lambda1, lambda2, thickness, T1, T2,
+        sigma1, sigma2`` and ``state`` (0 tense, 1 hoop, 2 meridional, 3 slack).
+    pressure, volume, prestretch_volume : float
+        Gas pressure ``p``, enclosed volume ``V`` and that of the pre-stretched state ``Vpre``.
+    fluid_level, fluid_volume : float or None
+        Fluid level ``zw`` and fluid volume ``Vf``, ``None`` without a fluid.
+    energy : float
+        The strain energy ``U``.
+    axial_force : float
+        The axial force on the top disk.
+    residual_norm : float
+        Infinity norm of the equilibrium residual.
+    wrinkled : list of WrinkledInterval
+        The non-tense intervals, in ``Z/L``.
+    stability : Stability
+        The count of negative eigenvalues (axisymmetric stability only).
+    solver_stats, timing, versions : dict
+        The solver's statistics (and the total potential), seconds, and the versions of
+        the package, CasADi and NumPy.
+
+    Examples
+    --------
+    >>> import wrinkle_casadi as w
+    >>> result = w.solve(w.Case(nodes=21, aspect=4, delta=1.2), w.Load("volume-ratio", 1.5))
+    >>> round(result.volume_ratio, 12), result.stability.stable, result.wrinkled
+    (1.5, True, [])
     """
 
     case: dict
@@ -62,22 +101,27 @@ class Result:
     # ----------------------------------------------------------- derived quantities
     @property
     def volume_ratio(self) -> float:
+        """``V / Vpre``."""
         return self.volume / self.prestretch_volume
 
     @property
     def fluid_volume_ratio(self) -> float | None:
+        """``Vf / Vpre``, ``None`` without a fluid."""
         return None if self.fluid_volume is None else self.fluid_volume / self.prestretch_volume
 
     @property
     def top_position(self) -> float:
+        """Height ``z_N`` of the top disk."""
         return float(self.nodes["z"][-1])
 
     @property
     def end_radii(self) -> tuple[float, float]:
+        """Radii of the bottom and top disks, ``(r_0, r_N)``."""
         return float(self.nodes["r"][0]), float(self.nodes["r"][-1])
 
     @property
     def max_radius(self) -> float:
+        """The largest radius of the meridian."""
         return float(np.max(self.nodes["r"]))
 
     @property
@@ -90,7 +134,20 @@ class Result:
 
     # ----------------------------------------------------------- summaries
     def summary(self, profile: bool = False) -> dict[str, Any]:
-        """JSON-ready dictionary (the ``--json`` output of the CLI)."""
+        """JSON-ready dictionary (the ``--json`` output of ``wrinkle-casadi solve``).
+
+        Parameters
+        ----------
+        profile : bool
+            Whether to add the node and element fields (``nodes``, ``elements``) as lists.
+
+        Returns
+        -------
+        dict
+            The scalar quantities, the derived ones (ratios, end radii, top position,
+            largest radius, bottom pressure), ``wrinkled`` and ``stability`` as plain
+            dictionaries, the solver statistics, the case, timing and versions.
+        """
         out: dict[str, Any] = {
             "converged": self.converged,
             "solver": self.solver,
@@ -122,7 +179,21 @@ class Result:
         return out
 
     def dimensional(self, dimensions: Any) -> dict[str, Any]:
-        """Main quantities in units of a :class:`~wrinkle_casadi.case.Dimensions`."""
+        """The main quantities in units (kPa, ml, mm, N) of a :class:`~wrinkle_casadi.case.Dimensions`.
+
+        Parameters
+        ----------
+        dimensions : Dimensions
+            The radius, thickness and modulus that give the scales.
+
+        Returns
+        -------
+        dict
+            ``pressure_kpa``, ``bottom_pressure_kpa``, ``volume_ml``, ``fluid_volume_ml``,
+            ``fluid_level_mm``, ``top_position_mm``, ``max_radius_mm``, ``end_radii_mm``,
+            ``axial_force_n`` and ``wrinkled_mm`` (the intervals along the undeformed
+            length, in mm).
+        """
         a0 = dimensions.radius_mm
         length = self.case["aspect"]
         return {
@@ -141,7 +212,25 @@ class Result:
 
     # ----------------------------------------------------------- files
     def save(self, path: str, overwrite: bool = True) -> str:
-        """Write ``path`` (``.npz``) atomically; returns the path written."""
+        """Write the result to ``path`` (``.npz`` with a JSON ``metadata`` entry) atomically.
+
+        Parameters
+        ----------
+        path : str
+            The file; ``.npz`` is appended if missing.
+        overwrite : bool
+            Whether an existing file may be replaced.
+
+        Returns
+        -------
+        str
+            The path written.
+
+        Raises
+        ------
+        ResultFileError
+            If the file exists and ``overwrite`` is false, or the folder cannot be written.
+        """
         metadata = {k: v for k, v in self.summary().items()
                     if k not in ("volume_ratio", "fluid_volume_ratio", "end_radii", "top_position",
                                  "max_radius", "bottom_pressure")}
@@ -153,7 +242,28 @@ class Result:
 
     @classmethod
     def load(cls, path: str) -> "Result":
-        """Read a file written by :meth:`save` (NumPy only)."""
+        """Read a file written by :meth:`save` (NumPy only, never unpickles).
+
+        Parameters
+        ----------
+        path : str
+            The file.
+
+        Returns
+        -------
+        Result
+            The equilibrium.
+
+        Raises
+        ------
+        ResultFileError
+            If the file is missing, unreadable, of another format or incomplete.
+
+        Warns
+        -----
+        UserWarning
+            If another version of the package wrote it.
+        """
         metadata, arrays = read_npz(path, "result", FORMAT)
         nodes = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("nodes.")}
         elements = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("elements.")}
@@ -168,6 +278,25 @@ class Result:
 
 
 def stability_summary(negative: int, control: str) -> Stability:
-    """The ``stability`` entry of a result."""
+    """The ``stability`` record of a result.
+
+    Parameters
+    ----------
+    negative : int
+        Negative eigenvalues counted (those of the constraint already taken off).
+    control : str
+        The control of the solve; under a constrained control the count is on the
+        constraint's tangent space.
+
+    Returns
+    -------
+    Stability
+        The record.
+
+    Examples
+    --------
+    >>> stability_summary(1, "volume").of, stability_summary(0, "pressure").stable
+    ('tangent space of the volume constraint', True)
+    """
     kind = "tangent space of the volume constraint" if control_of(control).constrained else "Hessian"
     return Stability(int(negative), negative == 0, control, kind, AXISYMMETRIC_NOTE)

@@ -29,7 +29,26 @@ def _dense(n: int, rows: np.ndarray, cols: np.ndarray, values: np.ndarray) -> np
 
 
 def negative_eigenvalues_dense(matrix: np.ndarray) -> int:
-    """Count of negative eigenvalues of a dense symmetric matrix."""
+    """Count the negative eigenvalues of a dense symmetric matrix.
+
+    Eigenvalues below ``-1e-13`` times the largest magnitude count; the matrix is
+    symmetrised first.
+
+    Parameters
+    ----------
+    matrix : numpy.ndarray
+        A square matrix.
+
+    Returns
+    -------
+    int
+        The count.
+
+    Examples
+    --------
+    >>> negative_eigenvalues_dense(np.diag([2.0, -1.0, 0.0]))
+    1
+    """
     matrix = 0.5 * (matrix + matrix.T)
     eig = np.linalg.eigvalsh(matrix)
     scale = max(float(np.max(np.abs(eig))), 1e-300)
@@ -37,7 +56,30 @@ def negative_eigenvalues_dense(matrix: np.ndarray) -> int:
 
 
 def count_negative_eigenvalues(n: int, rows: np.ndarray, cols: np.ndarray, values: np.ndarray) -> int:
-    """Negative eigenvalues of the symmetric ``n x n`` matrix given by triplets."""
+    """Count the negative eigenvalues of the symmetric ``n x n`` matrix given by triplets.
+
+    Matrices up to :data:`DENSE_LIMIT` rows, matrices whose band (outside up to four
+    trailing border rows) is wider than 8, and factorisations that meet a tiny pivot use
+    the dense eigenvalues; otherwise the banded ``LDL^T`` of the module docstring.
+
+    Parameters
+    ----------
+    n : int
+        The order of the matrix.
+    rows, cols, values : array_like
+        The triplets; repeated positions are summed.
+
+    Returns
+    -------
+    int
+        The count.
+
+    Examples
+    --------
+    >>> rows = cols = np.arange(3)
+    >>> count_negative_eigenvalues(3, rows, cols, np.array([1.0, -2.0, 3.0]))
+    1
+    """
     rows = np.asarray(rows, dtype=int)
     cols = np.asarray(cols, dtype=int)
     values = np.asarray(values, dtype=float)

@@ -14,7 +14,8 @@ meridional - slack     ``lambda2 - 1``
 other                  (midway between the midpoints)
 =====================  ===================================
 
-Intervals are returned in ``Z/L`` with their kind ``hoop``, ``meridional`` or ``slack``.
+Intervals are returned in ``Z/L`` as :class:`~wrinkle_casadi.results.records.WrinkledInterval`
+records with their kind ``hoop``, ``meridional`` or ``slack``.
 """
 
 from __future__ import annotations
@@ -31,11 +32,31 @@ TIE = 1e-9  # relative tolerance of a tie on a state boundary (rounding of l2 = 
 
 
 def classify(l1: np.ndarray, l2: np.ndarray, tie: float = TIE) -> np.ndarray:
-    """State code per element, the first row of the table that applies.
+    """State code per element: tense, hoop-wrinkled, meridian-wrinkled or slack.
 
-    Ties count as tense, and so do states within ``tie`` (relative) of the tense region:
-    the uniform pre-stretched cylinder sits exactly on the tense/hoop boundary, where
-    rounding alone would otherwise scatter spurious hoop-wrinkled elements.
+    The states are those of the relaxed energy (``docs/theory.md`` section 4): hoop
+    wrinkled where ``l1 > 1`` and ``l2 < l1^-1/2``, meridian wrinkled where ``l2 > 1`` and
+    ``l1 < l2^-1/2``, slack where neither stretch exceeds its natural value, tense
+    otherwise.  Ties count as tense, and so do states within ``tie`` (relative) of the
+    tense region: the uniform pre-stretched cylinder sits exactly on the tense/hoop
+    boundary, where rounding alone would otherwise scatter spurious hoop-wrinkled elements.
+
+    Parameters
+    ----------
+    l1, l2 : array_like
+        Meridional and hoop stretches of the elements.
+    tie : float
+        Relative tolerance of the tense region.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        :data:`TENSE`, :data:`HOOP`, :data:`MERIDIONAL` or :data:`SLACK` per element.
+
+    Examples
+    --------
+    >>> classify([1.44, 1.44, 0.9, 1.2], [1.0, 0.8, 0.9, 1.3]).tolist()
+    [0, 1, 3, 0]
     """
     l1 = np.asarray(l1, dtype=float)
     l2 = np.asarray(l2, dtype=float)
@@ -61,7 +82,25 @@ def _indicator(a: int, b: int, l1: np.ndarray, l2: np.ndarray) -> np.ndarray | N
 
 def boundary_position(k: int, state: np.ndarray, midpoints: np.ndarray,
                       l1: np.ndarray, l2: np.ndarray) -> float:
-    """Position of the state boundary between elements ``k`` and ``k + 1``."""
+    """Position of the state boundary between elements ``k`` and ``k + 1``.
+
+    Parameters
+    ----------
+    k : int
+        The first of the two elements.
+    state : numpy.ndarray
+        The state codes of :func:`classify`.
+    midpoints : numpy.ndarray
+        The elements' undeformed midpoints ``Z``.
+    l1, l2 : numpy.ndarray
+        The stretches of the elements.
+
+    Returns
+    -------
+    float
+        ``Z`` of the boundary: where the indicator of the module's table, interpolated
+        linearly between the two midpoints, vanishes; midway if it does not change sign.
+    """
     g = _indicator(int(state[k]), int(state[k + 1]), l1[k : k + 2], l2[k : k + 2])
     za, zb = midpoints[k], midpoints[k + 1]
     if g is not None and g[0] != g[1] and np.sign(g[0]) != np.sign(g[1]):
@@ -70,9 +109,29 @@ def boundary_position(k: int, state: np.ndarray, midpoints: np.ndarray,
 
 
 def wrinkled_intervals(l1: np.ndarray, l2: np.ndarray, grid: np.ndarray) -> list[WrinkledInterval]:
-    """List of ``{start, end, kind}`` (``Z/L``) of the non-tense parts of the membrane.
+    """The non-tense intervals of the membrane, in ``Z/L``.
 
-    ``grid`` are the undeformed node positions ``Z``.
+    Parameters
+    ----------
+    l1, l2 : array_like
+        Meridional and hoop stretches of the ``N`` elements.
+    grid : array_like
+        The ``N + 1`` undeformed node positions ``Z``.
+
+    Returns
+    -------
+    list of WrinkledInterval
+        One interval a run of elements in the same non-tense state, bottom to top.
+
+    Examples
+    --------
+    The hoop band starts where ``l2 - l1^-1/2`` (``1/6`` at the second midpoint, ``-1/30``
+    at the third) vanishes, at ``Z = 7/3`` of 4:
+
+    >>> grid = np.linspace(0.0, 4.0, 5)
+    >>> [band] = wrinkled_intervals([1.44] * 4, [1.0, 1.0, 0.8, 0.8], grid)
+    >>> round(band.start * 4, 12), band.end, band.kind
+    (2.333333333333, 1.0, 'hoop')
     """
     l1 = np.asarray(l1, dtype=float)
     l2 = np.asarray(l2, dtype=float)

@@ -16,7 +16,28 @@ NAMES = ("prestretch", "medium", "thickness", "end_conditions", "relaxed_vs_stan
 
 
 def load(name: str):
-    """The study module called ``name`` (see :data:`NAMES`)."""
+    """The study module called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`NAMES`.
+
+    Returns
+    -------
+    module
+        The module, with ``NAME``, ``QUESTION`` and ``main(argv=None) -> dict``.
+
+    Raises
+    ------
+    InputError
+        If ``name`` is not a study.
+
+    Examples
+    --------
+    >>> load("medium").QUESTION.startswith("Gas or fluid at equal volume")
+    True
+    """
     if name not in NAMES:
         from .. import InputError
 

@@ -23,7 +23,29 @@ HOOP_COLOUR = "tab:red"
 
 
 def parse(name: str, question: str, argv: Sequence[str] | None, nodes: int) -> argparse.Namespace:
-    """``--outdir`` (default ``results/<name>``) and ``--nodes`` (default ``nodes``)."""
+    """Parse a study's ``--outdir`` and ``--nodes`` and make the output folder.
+
+    Parameters
+    ----------
+    name : str
+        The study (the program name and the default folder ``results/<name>``).
+    question : str
+        The study's question (the description of ``--help``).
+    argv : sequence of str or None
+        The arguments; ``None`` reads ``sys.argv``.
+    nodes : int
+        The default number of mesh nodes.
+
+    Returns
+    -------
+    argparse.Namespace
+        ``outdir`` and ``nodes``.
+
+    Raises
+    ------
+    SystemExit
+        For bad arguments or ``--nodes`` below 5 (``argparse`` prints why).
+    """
     parser = argparse.ArgumentParser(prog=name, description=question)
     parser.add_argument("--outdir", default=os.path.join("results", name), help="folder for data and figures")
     parser.add_argument("--nodes", type=int, default=nodes, help=f"mesh nodes (default {nodes}; fewer for a quick run)")
@@ -35,7 +57,22 @@ def parse(name: str, question: str, argv: Sequence[str] | None, nodes: int) -> a
 
 
 def write_csv(path: str, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
-    """Write a CSV file (atomically) and return its path."""
+    """Write a CSV file atomically (through a temporary file beside it).
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    header : sequence of str
+        The column names.
+    rows : iterable of sequences
+        The rows.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     tmp = path + ".tmp"
     with open(tmp, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
@@ -59,7 +96,22 @@ def _plain(value: Any) -> Any:
 
 
 def write_json(path: str, data: dict) -> str:
-    """Write the study's numbers (NumPy values converted) and return the path."""
+    """Write the study's numbers as JSON, atomically.
+
+    NumPy arrays and scalars become lists and numbers, records (mappings) dictionaries.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    data : dict
+        The numbers.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     tmp = path + ".tmp"
     with open(tmp, "w", encoding="utf-8") as handle:
         json.dump(_plain(data), handle, indent=1)
@@ -147,14 +199,51 @@ def follow(*args: Any, **kwargs: Any) -> w.Branch:
 
 
 def reference_case(nodes: int, **changes) -> w.Case:
-    """The reference case of the studies (``docs/theory.md`` section 1): L = 8, M = 0.5, delta = 1.5, rho = 0.2."""
+    """The reference case of the studies (``docs/theory.md`` section 1).
+
+    ``L = 8``, linear thickness ``M = 0.5``, ``delta = 1.5``, fluid weight ``rho = 0.2``.
+
+    Parameters
+    ----------
+    nodes : int
+        Mesh nodes.
+    **changes
+        Other fields of the :class:`~wrinkle_casadi.Case` (``energy="standard"``).
+
+    Returns
+    -------
+    Case
+        The case.
+
+    Examples
+    --------
+    >>> reference_case(21, delta=1.2).delta, reference_case(21).fluid_density
+    (1.2, 0.2)
+    """
     fields = dict(aspect=8.0, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2, nodes=nodes)
     fields.update(changes)
     return w.Case(**fields)
 
 
 def hoop_band(wrinkled: list[dict]) -> tuple[float, float]:
-    """``(start, end)`` in ``Z/L`` covering the hoop-wrinkled intervals, NaN if none."""
+    """The span of the hoop-wrinkled intervals.
+
+    Parameters
+    ----------
+    wrinkled : list of WrinkledInterval
+        The intervals of one state.
+
+    Returns
+    -------
+    (float, float)
+        ``(start, end)`` in ``Z/L`` from the first hoop interval's start to the last one's
+        end; NaN, NaN if there is none.
+
+    Examples
+    --------
+    >>> hoop_band([{"start": 0.2, "end": 0.3, "kind": "slack"}, {"start": 0.5, "end": 1.0, "kind": "hoop"}])
+    (0.5, 1.0)
+    """
     hoop = [b for b in wrinkled if b["kind"] == "hoop"]
     if not hoop:
         return float("nan"), float("nan")
@@ -163,9 +252,28 @@ def hoop_band(wrinkled: list[dict]) -> tuple[float, float]:
 
 def draw_meridian(ax, result, *, colour: str = "k", band_colour: str = HOOP_COLOUR, prestretch: bool = True,
                   fluid: bool = True, label: str | None = None, side: int = 0, lw: float = 1.4) -> None:
-    """Deformed meridian to scale in the ``(r, z)`` plane, with the wrinkled elements coloured.
+    """Draw the deformed meridian of ``result`` to scale in the ``(r, z)`` plane, wrinkled elements coloured.
 
-    ``side`` 0 draws both halves (mirrored about the axis), +1 or -1 one half only.
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    result : Result
+        The equilibrium.
+    colour : str
+        Colour of the meridian.
+    band_colour : str
+        Colour of the elements that are not tense.
+    prestretch : bool
+        Whether to draw the pre-stretched meridian (dotted).
+    fluid : bool
+        Whether to shade the fluid below its level.
+    label : str, optional
+        Legend label of the meridian.
+    side : {0, 1, -1}
+        0 draws both halves (mirrored about the axis), +1 or -1 one half only.
+    lw : float
+        Line width of the meridian.
     """
     r, z = result.nodes["r"], result.nodes["z"]
     signs = (1, -1) if side == 0 else (side,)
@@ -202,11 +310,28 @@ def _overlap(a: dict, b: dict) -> bool:
 
 def draw_bands(ax, x: np.ndarray, wrinkled: list[list[dict]], colour: str | None = None, label: str | None = None,
                alpha: float = 0.4, lines: bool = True) -> None:
-    """The wrinkled intervals along a path as filled regions of ``Z/L`` against ``x``.
+    """Draw the wrinkled intervals along a path as filled regions of ``Z/L`` against ``x``.
 
     Consecutive points are joined where two intervals of the same kind overlap (so a band
-    that splits draws two regions from one); each point's intervals are also drawn as a
-    thin vertical line (unless ``lines`` is false).  ``colour`` overrides the colour by kind.
+    that splits draws two regions from one).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    x : numpy.ndarray
+        The abscissa of each point.
+    wrinkled : list of list of WrinkledInterval
+        The intervals at each point.
+    colour : str, optional
+        One colour for every kind (and then ``label`` for the legend); by default a colour
+        by kind.
+    label : str, optional
+        The legend label with ``colour``.
+    alpha : float
+        Opacity of the regions.
+    lines : bool
+        Whether to draw each point's intervals as a thin vertical line too.
     """
     seen = set()
     for k, bands in enumerate(wrinkled):
@@ -226,7 +351,21 @@ def draw_bands(ax, x: np.ndarray, wrinkled: list[list[dict]], colour: str | None
 
 
 def legend_row(fig, row, handles: list, ncol: int | None = None, fontsize: float = 8.5) -> None:
-    """Replace a row of axes (made for it, e.g. with ``height_ratios``) by one legend spanning it."""
+    """Replace a row of axes (made for it, e.g. with ``height_ratios``) by one legend spanning it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    row : sequence of matplotlib.axes.Axes
+        The axes of the row, removed.
+    handles : list
+        The legend's handles.
+    ncol : int, optional
+        Columns of the legend; one a handle by default.
+    fontsize : float
+        Font size of the legend.
+    """
     spec = row[0].get_gridspec()
     index = row[0].get_subplotspec().rowspan.start
     for ax in row:

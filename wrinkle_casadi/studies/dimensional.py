@@ -61,7 +61,23 @@ PROFILE_LEVELS_MM = (20.0, 40.0, 60.0, 80.0)
 
 
 def parse(argv) -> argparse.Namespace:
-    """``common.parse`` with the two moduli."""
+    """Parse ``--outdir``, ``--nodes`` and the two moduli ``--c1-mpa``, ``--c2-mpa``, and make the folder.
+
+    Parameters
+    ----------
+    argv : sequence of str or None
+        The arguments; ``None`` reads ``sys.argv``.
+
+    Returns
+    -------
+    argparse.Namespace
+        ``outdir``, ``nodes``, ``c1_mpa``, ``c2_mpa``.
+
+    Raises
+    ------
+    SystemExit
+        For bad arguments, ``--nodes`` below 5, ``C1 <= 0`` or ``C2 < 0``.
+    """
     parser = argparse.ArgumentParser(prog=NAME, description=QUESTION)
     parser.add_argument("--outdir", default=os.path.join("results", NAME), help="folder for data and figures")
     parser.add_argument("--nodes", type=int, default=81, help="mesh nodes (default 81; fewer for a quick run)")
@@ -79,7 +95,25 @@ def parse(argv) -> argparse.Namespace:
 
 
 def sampled_maximum(branch, membrane: w.Membrane) -> list[dict]:
-    """The level maximum of a fluid-volume path: vertex of the parabola through the highest sample and its neighbours."""
+    """The level maximum of a fluid-volume path, from the vertex of a parabola.
+
+    The parabola in the load passes through the highest sampled level and its two
+    neighbours; used when the level path steps over its fold.
+
+    Parameters
+    ----------
+    branch : Branch
+        A ``fluid-volume`` path.
+    membrane : Membrane
+        Its membrane (for ``Vpre``).
+
+    Returns
+    -------
+    list of dict
+        One limit point (``kind``, ``fluid_level``, ``volume_ratio``, ``fluid_volume_ratio``,
+        ``pressure``), or none if the highest level is an end of the path or the parabola
+        opens upwards.
+    """
     level, load = branch.arrays["fluid_level"], branch.arrays["load"]
     k = int(np.argmax(level))
     if not 0 < k < level.size - 1:
@@ -94,11 +128,40 @@ def sampled_maximum(branch, membrane: w.Membrane) -> list[dict]:
 
 
 def deformed_height(result_nodes: dict, position: float) -> float:
-    """Deformed height z (units of A0) of the material point at undeformed ``position`` (units of A0)."""
+    """Deformed height ``z`` of the material point at the undeformed ``position``, in units of ``A0``.
+
+    Parameters
+    ----------
+    result_nodes : dict
+        ``Z`` and ``z`` of the nodes.
+    position : float
+        The undeformed position ``Z``.
+
+    Returns
+    -------
+    float
+        ``z`` by linear interpolation of ``z(Z)``.
+    """
     return float(np.interp(position, result_nodes["Z"], result_nodes["z"]))
 
 
 def row_of(result: w.Result, dims: w.Dimensions) -> dict:
+    """One fill level of the table, in mm, kPa and ml.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium at the level.
+    dims : Dimensions
+        The units.
+
+    Returns
+    -------
+    dict
+        Fill level, bottom and hydrostatic pressure, water and membrane volume, the band
+        edges on the undeformed (``Z``) and deformed (``z``) membrane, the largest radius and
+        its height, the top, the stability, and the profile in mm.
+    """
     d = result.dimensional(dims)
     bands = d["wrinkled_mm"]
     length = result.case["aspect"]
@@ -125,6 +188,19 @@ def row_of(result: w.Result, dims: w.Dimensions) -> dict:
 
 
 def main(argv=None) -> dict:
+    """Fill the reference membrane with water, in units: solves every 5 mm and two paths.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir``, ``--nodes``, ``--c1-mpa``, ``--c2-mpa`` (:func:`parse`); ``None`` reads
+        ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``dimensional.json``.
+    """
     args = parse(argv)
     began = time.perf_counter()
     dims = w.Dimensions(radius_mm=RADIUS_MM, length_mm=LENGTH_MM, thickness_mm=THICKNESS_MM, c1_mpa=args.c1_mpa,
@@ -203,6 +279,38 @@ def main(argv=None) -> dict:
 
 def build_summary(args, dims, case, membrane, rows, failures, limits, level_max_mm, path_rows, last, level_path,
                   volume_path) -> dict:
+    """The study's numbers and claims from the solved levels and the two paths.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The arguments of :func:`parse`.
+    dims : Dimensions
+        The units.
+    case : Case
+        The dimensionless case.
+    membrane : Membrane
+        Its membrane.
+    rows : list of dict
+        The solved levels (:func:`row_of`).
+    failures : list of dict
+        The levels that did not converge.
+    limits : list of dict
+        The level maximum, if found.
+    level_max_mm : float or None
+        Its level in mm.
+    path_rows : list of dict
+        The points of the fluid-volume path, in units.
+    last : dict or None
+        The last state of the volume path when it is past the level maximum.
+    level_path, volume_path : Branch
+        The two paths.
+
+    Returns
+    -------
+    dict
+        What ``dimensional.json`` holds.
+    """
     gap = max((abs(r["bottom_pressure_kpa"] - r["hydrostatic_kpa"]) for r in rows), default=None)
 
     def at(level: float) -> dict | None:
@@ -261,7 +369,23 @@ def build_summary(args, dims, case, membrane, rows, failures, limits, level_max_
 
 def draw(ax, offset: float, r: np.ndarray, z: np.ndarray, bands: list[dict], Z: np.ndarray, level: float,
          pre: tuple[np.ndarray, np.ndarray] | None) -> None:
-    """One membrane to scale, mirrored about its axis at ``x = offset``."""
+    """Draw one membrane to scale, mirrored about its axis at ``x = offset``, water and bands shown.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    offset : float
+        The axis position, mm.
+    r, z, Z : numpy.ndarray
+        Radius, height and undeformed position of the nodes, mm.
+    bands : list of dict
+        The wrinkled bands (``start_Z_mm``, ``end_Z_mm``, ``kind``).
+    level : float
+        The water level, mm.
+    pre : (numpy.ndarray, numpy.ndarray) or None
+        The pre-stretched ``(r, z)``, dashed; not drawn if ``None``.
+    """
     if pre is not None:
         for sign in (1, -1):
             ax.plot(offset + sign * pre[0], pre[1], color="0.6", ls="--", lw=0.7)
@@ -286,6 +410,28 @@ def draw(ax, offset: float, r: np.ndarray, z: np.ndarray, bands: list[dict], Z: 
 
 
 def plot_profiles(rows: list[dict], last: dict | None, level_max_mm: float | None, dims, path: str, nodes: int) -> str:
+    """Draw the membranes at the profile levels side by side, to scale, and write the figure.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The solved levels (:func:`row_of`).
+    last : dict or None
+        A state past the level maximum, drawn last.
+    level_max_mm : float or None
+        The level maximum, for the title.
+    dims : Dimensions
+        The units.
+    path : str
+        The PNG file.
+    nodes : int
+        Mesh nodes, for the title.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     picked = [r for r in rows if any(abs(r["fill_level_mm"] - lv) < 1e-9 for lv in PROFILE_LEVELS_MM)]
     if rows and rows[-1] not in picked:
         picked.append(rows[-1])
@@ -338,6 +484,30 @@ def plot_profiles(rows: list[dict], last: dict | None, level_max_mm: float | Non
 
 def plot_fill(rows: list[dict], path_rows: list[dict], level_max_mm: float | None, limits: list[dict], dims, path: str,
               nodes: int) -> str:
+    """Draw the fill level against the water volume, and the band edge against the fill level, and write the figure.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The solved levels (:func:`row_of`).
+    path_rows : list of dict
+        The points of the fluid-volume path, in units.
+    level_max_mm : float or None
+        The level maximum.
+    limits : list of dict
+        The located level maximum.
+    dims : Dimensions
+        The units.
+    path : str
+        The PNG file.
+    nodes : int
+        Mesh nodes, for the title.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     fig, (a, b) = common.figure(1, 2, figsize=(11, 4.6))
     h = np.array([r["fill_level_mm"] for r in rows])
     pv = np.array([r["fluid_volume_ml"] for r in path_rows])

@@ -69,7 +69,24 @@ def _case(nodes: int, **end) -> w.Case:
 
 
 def seed_branch(membrane, control: str, y: np.ndarray, load: float) -> w.Branch:
-    """A one-point branch at a converged state, to start :func:`follow` there (``restart``)."""
+    """A one-point branch at a converged state, to start :func:`~wrinkle_casadi.follow` there (``restart``).
+
+    Parameters
+    ----------
+    membrane : Membrane
+        The membrane of the state.
+    control : str
+        The control of the path to start.
+    y : numpy.ndarray
+        The converged unknowns.
+    load : float
+        The load value of the state.
+
+    Returns
+    -------
+    Branch
+        The branch of that one point (termination ``seed``).
+    """
     return w.Branch(case=membrane.case.to_dict(), control=control, termination="seed", message="",
                   arrays={"load": np.array([load]), "arclength": np.array([0.0]), "iterations": np.array([0]),
                           "step": np.array([0.02]), "residual_norm": np.array([0.0]),
@@ -78,6 +95,19 @@ def seed_branch(membrane, control: str, y: np.ndarray, load: float) -> w.Branch:
 
 
 def main(argv=None) -> dict:
+    """Trace pressure paths with a fixed top, a dead axial force and a closed free end, and compare.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``end_conditions.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=81)
     began = time.perf_counter()
     runs = {}

@@ -55,7 +55,22 @@ V_END = 4.0
 
 
 def material_level(r_z: tuple[np.ndarray, np.ndarray], grid: np.ndarray, level: float) -> float:
-    """Material coordinate ``Z`` of the point at height ``level`` (``z(Z)`` increasing)."""
+    """Material coordinate ``Z`` of the point at height ``level`` (``z(Z)`` increasing).
+
+    Parameters
+    ----------
+    r_z : (numpy.ndarray, numpy.ndarray)
+        Radius and height of the nodes.
+    grid : numpy.ndarray
+        The undeformed node positions ``Z``.
+    level : float
+        The height.
+
+    Returns
+    -------
+    float
+        ``Z`` by linear interpolation; ``L`` at or above the top.
+    """
     z = np.asarray(r_z[1])
     if level >= z[-1]:
         return float(grid[-1])
@@ -63,6 +78,19 @@ def material_level(r_z: tuple[np.ndarray, np.ndarray], grid: np.ndarray, level: 
 
 
 def main(argv=None) -> dict:
+    """Fill the reference case with gas and with fluid, both by volume, and compare the bands.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``medium.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=81)
     began = time.perf_counter()
     membrane = w.Membrane(reference_case(args.nodes))

@@ -72,7 +72,23 @@ QUANTITIES = {
 
 
 def meshes(finest: int) -> list[int]:
-    """The finest mesh, then up to four halvings with at least ``MIN_NODES`` nodes (coarse first)."""
+    """The meshes of the study: the finest, then up to four halvings with at least ``MIN_NODES`` nodes.
+
+    Parameters
+    ----------
+    finest : int
+        Nodes of the finest mesh.
+
+    Returns
+    -------
+    list of int
+        The node counts, coarse first (a halving needs an even number of elements).
+
+    Examples
+    --------
+    >>> meshes(81), meshes(40)
+    ([11, 21, 41, 81], [40])
+    """
     out = [finest]
     while len(out) <= MAX_MESHES and (out[-1] - 1) % 2 == 0 and (out[-1] - 1) // 2 + 1 >= MIN_NODES:
         out.append((out[-1] - 1) // 2 + 1)
@@ -80,7 +96,18 @@ def meshes(finest: int) -> list[int]:
 
 
 def lower_edge(result: w.Result) -> float:
-    """Lower edge (Z/L) of the band that reaches the top disk."""
+    """Lower edge (``Z/L``) of the band that reaches the top disk.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium.
+
+    Returns
+    -------
+    float
+        The start of the last interval that ends at ``Z/L = 1``; NaN if none does.
+    """
     top = [b for b in result.wrinkled if b["end"] >= 1.0 - 1e-12]
     if not top:
         return float("nan")
@@ -88,6 +115,19 @@ def lower_edge(result: w.Result) -> float:
 
 
 def measure(nodes: int) -> dict:
+    """Solve the three loads of the study on one mesh.
+
+    Parameters
+    ----------
+    nodes : int
+        Mesh nodes.
+
+    Returns
+    -------
+    dict
+        The mesh (nodes, elements, element length ``h``), the measured quantities of
+        ``QUANTITIES``, the wrinkled intervals of each solve and the seconds.
+    """
     began = time.perf_counter()
     case = w.Case(aspect=ASPECT, thickness=w.LinearThickness(0.5), delta=DELTA, nodes=nodes)
     gas = w.Membrane(case)
@@ -104,7 +144,23 @@ def measure(nodes: int) -> dict:
 
 
 def orders(rows: list[dict], name: str) -> dict:
-    """Errors against the finest mesh, local and fitted orders, Richardson order."""
+    """Errors of one quantity against the finest mesh, and the orders of convergence.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The meshes' measurements (:func:`measure`), coarse first.
+    name : str
+        A key of ``QUANTITIES``.
+
+    Returns
+    -------
+    dict
+        Values, reference, absolute and relative errors, the local orders between
+        successive meshes, the order fitted to all errors, the Richardson order of the three
+        finest meshes (``None`` where undefined) and, for a band edge, the errors in element
+        lengths.
+    """
     values = np.array([r[name] for r in rows])
     h = np.array([r["h"] for r in rows])
     reference = values[-1]
@@ -131,10 +187,36 @@ def orders(rows: list[dict], name: str) -> dict:
 
 
 def fmt(value) -> str:
+    """An order for the claims: two decimals, or ``n/a``.
+
+    Parameters
+    ----------
+    value : float or None
+        The order.
+
+    Returns
+    -------
+    str
+        The text.
+    """
     return "n/a" if value is None else f"{value:.2f}"
 
 
 def claims(rows: list[dict], results: dict) -> dict:
+    """The study's claims, in words with their numbers.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The meshes' measurements.
+    results : dict
+        The :func:`orders` of every quantity.
+
+    Returns
+    -------
+    dict of str to str
+        One sentence a quantity, and a ``summary``.
+    """
     compared = ", ".join(str(r["nodes"]) for r in rows[:-1])
     finest = rows[-1]["nodes"]
     out = {}
@@ -160,6 +242,19 @@ def claims(rows: list[dict], results: dict) -> dict:
 
 
 def main(argv=None) -> dict:
+    """Solve the reference loads on successively halved meshes and measure the orders of convergence.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (the finest mesh;
+        :func:`~wrinkle_casadi.studies.common.parse`); ``None`` reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``mesh_convergence.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=641)
     began = time.perf_counter()
     grid = meshes(args.nodes)
@@ -185,6 +280,22 @@ def main(argv=None) -> dict:
 
 
 def plot(rows: list[dict], results: dict, path: str) -> str:
+    """Draw the errors against the element length, with slope guides; write the figure.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The meshes' measurements.
+    results : dict
+        The :func:`orders` of every quantity.
+    path : str
+        The PNG file.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     h = np.array([r["h"] for r in rows[:-1]])
     fig, (a, b) = common.figure(1, 2, figsize=(11, 4.8))
     markers = iter("osD^v<>")

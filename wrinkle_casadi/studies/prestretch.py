@@ -67,6 +67,19 @@ def _key(m: float, delta: float) -> str:
 
 
 def main(argv=None) -> dict:
+    """Trace pressure paths over the pre-stretch scan for a uniform and a tapered tube; locate their limit points.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``prestretch.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=61)
     began = time.perf_counter()
     branches, rows = {}, []

@@ -63,7 +63,29 @@ COMPRESSION_COLOUR = "tab:orange"
 
 
 def negative_intervals(z_mid: np.ndarray, values: np.ndarray, length: float) -> list[tuple[float, float]]:
-    """Intervals (in ``Z/L``) where the element values are negative; crossings interpolated."""
+    """Intervals (in ``Z/L``) where the element values are negative; crossings interpolated.
+
+    Parameters
+    ----------
+    z_mid : numpy.ndarray
+        The element midpoints ``Z``.
+    values : numpy.ndarray
+        One value an element (``sigma2``).
+    length : float
+        ``L``.
+
+    Returns
+    -------
+    list of (float, float)
+        The intervals, bottom to top; an end lies where the values, interpolated linearly
+        between midpoints, vanish (or at the membrane's end).
+
+    Examples
+    --------
+    >>> found = negative_intervals(np.array([0.5, 1.5, 2.5, 3.5]), np.array([1.0, -1.0, -1.0, 1.0]), 4.0)
+    >>> [(float(a), float(b)) for a, b in found]
+    [(0.25, 0.75)]
+    """
     s = np.asarray(z_mid) / length
     v = np.asarray(values)
     out, start = [], None
@@ -98,7 +120,21 @@ def _max_in(result, inside, outside) -> float:
 
 
 def compare(relaxed, standard) -> dict:
-    """Overlap of the relaxed band and the standard compression, energies and shape at one load."""
+    """Overlap of the relaxed band and the standard compression, energies and shape at one load.
+
+    Parameters
+    ----------
+    relaxed, standard : Result
+        The equilibria of one load with the relaxed and the standard energy.
+
+    Returns
+    -------
+    dict
+        The relaxed band and the standard model's compressed (``sigma2 < 0``) intervals, how
+        much of each lies in the other (and their Jaccard index), the extreme hoop stresses,
+        energies, potentials, the largest radius difference and where it is, volumes and
+        largest radii.
+    """
     length = relaxed.case["aspect"]
     band = [(x["start"], x["end"]) for x in relaxed.wrinkled]
     compressed = negative_intervals(standard.elements["Z"], standard.elements["sigma2"], length)
@@ -125,6 +161,19 @@ def compare(relaxed, standard) -> dict:
 
 
 def main(argv=None) -> dict:
+    """Solve the reference case with the relaxed and the standard energy along a fill and compare.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``relaxed_vs_standard.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=81)
     began = time.perf_counter()
     models = {energy: w.Membrane(reference_case(args.nodes, energy=energy)) for energy in ("relaxed", "standard")}

@@ -67,12 +67,42 @@ SOLVERS = ("newton", "ipopt")
 
 
 def membranes(nodes: int) -> dict:
+    """The two membranes of the study: the reference case with gas only, and with the fluid.
+
+    Parameters
+    ----------
+    nodes : int
+        Mesh nodes.
+
+    Returns
+    -------
+    dict
+        ``{"gas": Membrane, "fluid": Membrane}``.
+    """
     case = w.Case(aspect=8.0, thickness=w.LinearThickness(0.5), delta=DELTA, nodes=nodes)
     return {"gas": w.Membrane(case), "fluid": w.Membrane(case.replace(fluid_density=RHO))}
 
 
 def timed(membrane: w.Membrane, load: w.Load, solver: str) -> tuple[w.Result, dict]:
-    """First call, then ``REPEATS`` more; the last result and the timing statistics."""
+    """Solve ``load`` once, then ``REPEATS`` more times, and time the repeats.
+
+    Parameters
+    ----------
+    membrane : Membrane
+        The membrane.
+    load : Load
+        The load.
+    solver : {"newton", "ipopt"}
+        The route.
+
+    Returns
+    -------
+    result : Result
+        The last solve.
+    stats : dict
+        Iterations, load steps, Ipopt's status, the first and the median solver seconds, the
+        median total seconds of a solve and the residual norm.
+    """
     first = membrane.solve(load, solver)
     seconds, totals = [], []
     result = first
@@ -89,6 +119,20 @@ def timed(membrane: w.Membrane, load: w.Load, solver: str) -> tuple[w.Result, di
 
 
 def compare(models: dict) -> list[dict]:
+    """Solve every load of ``LOADS`` by both routes and compare the answers and their cost.
+
+    Parameters
+    ----------
+    models : dict
+        The membranes of :func:`membranes`.
+
+    Returns
+    -------
+    list of dict
+        One row a load: the largest nodal, pressure and level differences, the state
+        (pressure, level, volume ratio, bands, stability, smallest radius) and the statistics
+        of each route.
+    """
     rows = []
     for medium, kind, value in LOADS:
         load = w.Load(kind, value)
@@ -113,6 +157,18 @@ def sweep(models: dict) -> dict:
     An answer that passes the residual check is still called ``spurious`` when a radius
     is not positive (the meridian crosses the axis: no physical state) or, for Ipopt, when
     it is not the state Newton found (nodal difference above 1e-8).
+
+    Parameters
+    ----------
+    models : dict
+        The membranes of :func:`membranes`.
+
+    Returns
+    -------
+    dict
+        For each load kind of ``SWEEP``, one entry a value: per route ``outcome``
+        (``converged``, ``spurious`` or ``failed``), iterations, seconds, smallest radius,
+        strain energy, pressure; and the nodal difference between the routes.
     """
     out = {}
     for kind, (medium, values) in SWEEP.items():
@@ -146,6 +202,19 @@ def sweep(models: dict) -> dict:
 
 
 def sequence(membrane: w.Membrane) -> dict:
+    """The arclength volume path to ``PATH_TO`` and an Ipopt volume sequence at its points.
+
+    Parameters
+    ----------
+    membrane : Membrane
+        The gas membrane.
+
+    Returns
+    -------
+    dict
+        The volume ratios, the pressures of both, their difference, the times and the Newton
+        iterations of the path, and how the path ended.
+    """
     began = time.perf_counter()
     branch = follow(membrane, "volume", to=PATH_TO * membrane.prestretch_volume)
     path_total = time.perf_counter() - began
@@ -162,6 +231,22 @@ def sequence(membrane: w.Membrane) -> dict:
 
 
 def claims(rows: list[dict], swept: dict, seq: dict) -> dict:
+    """The study's claims, in words with their numbers.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The comparison of :func:`compare`.
+    swept : dict
+        The outcomes of :func:`sweep`.
+    seq : dict
+        The sequence of :func:`sequence`.
+
+    Returns
+    -------
+    dict of str to str
+        One sentence a claim.
+    """
     worst = max(rows, key=lambda r: r["max_node_difference"])
     ratios = [r["newton"]["median_seconds"] / r["ipopt"]["median_seconds"] for r in rows]
     newton_it = [r["newton"]["iterations"] for r in rows]
@@ -217,6 +302,19 @@ def claims(rows: list[dict], swept: dict, seq: dict) -> dict:
 
 
 def main(argv=None) -> dict:
+    """Compare the two routes on eight loads, over volume sweeps, and along a volume path.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``routes.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=81)
     began = time.perf_counter()
     models = membranes(args.nodes)
@@ -265,6 +363,24 @@ SHORT = {"pressure": "p", "volume-ratio": "V/Vpre", "fluid-level": "zw", "fluid-
 
 
 def plot_solvers(rows: list[dict], swept: dict, path: str, nodes: int) -> str:
+    """Draw the iterations, the times, the differences and the reliability of both routes; write the figure.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The comparison of :func:`compare`.
+    swept : dict
+        The outcomes of :func:`sweep`.
+    path : str
+        The PNG file.
+    nodes : int
+        Mesh nodes, for the title.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     fig, axes = common.figure(2, 2, figsize=(11, 7.5))
     labels = [f"{SHORT[r['kind']]} = {r['value']:g}" for r in rows]
     x = np.arange(len(rows))
@@ -327,6 +443,22 @@ def plot_solvers(rows: list[dict], swept: dict, path: str, nodes: int) -> str:
 
 
 def plot_sequence(seq: dict, path: str, nodes: int) -> str:
+    """Draw the pressures of the path and of the Ipopt sequence, and their difference; write the figure.
+
+    Parameters
+    ----------
+    seq : dict
+        The sequence of :func:`sequence`.
+    path : str
+        The PNG file.
+    nodes : int
+        Mesh nodes, for the title.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     fig, (a, b) = common.figure(1, 2, figsize=(11, 4.3))
     a.plot(seq["volume_ratio"], seq["path_pressure"], "-", color="tab:blue", lw=1.5,
            label=f"Newton arclength path ({seq['points']} points)")

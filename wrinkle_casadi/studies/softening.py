@@ -81,12 +81,39 @@ HALF_WIDTH = 2e-3
 
 
 def extent(bands: list[dict]) -> float:
-    """Total length of the wrinkled intervals, in Z/L."""
+    """Total length of the wrinkled intervals, in ``Z/L``.
+
+    Parameters
+    ----------
+    bands : list of WrinkledInterval
+        The intervals of one state.
+
+    Returns
+    -------
+    float
+        The sum of their lengths.
+    """
     return float(sum(b["end"] - b["start"] for b in bands))
 
 
 def ranks(values: np.ndarray) -> np.ndarray:
-    """Ranks with ties averaged (for the Spearman correlation)."""
+    """Ranks with ties averaged (for the Spearman correlation).
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        The series.
+
+    Returns
+    -------
+    numpy.ndarray
+        The rank of each value from 0, tied values sharing their mean rank.
+
+    Examples
+    --------
+    >>> ranks(np.array([3.0, 1.0, 3.0])).tolist()
+    [1.5, 0.0, 1.5]
+    """
     order = np.argsort(values, kind="mergesort")
     ranked = np.empty(values.size)
     ranked[order] = np.arange(values.size, dtype=float)
@@ -97,14 +124,46 @@ def ranks(values: np.ndarray) -> np.ndarray:
 
 
 def spearman(a: np.ndarray, b: np.ndarray) -> float | None:
-    """Spearman rank correlation, or None if either series is constant or too short."""
+    """Spearman rank correlation of two series.
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray
+        The series, of one length.
+
+    Returns
+    -------
+    float or None
+        The correlation, or ``None`` if a series is constant or shorter than 3.
+    """
     if a.size < 3 or np.ptp(a) == 0 or np.ptp(b) == 0:
         return None
     return float(np.corrcoef(ranks(a), ranks(b))[0, 1])
 
 
 def trace(key: str, medium: str, nodes: int) -> dict:
-    """Dense volume-controlled path of one case and medium, with stiffness and extent."""
+    """Dense volume-controlled path of one case and medium, with its stiffness and wrinkled extent.
+
+    The stiffness (the derivative of the pressure, or of the bottom head ``rho zw``, in the
+    volume ratio) is differentiated along the path and checked by central differences of
+    direct solves at ``CHECK_POINTS``.
+
+    Parameters
+    ----------
+    key : {"M0.5", "uniform"}
+        The case of ``CASES``.
+    medium : {"gas", "fluid"}
+        The medium.
+    nodes : int
+        Mesh nodes.
+
+    Returns
+    -------
+    dict
+        The path's volume ratios ``x``, loads ``y``, ``stiffness``, ``extent`` and its rate,
+        band ends, negative eigenvalues, the checks, limit points and events, and how it
+        ended.
+    """
     label, thickness = CASES[key]
     fluid = medium == "fluid"
     case = w.Case(aspect=ASPECT, thickness=thickness(), delta=DELTA, nodes=nodes,
@@ -144,7 +203,21 @@ def trace(key: str, medium: str, nodes: int) -> dict:
 
 
 def analyse(p: dict) -> dict:
-    """The numbers behind the claims for one path."""
+    """The numbers behind the claims for one path of :func:`trace`.
+
+    Parameters
+    ----------
+    p : dict
+        The path.
+
+    Returns
+    -------
+    dict
+        Stiffness at the ends, at its maximum and early on; where the extent falls fastest
+        and the stiffness rises fastest; rank correlations of stiffness and extent before and
+        after the peak; where the band leaves the bottom and vanishes; where the stiffness
+        changes sign.
+    """
     x, k, e, rate = p["x"], p["stiffness"], p["extent"], p["extent_rate"]
     peak = int(np.argmax(k))
     out = {"points": p["points"], "x_end": float(x[-1]), "stiffness_start": float(k[0]),
@@ -187,6 +260,20 @@ def analyse(p: dict) -> dict:
 
 
 def claims(paths: dict, numbers: dict) -> dict:
+    """The study's claims, in words with their numbers.
+
+    Parameters
+    ----------
+    paths : dict
+        The paths of :func:`trace`, keyed ``"<case>/<medium>"``.
+    numbers : dict
+        Their :func:`analyse`, with the same keys.
+
+    Returns
+    -------
+    dict of str to str
+        One sentence a claim.
+    """
     g, gu = numbers["M0.5/gas"], numbers["uniform/gas"]
     f = numbers["M0.5/fluid"]
     gas, uniform_gas = paths["M0.5/gas"], paths["uniform/gas"]
@@ -245,6 +332,19 @@ def claims(paths: dict, numbers: dict) -> dict:
 
 
 def main(argv=None) -> dict:
+    """Trace the four volume paths and relate the stiffness to the wrinkled extent.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``softening.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=81)
     began = time.perf_counter()
     paths = {f"{key}/{medium}": trace(key, medium, args.nodes) for medium in ("gas", "fluid") for key in CASES}
@@ -284,6 +384,24 @@ STYLE = {"M0.5": dict(color="tab:red", ls="-"), "uniform": dict(color="tab:blue"
 
 
 def plot_paths(paths: dict, numbers: dict, path: str, nodes: int) -> str:
+    """Draw load, stiffness and wrinkled extent along the four paths (gas left, fluid right); write the figure.
+
+    Parameters
+    ----------
+    paths : dict
+        The paths of :func:`trace`.
+    numbers : dict
+        Their :func:`analyse` (the marked points).
+    path : str
+        The PNG file.
+    nodes : int
+        Mesh nodes, for the title.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     fig, axes = common.figure(3, 2, figsize=(9.6, 7.9), sharex="col")
     labels = {"gas": (r"gas volume ratio $V/V_{pre}$", r"pressure $p\,A_0/(C_1H_0)$",
                       r"stiffness $dp/d(V/V_{pre})$"),
@@ -331,6 +449,22 @@ def plot_paths(paths: dict, numbers: dict, path: str, nodes: int) -> str:
 
 
 def plot_relation(paths: dict, path: str, nodes: int) -> str:
+    """Draw the stiffness against the wrinkled extent, coloured by the volume ratio; write the figure.
+
+    Parameters
+    ----------
+    paths : dict
+        The paths of :func:`trace`.
+    path : str
+        The PNG file.
+    nodes : int
+        Mesh nodes, for the title.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     from matplotlib.colors import LogNorm
 
     fig, axes = common.figure(1, 2, figsize=(11, 4.3))

@@ -62,6 +62,19 @@ def _describe(bands: list[dict]) -> str:
 
 
 def main(argv=None) -> dict:
+    """Trace gas and fluid volume paths for each thickness parameter ``M`` and map the wrinkled bands.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``thickness.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=81)
     began = time.perf_counter()
     paths = {}
