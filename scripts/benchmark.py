@@ -41,6 +41,20 @@ from wrinkle_casadi.solvers.continuation import trace
 
 
 def median_time(fn, repeats: int) -> float:
+    """Median wall time of ``repeats`` calls of ``fn``.
+
+    Parameters
+    ----------
+    fn : callable
+        Called without arguments.
+    repeats : int
+        How many calls.
+
+    Returns
+    -------
+    float
+        Seconds.
+    """
     times = []
     for _ in range(repeats):
         began = time.perf_counter()
@@ -50,10 +64,34 @@ def median_time(fn, repeats: int) -> float:
 
 
 def tube(nodes: int) -> w.Case:
+    """The clamped tube of the benchmark: ``L = 20``, ``delta = 1.2``, uniform.
+
+    Parameters
+    ----------
+    nodes : int
+        Elements ``N`` (the case has ``N + 1`` nodes).
+
+    Returns
+    -------
+    Case
+        The case.
+    """
     return w.Case(nodes=nodes + 1, aspect=20, delta=1.2)
 
 
 def fluid(nodes: int) -> w.Case:
+    """The reference fluid case of the benchmark: ``L = 8``, ``M = 0.5``, ``delta = 1.5``, ``rho = 0.2``.
+
+    Parameters
+    ----------
+    nodes : int
+        Elements ``N`` (the case has ``N + 1`` nodes).
+
+    Returns
+    -------
+    Case
+        The case.
+    """
     return w.Case(nodes=nodes + 1, aspect=8, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
 
 
@@ -63,7 +101,22 @@ MAX_RATIO = {"pressure": 4.0, "fluid-level": 10.0}
 
 
 def continuation_only(membrane: w.Membrane, control: str, max_ratio: float = 4.0):
-    """The continuation loop with a bound on V/Vpre and nothing else (no post-processing)."""
+    """The continuation loop with a bound on V/Vpre and nothing else (no post-processing).
+
+    Parameters
+    ----------
+    membrane : Membrane
+        The membrane.
+    control : str
+        The control of the path.
+    max_ratio : float
+        The bound on ``V/Vpre``.
+
+    Returns
+    -------
+    wrinkle_casadi.solvers.continuation.Trace
+        What the loop returns: the points and how it ended.
+    """
     problem = membrane.problem
     base, direction = load_direction(membrane, control)
     y0, load0 = path_start(membrane, control)
@@ -83,6 +136,22 @@ def interleaved_ratio(make, control: str, small: int, large: int, repeats: int) 
 
     Alternating the two sizes exposes both to the same load of a shared machine; the
     per-size medians of the tables come from runs minutes apart.
+
+    Parameters
+    ----------
+    make : callable
+        ``make(N)`` gives the case of ``N`` elements.
+    control : str
+        The control of the path.
+    small, large : int
+        The two numbers of elements.
+    repeats : int
+        How many alternations.
+
+    Returns
+    -------
+    float
+        The median ratio.
     """
     membranes = {n: w.Membrane(make(n), compiled=True) for n in (small, large)}
     bound = MAX_RATIO[control]
@@ -99,6 +168,27 @@ def interleaved_ratio(make, control: str, small: int, large: int, repeats: int) 
 
 
 def per_size(make, control: str, n: int, repeats: int) -> dict:
+    """Every measurement of one case at one size.
+
+    Parameters
+    ----------
+    make : callable
+        ``make(N)`` gives the case of ``N`` elements.
+    control : str
+        The control of the path.
+    n : int
+        Elements.
+    repeats : int
+        Repeats of each timing.
+
+    Returns
+    -------
+    dict
+        Build times (interpreted, compiled), steps, corrector iterations a step and time a
+        step of the loop alone, one Jacobian evaluation, one sparse solve, the size of the C
+        source and its compile time, the whole path (with and without the build) and its
+        limit points.
+    """
     row: dict = {"N": n}
     row["build_s"] = median_time(lambda: w.Membrane(make(n)), repeats)
     membrane = w.Membrane(make(n))
@@ -140,7 +230,23 @@ def per_size(make, control: str, n: int, repeats: int) -> dict:
 
 
 def baselines(n: int, repeats: int, fd: bool) -> dict:
-    """The gas path of the clamped tube at the volume values of our path, by five routes."""
+    """The gas path of the clamped tube at the volume values of our path, by five routes.
+
+    Parameters
+    ----------
+    n : int
+        Elements.
+    repeats : int
+        Repeats of each timing.
+    fd : bool
+        Whether to time SciPy's finite-difference route too (slow on large meshes).
+
+    Returns
+    -------
+    dict
+        ``N``, the number of points, the largest pressure differences of the SciPy routes
+        from our path, and ``timings`` by route.
+    """
     import scipy.optimize
     import scipy.sparse
     import scipy.sparse.linalg
@@ -206,6 +312,13 @@ def baselines(n: int, repeats: int, fd: bool) -> dict:
 
 
 def machine() -> str:
+    """One line about this machine: CPU, cores, Python, CasADi and NumPy versions.
+
+    Returns
+    -------
+    str
+        The line.
+    """
     cpu = "unknown CPU"
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as handle:
@@ -226,10 +339,24 @@ TARGETS = {"step_ms": 2.0, "path_s": 0.5, "ratio": 4.5, "speedup": 30.0}
 
 
 def targets_table(rows: dict, base: list[dict], ratios: dict | None = None) -> list[str]:
-    """Where the targets of the code-generation issue stand, from this run's numbers.
+    """Where the performance targets stand, from this run's numbers.
 
     The size ratio is the median of alternating runs (``ratios``, by case) where given,
     otherwise the ratio of the tables' medians.
+
+    Parameters
+    ----------
+    rows : dict
+        The :func:`per_size` rows of each case.
+    base : list of dict
+        The :func:`baselines`.
+    ratios : dict, optional
+        The :func:`interleaved_ratio` of each case.
+
+    Returns
+    -------
+    list of str
+        Markdown lines: a table of the targets, or a note that this run left out their sizes.
     """
     gas, fluid = (({r["N"]: r for r in table}) for table in rows.values())
     lines = ["## Where the targets stand (this run)", "", "| target | measured | status |", "|---|---|---|"]
@@ -264,7 +391,18 @@ def targets_table(rows: dict, base: list[dict], ratios: dict | None = None) -> l
 
 
 def kept_notes(path: str) -> list[str]:
-    """The hand-written notes below the marker of an existing report (kept on rewrite)."""
+    """The hand-written notes below the marker of an existing report (kept on rewrite).
+
+    Parameters
+    ----------
+    path : str
+        The report.
+
+    Returns
+    -------
+    list of str
+        The marker and the notes (only the marker if the file or its notes are missing).
+    """
     try:
         with open(path, encoding="utf-8") as handle:
             text = handle.read()
@@ -276,6 +414,21 @@ def kept_notes(path: str) -> list[str]:
 
 
 def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: dict | None = None) -> None:
+    """Write the Markdown report of the run to ``path`` (atomically), keeping its notes.
+
+    Parameters
+    ----------
+    path : str
+        The report.
+    rows : dict
+        The :func:`per_size` rows of each case.
+    base : list of dict
+        The :func:`baselines`.
+    repeats : int
+        Repeats of each timing.
+    ratios : dict, optional
+        The :func:`interleaved_ratio` of each case.
+    """
     lines = ["# Performance", "",
              f"Written by `scripts/benchmark.py` on {time.strftime('%Y-%m-%d')}. Machine: {machine()}.",
              f"Times are medians of {repeats} repeats in one run (the machine is shared: compare ratios).", ""]
@@ -323,6 +476,19 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
 
 
 def main(argv=None) -> dict:
+    """Run the benchmarks and write the report.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--sizes``, ``--baseline-sizes``, ``--repeats``, ``--out``, ``--quick``; ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The rows of each case and the baselines.
+    """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 400, 1600, 6400])
     parser.add_argument("--baseline-sizes", type=int, nargs="+", default=[100, 400])

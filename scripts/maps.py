@@ -25,10 +25,45 @@ import wrinkle_casadi as w
 
 
 def extent(bands: list[dict]) -> float:
+    """Total length of the wrinkled intervals, in units of ``L``.
+
+    Parameters
+    ----------
+    bands : list of WrinkledInterval
+        The intervals of one state.
+
+    Returns
+    -------
+    float
+        The sum of their lengths.
+    """
     return float(sum(b["end"] - b["start"] for b in bands))
 
 
 def extent_map(cases, control, axis, value_of, bound):
+    """One row of a map a case: the wrinkled extent along its path, interpolated onto ``axis``.
+
+    Only the stable part of each path counts: up to the first point where its abscissa
+    turns back.
+
+    Parameters
+    ----------
+    cases : iterable of Case
+        The rows of the map.
+    control : str
+        The control of the paths.
+    axis : numpy.ndarray
+        The abscissa of the map.
+    value_of : callable
+        ``value_of(branch)`` gives the abscissa of a path's points.
+    bound : float
+        The bound on ``V/Vpre`` of the paths.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(len(cases), len(axis))``; NaN beyond a path's end.
+    """
     rows = []
     for case in cases:
         branch = w.follow(w.Membrane(case), control, max_volume_ratio=bound, max_steps=400, ds_max=0.3)
@@ -42,6 +77,18 @@ def extent_map(cases, control, axis, value_of, bound):
 
 
 def main(argv=None) -> dict:
+    """Compute the three maps, write ``maps.npz`` and the figures.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir``, ``--nodes``, ``--quick``; ``None`` reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The limit pressures and the number of cases without a maximum.
+    """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--outdir", default=os.path.join("docs", "figures"))
     parser.add_argument("--nodes", type=int, default=41)
