@@ -106,24 +106,74 @@ class Control:
 
     @property
     def constraints(self) -> int:
+        """The number of constraints the control adds: 1 with an extra unknown, else 0."""
         return 1 if self.constrained else 0
 
     def substitutions(self, unknown: Any) -> dict[str, Any]:
-        """Scalar parameters replaced while this control is used (the unknown included)."""
+        """Scalar parameters replaced while this control is used (the unknown included).
+
+        Parameters
+        ----------
+        unknown : casadi.SX or float
+            What the parameter ``unknown`` becomes (the last unknown ``xi``).
+
+        Returns
+        -------
+        dict of str to Any
+            The held entries at their values, and ``{unknown: unknown}`` under a constraint.
+
+        Examples
+        --------
+        >>> CONTROLS["volume"].substitutions("xi")
+        {'density': 0.0, 'pressure': 'xi'}
+        """
         out: dict[str, Any] = dict(self.held)
         if self.unknown is not None:
             out[self.unknown] = unknown
         return out
 
     def stationary_term(self, unknown: Any, scalars: Mapping[str, Any]) -> Any:
-        """``w xi target``: the part of ``L`` outside the potential (0 without an unknown)."""
+        """``w xi target``: the part of ``L`` outside the potential (0 without an unknown).
+
+        Parameters
+        ----------
+        unknown : casadi.SX
+            The extra unknown ``xi``.
+        scalars : mapping of str to casadi.SX
+            The scalar parameters by name (the target ``parameter`` and the ``weight``).
+
+        Returns
+        -------
+        casadi.SX or int
+            The term.
+        """
         if self.unknown is None:
             return 0
         weight = scalars[self.weight] if self.weight else 1
         return weight * unknown * scalars[self.parameter]
 
     def check_value(self, value: float, given: Any = None) -> None:
-        """Raise :class:`InputError` if ``value`` is below the control's minimum (naming ``given``)."""
+        """Check a load value against the control's minimum.
+
+        Parameters
+        ----------
+        value : float
+            The load value.
+        given : Any, optional
+            What the user wrote, for the message (``value`` by default).
+
+        Raises
+        ------
+        InputError
+            If ``value`` is below the minimum (or at an excluded one).
+
+        Examples
+        --------
+        >>> CONTROLS["volume"].check_value(0.0)
+        Traceback (most recent call last):
+        ...
+        wrinkle_casadi.errors.InputError: volume-ratio must be positive (relative to the pre-stretched volume), got 0.0
+        """
         if self.minimum is None:
             return
         bound, inclusive, meaning = self.minimum
@@ -137,6 +187,22 @@ class Control:
 
         A level starts at the height of the fluid volume ``target`` in a cylinder of the
         bottom radius, at most ``cap`` times the top position; a pressure starts at 0.
+
+        Parameters
+        ----------
+        target : float
+            The parameter value (a volume, not a ratio).
+        bottom_radius : float
+            The radius of the bottom disk.
+        top_position : float
+            The height of the top disk.
+        cap : float
+            The largest level, as a fraction of ``top_position``.
+
+        Returns
+        -------
+        float
+            The first value.
         """
         if self.unknown == "level":
             return min(target / (math.pi * bottom_radius**2), cap * top_position)
@@ -147,6 +213,25 @@ class Control:
 
         The load goes linearly from its value ``rest`` at the pre-stretched state; a ratio
         is multiplied by ``Vpre``.
+
+        Parameters
+        ----------
+        value : float
+            The load value (a ratio for ``ratio`` controls).
+        fraction : float
+            How far along, 0 to 1.
+        prestretch_volume : float
+            ``Vpre``.
+
+        Returns
+        -------
+        float
+            The parameter entry.
+
+        Examples
+        --------
+        >>> CONTROLS["volume"].load_value(3.0, 0.5, 10.0)
+        20.0
         """
         value = self.rest + fraction * (value - self.rest)
         return value * prestretch_volume if self.ratio else value
@@ -172,19 +257,66 @@ LOAD_KINDS = tuple(c.load_kind for c in CONTROLS.values())
 
 
 def default_control(fluid: bool) -> Control:
-    """The control of a path when none is named: the fluid level with a fluid, else the pressure."""
+    """The control of a path when none is named: the fluid level with a fluid, else the pressure.
+
+    Parameters
+    ----------
+    fluid : bool
+        Whether the case has a fluid.
+
+    Returns
+    -------
+    Control
+        The control.
+    """
     return CONTROLS["fluid-level" if fluid else "pressure"]
 
 
 def measures(control_name: str, quantity: str) -> bool:
-    """Whether the path control ``control_name`` (a control or a case parameter) constrains ``quantity``."""
+    """Whether the path control ``control_name`` (a control or a case parameter) constrains ``quantity``.
+
+    Parameters
+    ----------
+    control_name : str
+        A control's name, or a case parameter of a parametric path.
+    quantity : str
+        A quantity of the terms (``volume``, ``fluid_volume``).
+
+    Returns
+    -------
+    bool
+        Whether that control's constraint is on ``quantity``.
+
+    Examples
+    --------
+    >>> measures("volume", "volume"), measures("delta", "volume")
+    (True, False)
+    """
     return control_name in CONTROLS and CONTROLS[control_name].quantity == quantity
 
 
 def control_of(name: "str | Control") -> Control:
     """The control named ``name``, or selected by the load kind ``name``.
 
-    Raises :class:`~wrinkle_casadi.errors.InputError` naming the allowed names otherwise.
+    Parameters
+    ----------
+    name : str or Control
+        A control's name (``volume``), a load kind (``volume-ratio``) or a control.
+
+    Returns
+    -------
+    Control
+        The control.
+
+    Raises
+    ------
+    InputError
+        If ``name`` is neither, naming the allowed names.
+
+    Examples
+    --------
+    >>> control_of("fluid-volume-ratio").name
+    'fluid-volume'
     """
     if isinstance(name, Control):
         return name

@@ -100,7 +100,32 @@ class Parameter:
         return " and ".join(words) or "finite"
 
     def check(self, label: str, value: Any) -> float:
-        """One value as a float; raise :class:`InputError` naming ``label`` if it is not allowed."""
+        """One value as a float, checked against the declaration.
+
+        Parameters
+        ----------
+        label : str
+            The name of the value in messages (a flat name such as ``mu_2``).
+        value : Any
+            The value.
+
+        Returns
+        -------
+        float
+            The value.
+
+        Raises
+        ------
+        InputError
+            If it is not a finite number, or not allowed (:attr:`allowed`).
+
+        Examples
+        --------
+        >>> Parameter("jm", "Gent lock", minimum=0.0, strict=True).check("jm", 0)
+        Traceback (most recent call last):
+        ...
+        wrinkle_casadi.errors.InputError: jm must be > 0 (Gent lock), got 0
+        """
         number = check_finite(label, value)
         below = number <= self.minimum if self.strict else number < self.minimum
         if below or (self.nonzero and number == 0):
@@ -115,7 +140,15 @@ class Material:
     ``parameters`` (in order), with a class variable ``name``, a static
     ``strain_energy(l1, l2, *values)`` and ``shear_modulus()``.  It may add joint checks
     of its values in :meth:`check` and a limit of the pre-stretch in
-    :meth:`check_prestretch`.
+    :meth:`check_prestretch`.  Constructing one checks every value against its
+    declaration, converts it to a float (a list to a tuple of floats) and runs
+    :meth:`check`.
+
+    Raises
+    ------
+    InputError
+        On construction, for a value its declaration does not allow, or a failed joint
+        check.
     """
 
     name: ClassVar[str]
@@ -134,23 +167,68 @@ class Material:
         self.check()
 
     def check(self) -> None:
-        """Joint checks of the values (raise :class:`InputError`); none by default."""
+        """Joint checks of the values; none by default.
+
+        Raises
+        ------
+        InputError
+            If the values do not go together (in a subclass).
+        """
 
     def check_prestretch(self, delta: float) -> None:
-        """Raise :class:`InputError` if an axial pre-stretch ``delta`` is out of the material's reach.
+        """Check that an axial pre-stretch ``delta`` is within the material's reach.
 
         The section stretches of a uniform-tension pre-stretch average ``delta``, so a
         material that locks in uniaxial tension limits ``delta`` to below its lock
         stretch; nothing to check for a material without a lock.
+
+        Parameters
+        ----------
+        delta : float
+            The axial pre-stretch.
+
+        Raises
+        ------
+        InputError
+            If ``delta`` is out of reach (in a subclass).
         """
 
     @staticmethod
     def strain_energy(l1: Any, l2: Any, *values: Any) -> Any:
-        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``."""
+        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``.
+
+        Parameters
+        ----------
+        l1, l2 : float, numpy.ndarray or casadi.SX
+            Meridional and hoop stretches.
+        *values : float or casadi.SX
+            The flat parameter values (:meth:`parameter_values`).
+
+        Returns
+        -------
+        float, numpy.ndarray or casadi.SX
+            The energy, of the type of the stretches.
+
+        Raises
+        ------
+        NotImplementedError
+            In the base class.
+        """
         raise NotImplementedError
 
     def shear_modulus(self) -> float:
-        """Small-strain shear modulus in units of ``C1`` (``Wbar''(1)/3``)."""
+        """Small-strain shear modulus in units of ``C1`` (``Wbar''(1)/3``).
+
+        Returns
+        -------
+        float
+            The modulus.
+
+        Raises
+        ------
+        NotImplementedError
+            In the base class.
+        """
         raise NotImplementedError
 
     def _flat(self) -> list[tuple[str, Parameter, float]]:
@@ -170,11 +248,38 @@ class Material:
         return tuple(name for name, _, _ in self._flat())
 
     def parameter_values(self) -> tuple[float, ...]:
-        """The values as one flat tuple (lists unrolled), as ``strain_energy`` takes them."""
+        """The values as one flat tuple (lists unrolled), as ``strain_energy`` takes them.
+
+        Returns
+        -------
+        tuple of float
+            In the order of :attr:`parameter_names`.
+
+        Examples
+        --------
+        >>> Ogden(mu=(1.0, 0.5), alpha=(2.0, -2.0)).parameter_values()
+        (1.0, 0.5, 2.0, -2.0)
+        """
         return tuple(value for _, _, value in self._flat())
 
     def declaration(self, name: str) -> Parameter:
-        """The declared parameter of a flat name (``mu_2`` is an entry of the list ``mu``)."""
+        """The declared parameter of a flat name (``mu_2`` is an entry of the list ``mu``).
+
+        Parameters
+        ----------
+        name : str
+            A flat name of :attr:`parameter_names`.
+
+        Returns
+        -------
+        Parameter
+            Its declaration.
+
+        Raises
+        ------
+        InputError
+            If ``name`` is not a parameter of the law.
+        """
         for flat, p, _ in self._flat():
             if flat == name:
                 return p
@@ -182,7 +287,23 @@ class Material:
                          f"{', '.join(self.parameter_names)}")
 
     def with_values(self, values: Any) -> "Material":
-        """The same law with other flat values (validated; list lengths kept)."""
+        """The same law with other flat values (validated; list lengths kept).
+
+        Parameters
+        ----------
+        values : iterable of float
+            One value a flat name, in the order of :attr:`parameter_names`.
+
+        Returns
+        -------
+        Material
+            A law of the same class.
+
+        Raises
+        ------
+        InputError
+            For another number of values, or a value the declaration does not allow.
+        """
         values = list(values)
         if len(values) != len(self.parameter_names):
             raise InputError(f"{self.name} takes {len(self.parameter_names)} values, got {len(values)}")
@@ -194,7 +315,30 @@ class Material:
         return type(self)(**fields)
 
     def with_value(self, name: str, value: float) -> "Material":
-        """The same law with the flat value ``name`` replaced (validated)."""
+        """The same law with the flat value ``name`` replaced (validated).
+
+        Parameters
+        ----------
+        name : str
+            A flat name of :attr:`parameter_names`.
+        value : float
+            Its value.
+
+        Returns
+        -------
+        Material
+            A law of the same class.
+
+        Raises
+        ------
+        InputError
+            If ``name`` is not a parameter or ``value`` is not allowed.
+
+        Examples
+        --------
+        >>> MooneyRivlin(0.1).with_value("alpha", 0.3)
+        MooneyRivlin(alpha=0.3)
+        """
         self.declaration(name)
         names = self.parameter_names
         values = list(self.parameter_values())
@@ -202,7 +346,18 @@ class Material:
         return self.with_values(values)
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"name": ..., <parameter>: value or list}`` (see :func:`material_from_dict`)."""
+        """The law as a dictionary (see :func:`material_from_dict`).
+
+        Returns
+        -------
+        dict
+            ``{"name": ..., <parameter>: value or list}``.
+
+        Examples
+        --------
+        >>> Ogden(mu=(2.0,), alpha=(2.0,)).to_dict()
+        {'name': 'ogden', 'mu': [2.0], 'alpha': [2.0]}
+        """
         out: dict[str, Any] = {"name": self.name}
         for p in self.parameters:
             value = getattr(self, p.name)
@@ -218,9 +373,22 @@ ALIASES: dict[str, dict[str, Any]] = {"neo-hookean": {"name": "mooney-rivlin", "
 def register(cls: type[Material]) -> type[Material]:
     """Class decorator: check a material's declaration and add it to :data:`MATERIALS`.
 
-    Raises ``TypeError`` if the dataclass fields are not the declared parameters, if a
-    name is reserved (:data:`RESERVED_NAMES`), or if the law's name or an option key is
-    taken by another registered material.
+    Parameters
+    ----------
+    cls : type
+        A frozen dataclass derived from :class:`Material`.
+
+    Returns
+    -------
+    type
+        ``cls``.
+
+    Raises
+    ------
+    TypeError
+        If the dataclass fields are not the declared parameters, if a name is reserved
+        (:data:`RESERVED_NAMES`) or a flat name of a list, or if the law's name or an option
+        key is taken by another registered material.
     """
     fields = [f.name for f in dataclasses.fields(cls)]
     declared = [p.name for p in cls.parameters]
@@ -248,6 +416,21 @@ def symbolic_module(*values: Any) -> Any:
 
     A law that needs ``log1p`` or a branch (``if_else`` / ``where``) takes it from here, so
     that it evaluates on ``SX`` and on arrays without this module importing CasADi.
+
+    Parameters
+    ----------
+    *values : Any
+        The arguments of the law.
+
+    Returns
+    -------
+    module
+        ``casadi`` or ``numpy``.
+
+    Examples
+    --------
+    >>> symbolic_module(1.0, np.ones(2)).__name__
+    'numpy'
     """
     for value in values:
         if type(value).__module__.split(".")[0] == "casadi":
@@ -256,7 +439,25 @@ def symbolic_module(*values: Any) -> Any:
 
 
 def where(module: Any, condition: Any, yes: Any, no: Any) -> Any:
-    """``if_else`` of CasADi or ``where`` of NumPy (a scalar for scalar input)."""
+    """``if_else`` of CasADi or ``where`` of NumPy (a scalar for scalar input).
+
+    Parameters
+    ----------
+    module : module
+        What :func:`symbolic_module` gave.
+    condition, yes, no : Any
+        The condition and the two branches.
+
+    Returns
+    -------
+    float, numpy.ndarray or casadi.SX
+        ``yes`` where ``condition`` holds, else ``no``.
+
+    Examples
+    --------
+    >>> where(np, 2.0 > 1.0, 3.0, 4.0)
+    3.0
+    """
     if module is np:
         out = np.where(condition, yes, no)
         return float(out) if out.ndim == 0 else out
@@ -267,6 +468,16 @@ def where(module: Any, condition: Any, yes: Any, no: Any) -> Any:
 @dataclass(frozen=True)
 class MooneyRivlin(Material):
     """Mooney-Rivlin material with ratio ``alpha = C2/C1 >= 0`` (neo-Hookean: ``0``).
+
+    Parameters
+    ----------
+    alpha : float
+        ``C2/C1``, at least 0.
+
+    Raises
+    ------
+    InputError
+        For a negative or non-finite ``alpha``.
 
     Examples
     --------
@@ -282,25 +493,75 @@ class MooneyRivlin(Material):
 
     @staticmethod
     def strain_energy(l1: Any, l2: Any, alpha: Any) -> Any:
-        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``."""
+        """``W = (I1 - 3) + alpha (I2 - 3)`` per unit undeformed volume, in units of ``C1``.
+
+        Parameters
+        ----------
+        l1, l2 : float, numpy.ndarray or casadi.SX
+            Meridional and hoop stretches.
+        alpha : float or casadi.SX
+            ``C2/C1``.
+
+        Returns
+        -------
+        float, numpy.ndarray or casadi.SX
+            The energy.
+        """
         i1 = l1**2 + l2**2 + 1 / (l1**2 * l2**2)
         i2 = 1 / l1**2 + 1 / l2**2 + l1**2 * l2**2
         return (i1 - 3) + alpha * (i2 - 3)
 
     @staticmethod
     def stress_derivatives(l1: Any, l2: Any, alpha: Any) -> tuple[Any, Any]:
-        """Closed-form ``(dW/dl1, dW/dl2)``, used to check the automatic derivatives."""
+        """Closed-form ``(dW/dl1, dW/dl2)``, used to check the automatic derivatives.
+
+        Parameters
+        ----------
+        l1, l2 : float, numpy.ndarray or casadi.SX
+            Meridional and hoop stretches.
+        alpha : float or casadi.SX
+            ``C2/C1``.
+
+        Returns
+        -------
+        (w1, w2)
+            ``2 (l1 - l1^-3 l2^-2)(1 + alpha l2^2)`` and ``2 (l2 - l2^-3 l1^-2)(1 + alpha l1^2)``.
+
+        Examples
+        --------
+        >>> MooneyRivlin.stress_derivatives(1.0, 1.0, 0.1)
+        (0.0, 0.0)
+        """
         w1 = 2 * (l1 - l1**-3 * l2**-2) * (1 + alpha * l2**2)
         w2 = 2 * (l2 - l2**-3 * l1**-2) * (1 + alpha * l1**2)
         return w1, w2
 
     @staticmethod
     def uniaxial_force(stretch: Any, alpha: Any) -> Any:
-        """Closed-form ``Wbar'(l) = 2 (l - l^-2)(1 + alpha/l)``."""
+        """Closed-form ``Wbar'(l) = 2 (l - l^-2)(1 + alpha/l)``.
+
+        Parameters
+        ----------
+        stretch : float, numpy.ndarray or casadi.SX
+            The stretch ``l`` of a strip at its natural width.
+        alpha : float or casadi.SX
+            ``C2/C1``.
+
+        Returns
+        -------
+        float, numpy.ndarray or casadi.SX
+            The force per unit undeformed area, in units of ``C1``.
+        """
         return 2 * (stretch - stretch**-2) * (1 + alpha / stretch)
 
     def shear_modulus(self) -> float:
-        """``2 (1 + alpha)`` in units of ``C1``."""
+        """``2 (1 + alpha)`` in units of ``C1``.
+
+        Returns
+        -------
+        float
+            The modulus.
+        """
         return 2.0 * (1.0 + self.alpha)
 
 
@@ -340,7 +601,20 @@ class Gent(Material):
 
     @staticmethod
     def strain_energy(l1: Any, l2: Any, jm: Any) -> Any:
-        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``; ``+inf`` from the lock on."""
+        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``; ``+inf`` from the lock on.
+
+        Parameters
+        ----------
+        l1, l2 : float, numpy.ndarray or casadi.SX
+            Meridional and hoop stretches.
+        jm : float or casadi.SX
+            The lock, the largest ``I1 - 3``.
+
+        Returns
+        -------
+        float, numpy.ndarray or casadi.SX
+            The energy.
+        """
         module = symbolic_module(l1, l2, jm)
         excess = l1**2 + l2**2 + 1 / (l1**2 * l2**2) - 3
         locked = excess >= jm
@@ -348,11 +622,29 @@ class Gent(Material):
         return where(module, locked, math.inf + Gent.lock_stiffness * excess, -jm * module.log1p(-ratio))
 
     def shear_modulus(self) -> float:
-        """``2`` in units of ``C1``, whatever ``jm``."""
+        """``2`` in units of ``C1``, whatever ``jm``.
+
+        Returns
+        -------
+        float
+            The modulus.
+        """
         return 2.0
 
     def lock_stretch(self) -> float:
-        """The uniaxial stretch at the lock: ``l^2 + 2/l - 3 = jm``, ``l > 1`` (bisection)."""
+        """The uniaxial stretch at the lock: ``l^2 + 2/l - 3 = jm``, ``l > 1`` (bisection).
+
+        Returns
+        -------
+        float
+            The stretch, to the last bit (the upper end of the bisection).
+
+        Examples
+        --------
+        >>> stretch = Gent(0.5).lock_stretch()
+        >>> round(stretch, 7), round(stretch**2 + 2 / stretch - 3, 12)
+        (1.4592613, 0.5)
+        """
         low, high = 1.0, math.sqrt(self.jm + 3.0) + 1.0
         for _ in range(200):
             middle = 0.5 * (low + high)
@@ -365,7 +657,18 @@ class Gent(Material):
         return high
 
     def check_prestretch(self, delta: float) -> None:
-        """Refuse ``delta`` at or beyond the uniaxial lock (no uniform-tension pre-stretch reaches it)."""
+        """Refuse ``delta`` at or beyond the uniaxial lock (no uniform-tension pre-stretch reaches it).
+
+        Parameters
+        ----------
+        delta : float
+            The axial pre-stretch.
+
+        Raises
+        ------
+        InputError
+            If ``delta^2 + 2/delta - 3 >= jm``.
+        """
         if delta**2 + 2 / delta - 3 >= self.jm:
             raise InputError(f"delta (axial pre-stretch) must be below the lock stretch {self.lock_stretch():.6g} "
                              f"of the gent material with jm = {self.jm:g} (uniaxial I1 - 3 < jm), got {delta!r}")
@@ -401,7 +704,13 @@ class Ogden(Material):
     )
 
     def check(self) -> None:
-        """Equal numbers of moduli and exponents, and a positive shear modulus."""
+        """Equal numbers of moduli and exponents, and a positive shear modulus.
+
+        Raises
+        ------
+        InputError
+            If the lists differ in length or ``sum_k mu_k alpha_k / 2 <= 0``.
+        """
         given = f"(mu = {list(self.mu)}, alpha = {list(self.alpha)})"
         if len(self.mu) != len(self.alpha):
             raise InputError(f"Ogden mu and alpha must have the same number of terms, got {len(self.mu)} and "
@@ -412,7 +721,20 @@ class Ogden(Material):
 
     @staticmethod
     def strain_energy(l1: Any, l2: Any, *values: Any) -> Any:
-        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``."""
+        """``W(l1, l2)`` per unit undeformed volume, in units of ``C1``.
+
+        Parameters
+        ----------
+        l1, l2 : float, numpy.ndarray or casadi.SX
+            Meridional and hoop stretches.
+        *values : float or casadi.SX
+            ``mu_1, ..., mu_K, alpha_1, ..., alpha_K``.
+
+        Returns
+        -------
+        float, numpy.ndarray or casadi.SX
+            The energy.
+        """
         terms = len(values) // 2
         energy: Any = 0
         for mu, alpha in zip(values[:terms], values[terms:]):
@@ -420,7 +742,13 @@ class Ogden(Material):
         return energy
 
     def shear_modulus(self) -> float:
-        """``sum_k mu_k alpha_k / 2`` in units of ``C1``."""
+        """``sum_k mu_k alpha_k / 2`` in units of ``C1``.
+
+        Returns
+        -------
+        float
+            The modulus.
+        """
         return sum(mu * alpha for mu, alpha in zip(self.mu, self.alpha)) / 2
 
 
@@ -428,17 +756,63 @@ def uniaxial_energy(material: Material, stretch: Any, *parameters: Any) -> Any:
     """``Wbar(l) = W(l, l^-1/2)``: the energy of a strip at its natural width.
 
     For Mooney-Rivlin, ``Wbar(l) = l^2 + 2/l - 3 + alpha (2 l + l^-2 - 3)``.
+
+    Parameters
+    ----------
+    material : Material
+        The law.
+    stretch : float, numpy.ndarray or casadi.SX
+        The stretch ``l``.
+    *parameters : float or casadi.SX
+        The flat parameter values.
+
+    Returns
+    -------
+    float, numpy.ndarray or casadi.SX
+        The energy.
+
+    Examples
+    --------
+    >>> uniaxial_energy(MooneyRivlin(0.0), 4.0, 0.0)
+    13.5
     """
     return material.strain_energy(stretch, stretch**-0.5, *parameters)
 
 
 def material_names() -> tuple[str, ...]:
-    """Names accepted by :func:`material_from_dict`: the registered laws and the aliases."""
+    """Names accepted by :func:`material_from_dict`: the registered laws and the aliases.
+
+    Returns
+    -------
+    tuple of str
+        Sorted.
+
+    Examples
+    --------
+    >>> material_names()
+    ('gent', 'mooney-rivlin', 'neo-hookean', 'ogden')
+    """
     return tuple(sorted([*MATERIALS, *ALIASES]))
 
 
 def material_class(name: Any) -> type[Material]:
-    """The registered law of ``name`` (an alias gives its law); :class:`InputError` otherwise."""
+    """The registered law of ``name`` (an alias gives its law).
+
+    Parameters
+    ----------
+    name : str
+        A name of :func:`material_names`.
+
+    Returns
+    -------
+    type
+        The :class:`Material` subclass.
+
+    Raises
+    ------
+    InputError
+        If ``name`` is not one of them.
+    """
     if isinstance(name, str) and name in ALIASES:
         name = ALIASES[name]["name"]
     if not isinstance(name, str) or name not in MATERIALS:
@@ -457,6 +831,18 @@ def material_from_dict(data: dict[str, Any], c1: float = 1.0) -> Material:
     c1 : float
         ``C1`` in the unit of the moduli in ``data`` (``c1_mpa`` for moduli in MPa): the
         moduli (parameters declared with ``modulus=True``) are divided by it.
+
+    Returns
+    -------
+    Material
+        The law.
+
+    Raises
+    ------
+    InputError
+        If ``data`` is not a dictionary, names no registered law, has a key the law does
+        not declare, misses a parameter without a default, or holds a value the
+        declaration does not allow.
 
     Examples
     --------

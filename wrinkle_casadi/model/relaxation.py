@@ -51,7 +51,28 @@ TINY_STRETCH = 1e-8
 
 
 def smooth_step(s: Any, width: Any) -> Any:
-    """Quintic ``C^2`` step: 0 for ``s <= -width``, 1 for ``s >= width``."""
+    """Quintic ``C^2`` step: 0 for ``s <= -width``, 1 for ``s >= width``.
+
+    ``H(s) = t^3 (10 - 15 t + 6 t^2)`` with ``t = (s + width) / (2 width)`` clipped to
+    ``[0, 1]``.
+
+    Parameters
+    ----------
+    s : casadi.SX, casadi.DM or float
+        The indicator.
+    width : casadi.SX, casadi.DM or float
+        The half-width, positive.
+
+    Returns
+    -------
+    casadi.SX or casadi.DM
+        The step.
+
+    Examples
+    --------
+    >>> [float(smooth_step(s, 0.1)) for s in (-0.2, 0.0, 0.2)]
+    [0.0, 0.5, 1.0]
+    """
     t = ca.fmin(ca.fmax((s + width) / (2 * width), 0), 1)
     return t**3 * (10 - 15 * t + 6 * t**2)
 
@@ -99,6 +120,26 @@ def relaxed_energy(
         How the state boundaries are switched.
     width : casadi.SX or float, optional
         Half-width ``eps > 0`` of the smooth step (stretch units); only for ``smooth``.
+
+    Returns
+    -------
+    casadi.SX
+        ``W_R`` by the table of the module docstring.
+
+    Raises
+    ------
+    ValueError
+        For another ``switching``, or ``smooth`` without a ``width``.
+
+    Examples
+    --------
+    A hoop-wrinkled state has the uniaxial energy of its meridional stretch:
+
+    >>> import casadi as ca
+    >>> from wrinkle_casadi.model.material import MooneyRivlin, uniaxial_energy
+    >>> law = MooneyRivlin(0.1)
+    >>> float(ca.evalf(relaxed_energy(law, ca.DM(2.0), ca.DM(0.5), (0.1,)))) == uniaxial_energy(law, 2.0, 0.1)
+    True
     """
     energy = material.strain_energy
 
@@ -147,7 +188,33 @@ def membrane_energy(
     switching: str = "exact",
     width: Any = None,
 ) -> Any:
-    """``W_R`` for ``energy="relaxed"``, the plain ``W`` for ``energy="standard"``."""
+    """The membrane's energy density: ``W_R`` for ``energy="relaxed"``, the plain ``W`` for ``energy="standard"``.
+
+    Parameters
+    ----------
+    material : Material
+        The material law ``W``.
+    l1, l2 : casadi.SX
+        Meridional and hoop stretches.
+    parameters : tuple
+        The material parameters (symbols or numbers).
+    energy : {"relaxed", "standard"}
+        Which energy.
+    switching : {"exact", "smooth"}
+        How the relaxed energy switches (:func:`relaxed_energy`).
+    width : casadi.SX or float, optional
+        Half-width of the smooth step.
+
+    Returns
+    -------
+    casadi.SX
+        The energy density.
+
+    Raises
+    ------
+    ValueError
+        For another ``energy``, or a bad ``switching`` of the relaxed energy.
+    """
     if energy == "standard":
         return material.strain_energy(l1, l2, *parameters)
     if energy == "relaxed":

@@ -35,7 +35,24 @@ from .relaxation import membrane_energy
 
 @dataclass(frozen=True)
 class Element:
-    """One element's symbols: nodal values, undeformed length ``dz`` and thickness ``h``."""
+    """One element's symbols: nodal values, undeformed length ``dz`` and thickness ``h``.
+
+    Parameters
+    ----------
+    r0, z0, r1, z1 : casadi.SX
+        Radius and height of its lower and upper node.
+    h : casadi.SX
+        Its midpoint thickness.
+    dz : casadi.SX
+        Its undeformed length ``dZ``.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> e = Element(ca.DM(1.0), ca.DM(0.0), ca.DM(1.0), ca.DM(1.5), ca.DM(1.0), ca.DM(1.0))
+    >>> float(e.lambda1), float(e.lambda2)
+    (1.5, 1.0)
+    """
 
     r0: Any
     z0: Any
@@ -46,6 +63,7 @@ class Element:
 
     @property
     def q(self) -> Any:
+        """The nodal values ``q_e = (r_i, z_i, r_{i+1}, z_{i+1})`` as one column."""
         return ca.vertcat(self.r0, self.z0, self.r1, self.z1)
 
     @property
@@ -60,7 +78,19 @@ class Element:
 
 
 class ElementTerm(Protocol):
-    """Interface of an element term."""
+    """Interface of an element term.
+
+    Attributes
+    ----------
+    name : str
+        The term's name.
+    parameters : tuple of str
+        The scalar parameter entries it reads.
+    loads : tuple of str
+        Of those, the entries a path may move.
+    quantities : tuple of str
+        The names of the per-element values it reports.
+    """
 
     name: str
     parameters: tuple[str, ...]  # scalar parameter entries it reads
@@ -68,13 +98,40 @@ class ElementTerm(Protocol):
     quantities: tuple[str, ...]  # names of the per-element values it reports
 
     def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
-        """``(energy, quantities)`` of one element."""
+        """The term on one element.
+
+        Parameters
+        ----------
+        element : Element
+            The element's symbols.
+        scalars : mapping of str to casadi.SX
+            The scalar parameters by name.
+
+        Returns
+        -------
+        energy : casadi.SX
+            Its contribution to the potential.
+        quantities : dict of str to casadi.SX
+            The values named by ``quantities``.
+        """
         ...
 
 
 @dataclass(frozen=True)
 class MembraneTerm:
-    """Strain energy ``U_e = 2 pi h W_R dZ`` of the relaxed (or standard) energy law."""
+    """Strain energy ``U_e = 2 pi h W_R dZ`` of the relaxed (or standard) energy law.
+
+    Parameters
+    ----------
+    material : Material
+        The law ``W``.
+    energy_kind : {"relaxed", "standard"}
+        The relaxed energy ``W_R`` or the plain ``W``.
+    switching : {"exact", "smooth"}
+        How the relaxed energy switches between states.
+    name : str
+        The term's name.
+    """
 
     material: Material
     energy_kind: str = "relaxed"
@@ -83,17 +140,47 @@ class MembraneTerm:
 
     @property
     def parameters(self) -> tuple[str, ...]:
+        """``width`` (of the smooth switching) and the material's flat parameter names."""
         return ("width", *self.material.parameter_names)
 
     loads: tuple[str, ...] = ()
     quantities: tuple[str, ...] = ("internal",)
 
     def density(self, l1: Any, l2: Any, scalars: Mapping[str, Any]) -> Any:
-        """The energy density ``W_R(l1, l2)`` (or ``W``)."""
+        """The energy density ``W_R(l1, l2)`` (or ``W``).
+
+        Parameters
+        ----------
+        l1, l2 : casadi.SX
+            Meridional and hoop stretches.
+        scalars : mapping of str to casadi.SX
+            The scalar parameters by name (``width`` and the material's).
+
+        Returns
+        -------
+        casadi.SX
+            The density, per unit undeformed volume in units of ``C1``.
+        """
         parameters = tuple(scalars[name] for name in self.material.parameter_names)
         return membrane_energy(self.material, l1, l2, parameters, self.energy_kind, self.switching, scalars["width"])
 
     def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
+        """The strain energy of one element and the quantity ``internal`` (the same value).
+
+        Parameters
+        ----------
+        element : Element
+            The element's symbols.
+        scalars : mapping of str to casadi.SX
+            The scalar parameters by name.
+
+        Returns
+        -------
+        energy : casadi.SX
+            ``U_e``.
+        quantities : dict
+            ``{"internal": U_e}``.
+        """
         energy = 2 * math.pi * element.h * self.density(element.lambda1, element.lambda2, scalars) * element.dz
         return energy, {"internal": energy}
 
@@ -104,7 +191,26 @@ class MembraneTerm:
         The relaxed energy's branches are two-dimensional, so ``W`` is differentiated in
         ``(l1, l2)`` only: with ``a = dl1/dq``, ``b = dl2/dq`` (``l2`` is linear in ``q``),
         ``H = c (W11 a a' + W12 (a b' + b a') + W22 b b' + W1 d2l1/dq2)``, ``c = 2 pi h dZ``.
-        The second derivative is ``None`` unless ``second``.
+
+        Parameters
+        ----------
+        element : Element
+            The element's symbols.
+        scalars : mapping of str to casadi.SX
+            The scalar parameters by name.
+        second : bool
+            Whether to form the second derivative.
+
+        Returns
+        -------
+        energy : casadi.SX
+            ``U_e``.
+        quantities : dict
+            ``{"internal": U_e}``.
+        gradient : casadi.SX
+            ``dU_e/dq_e`` (4 by 1).
+        hessian : casadi.SX or None
+            ``d2U_e/dq_e2`` (4 by 4), ``None`` unless ``second``.
         """
         l1s, l2s = ca.SX.sym("l1"), ca.SX.sym("l2")
         names = self.parameters
@@ -129,7 +235,17 @@ class MembraneTerm:
 
 @dataclass(frozen=True)
 class GasTerm:
-    """Gas at pressure ``p``: energy ``-p V_e`` with the frustum volume ``V_e``."""
+    """Gas at pressure ``p``: energy ``-p V_e`` with the frustum volume ``V_e``.
+
+    Parameters
+    ----------
+    name : str
+        The term's name.
+    parameters, loads : tuple of str
+        ``("pressure",)``.
+    quantities : tuple of str
+        ``("volume",)``.
+    """
 
     name: str = "gas"
     parameters: tuple[str, ...] = ("pressure",)
@@ -138,10 +254,38 @@ class GasTerm:
 
     @staticmethod
     def volume(element: Element) -> Any:
+        """The frustum volume ``V_e = pi (z_{i+1} - z_i)(r_i^2 + r_i r_{i+1} + r_{i+1}^2) / 3``.
+
+        Parameters
+        ----------
+        element : Element
+            The element's symbols.
+
+        Returns
+        -------
+        casadi.SX
+            The volume the element encloses with the axis (signed by ``z_{i+1} - z_i``).
+        """
         r0, r1 = element.r0, element.r1
         return math.pi * (element.z1 - element.z0) * (r0**2 + r0 * r1 + r1**2) / 3
 
     def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
+        """The gas term of one element and its volume.
+
+        Parameters
+        ----------
+        element : Element
+            The element's symbols.
+        scalars : mapping of str to casadi.SX
+            The scalar parameters by name (``pressure``).
+
+        Returns
+        -------
+        energy : casadi.SX
+            ``-p V_e``.
+        quantities : dict
+            ``{"volume": V_e}``.
+        """
         volume = self.volume(element)
         return -scalars["pressure"] * volume, {"volume": volume}
 
@@ -152,6 +296,17 @@ class FluidTerm:
 
     ``Fl_e`` integrates the head ``(zw - z)_+`` exactly along the element with the
     midpoint radius, so the residual stays continuous as the surface crosses a node.
+
+    Parameters
+    ----------
+    name : str
+        The term's name.
+    parameters : tuple of str
+        ``("density", "level")``.
+    loads : tuple of str
+        ``("level",)``.
+    quantities : tuple of str
+        ``("fluid_work", "fluid_volume")``.
     """
 
     name: str = "fluid"
@@ -161,10 +316,42 @@ class FluidTerm:
 
     @staticmethod
     def work_and_volume(element: Element, level: Any) -> tuple[Any, Any]:
+        """The element's ``Fl_e`` and fluid volume ``Vf_e = dFl_e/dzw`` at the level ``level``.
+
+        Parameters
+        ----------
+        element : Element
+            The element's symbols.
+        level : casadi.SX
+            The fluid level ``zw``.
+
+        Returns
+        -------
+        work : casadi.SX
+            ``pi lambda2^2 [Q(zw - z_i) - Q(zw - z_{i+1})]``, ``Q(s) = max(s, 0)^2 / 2``.
+        volume : casadi.SX
+            ``pi lambda2^2 [(zw - z_i)_+ - (zw - z_{i+1})_+]``.
+        """
         below0, below1 = ca.fmax(level - element.z0, 0), ca.fmax(level - element.z1, 0)
         area = math.pi * element.lambda2**2
         return area * (below0**2 - below1**2) / 2, area * (below0 - below1)
 
     def evaluate(self, element: Element, scalars: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
+        """The fluid term of one element and its quantities.
+
+        Parameters
+        ----------
+        element : Element
+            The element's symbols.
+        scalars : mapping of str to casadi.SX
+            The scalar parameters by name (``density``, ``level``).
+
+        Returns
+        -------
+        energy : casadi.SX
+            ``-rho Fl_e``.
+        quantities : dict
+            ``{"fluid_work": Fl_e, "fluid_volume": Vf_e}``.
+        """
         work, volume = self.work_and_volume(element, scalars["level"])
         return -scalars["density"] * work, {"fluid_work": work, "fluid_volume": volume}

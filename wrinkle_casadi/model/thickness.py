@@ -33,21 +33,55 @@ def _require_positive(name: str, values: np.ndarray, where: np.ndarray) -> None:
 
 @dataclass(frozen=True)
 class UniformThickness:
-    """``h(Z) = 1``."""
+    """``h(Z) = 1``.
+
+    Examples
+    --------
+    >>> UniformThickness()(np.array([0.0, 1.0])), UniformThickness().to_dict()
+    (array([1., 1.]), {'kind': 'uniform'})
+    """
 
     kind: ClassVar[str] = "uniform"
 
     def __call__(self, s: np.ndarray) -> np.ndarray:
-        """Thickness at ``s = Z/L`` (array)."""
+        """Thickness at ``s = Z/L``.
+
+        Parameters
+        ----------
+        s : array_like
+            Positions ``Z/L``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Ones, of the shape of ``s``.
+        """
         return np.ones_like(np.asarray(s, dtype=float))
 
     def to_dict(self) -> dict[str, Any]:
+        """The profile as a dictionary (see :func:`thickness_from_dict`).
+
+        Returns
+        -------
+        dict
+            ``{"kind": "uniform"}``.
+        """
         return {"kind": self.kind}
 
 
 @dataclass(frozen=True)
 class LinearThickness:
     """The paper's linear law ``h = M + 2 (1 - M) Z/L`` with ``0 < M < 2``.
+
+    Parameters
+    ----------
+    M : float
+        The thickness at the bottom; the top has ``2 - M``.
+
+    Raises
+    ------
+    InputError
+        If ``M`` is not a finite number in ``(0, 2)``.
 
     Examples
     --------
@@ -65,9 +99,28 @@ class LinearThickness:
         object.__setattr__(self, "M", m)
 
     def __call__(self, s: np.ndarray) -> np.ndarray:
+        """Thickness at ``s = Z/L``.
+
+        Parameters
+        ----------
+        s : array_like
+            Positions ``Z/L``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``M + 2 (1 - M) s``.
+        """
         return self.M + 2 * (1 - self.M) * np.asarray(s, dtype=float)
 
     def to_dict(self) -> dict[str, Any]:
+        """The profile as a dictionary (see :func:`thickness_from_dict`).
+
+        Returns
+        -------
+        dict
+            ``{"kind": "linear", "M": M}``.
+        """
         return {"kind": self.kind, "M": self.M}
 
 
@@ -78,6 +131,27 @@ class TabulatedThickness:
     The table is interpolated linearly.  With ``normalise=True`` (default) it is
     rescaled to mean 1 (trapezoidal mean of the interpolant); ``scale`` records the
     factor applied (1 if the table already had mean 1).
+
+    Parameters
+    ----------
+    positions : sequence of float
+        ``Z/L`` of the rows, strictly increasing, from 0 to 1 (to ``1e-9``).
+    values : sequence of float
+        ``h`` of the rows, positive and finite.
+    normalise : bool
+        Whether to rescale the values to mean 1.
+
+    Raises
+    ------
+    InputError
+        For values that are not numbers, fewer than 2 rows, positions that are not finite,
+        not increasing or do not cover ``[0, 1]``, or values that are not positive.
+
+    Examples
+    --------
+    >>> profile = TabulatedThickness((0.0, 1.0), (1.0, 3.0))
+    >>> profile.values, profile.scale, float(profile(0.5))
+    ((0.5, 1.5), 0.5, 1.0)
     """
 
     positions: tuple[float, ...]
@@ -113,9 +187,28 @@ class TabulatedThickness:
         object.__setattr__(self, "scale", scale)
 
     def __call__(self, s: np.ndarray) -> np.ndarray:
+        """Thickness at ``s = Z/L``, interpolated linearly in the (rescaled) table.
+
+        Parameters
+        ----------
+        s : array_like
+            Positions ``Z/L``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The thickness.
+        """
         return np.interp(np.asarray(s, dtype=float), self.positions, self.values)
 
     def to_dict(self) -> dict[str, Any]:
+        """The profile as a dictionary (see :func:`thickness_from_dict`), with the rescaled values.
+
+        Returns
+        -------
+        dict
+            ``{"kind": "tabulated", "positions": [...], "values": [...]}``.
+        """
         return {"kind": self.kind, "positions": list(self.positions), "values": list(self.values)}
 
 
@@ -125,6 +218,23 @@ class CallableThickness:
 
     The function is sampled on 1001 points when the profile is built; it must be positive
     and finite there.  It is not rescaled.  ``description`` is what metadata records.
+
+    Parameters
+    ----------
+    function : callable
+        ``function(s) -> h`` for an array ``s`` (a scalar result is broadcast).
+    description : str
+        What ``to_dict`` records in place of the function.
+
+    Raises
+    ------
+    InputError
+        If ``function`` is not callable, or not positive and finite at the samples.
+
+    Examples
+    --------
+    >>> CallableThickness(lambda s: 1.5 - s, "1.5 - Z/L")(np.array([0.0, 1.0]))
+    array([1.5, 0.5])
     """
 
     function: Callable[[np.ndarray], np.ndarray]
@@ -138,12 +248,36 @@ class CallableThickness:
         self(s)
 
     def __call__(self, s: np.ndarray) -> np.ndarray:
+        """Thickness at ``s = Z/L``, checked.
+
+        Parameters
+        ----------
+        s : array_like
+            Positions ``Z/L``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``function(s)``, of the shape of ``s``.
+
+        Raises
+        ------
+        InputError
+            If a value is not positive and finite.
+        """
         s = np.asarray(s, dtype=float)
         h = np.broadcast_to(np.asarray(self.function(s), dtype=float), s.shape).copy()
         _require_positive("thickness", h, s)
         return h
 
     def to_dict(self) -> dict[str, Any]:
+        """The profile as a dictionary (it cannot be rebuilt from it).
+
+        Returns
+        -------
+        dict
+            ``{"kind": "callable", "description": description}``.
+        """
         return {"kind": self.kind, "description": self.description}
 
 
@@ -151,7 +285,28 @@ Thickness = UniformThickness | LinearThickness | TabulatedThickness | CallableTh
 
 
 def thickness_from_dict(data: dict[str, Any]) -> Thickness:
-    """Rebuild a profile from ``to_dict`` output (a callable comes back as ``None``)."""
+    """Rebuild a profile from ``to_dict`` output.
+
+    Parameters
+    ----------
+    data : dict
+        A uniform, linear or tabulated profile's dictionary.
+
+    Returns
+    -------
+    UniformThickness, LinearThickness or TabulatedThickness
+        The profile (a table is taken as given, not rescaled again).
+
+    Raises
+    ------
+    InputError
+        For another kind (a callable cannot be rebuilt from its description) or a bad value.
+
+    Examples
+    --------
+    >>> thickness_from_dict({"kind": "linear", "M": 0.5})
+    LinearThickness(M=0.5)
+    """
     kind = data.get("kind")
     if kind == "uniform":
         return UniformThickness()
@@ -163,7 +318,26 @@ def thickness_from_dict(data: dict[str, Any]) -> Thickness:
 
 
 def read_thickness_csv(path: str) -> TabulatedThickness:
-    """Read a CSV of ``Z/L, h`` rows (``#`` comments and one header line allowed)."""
+    """Read a CSV of ``Z/L, h`` rows (``#`` comments and one header line allowed).
+
+    Fields may be separated by ``,`` or ``;``.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+
+    Returns
+    -------
+    TabulatedThickness
+        The table, rescaled to mean 1.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read, a line is not two numbers (the first may be a header),
+        there are fewer than 2 rows, or the table is not a valid profile.
+    """
     rows: list[tuple[float, float]] = []
     try:
         with open(path, encoding="utf-8") as handle:
