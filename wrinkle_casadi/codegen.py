@@ -64,7 +64,25 @@ def _unknown_names(membrane: Membrane, control: Control) -> list[str]:
 
 
 def reference_input(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, np.ndarray]:
-    """The pre-stretched state, with a moderate load (residual not zero)."""
+    """The reference input of the manifest: the pre-stretched state with a moderate load.
+
+    The load (pressure 0.1, level half the top height, volume ``1.1 Vpre``, fluid volume
+    ``0.5 Vpre``) makes the residual nonzero, so the check program has something to print.
+
+    Parameters
+    ----------
+    membrane : Membrane
+        The membrane.
+    control : str or Control
+        The control.
+
+    Returns
+    -------
+    y : numpy.ndarray
+        The unknowns (with the pressure or level of a constrained control).
+    parameters : numpy.ndarray
+        The parameter vector.
+    """
     control = control_of(control)
     vpre, top = membrane.prestretch_volume, membrane.prestretch.top_position
     moderate = {"pressure": 0.1, "level": 0.5 * top, "volume": 1.1 * vpre, "fluid_volume": 0.5 * vpre}
@@ -122,10 +140,49 @@ def export(membrane: Membrane, control: str | Control, folder: str, *, compile: 
            seed: int = 0) -> dict:
     """Write the C code, manifest and check program of ``control`` into ``folder``.
 
-    Returns the manifest (a dict).  With ``compile=True`` it also builds
-    ``libwrinkle.so``, compares every function through ``casadi.external`` with the
-    in-memory one on ``samples`` random inputs (the largest relative difference is in
-    ``manifest["compiled_check"]``) and builds and runs the check program.
+    Parameters
+    ----------
+    membrane : Membrane
+        The membrane whose residual, band Jacobian and energy are generated.
+    control : str or Control
+        The control (``pressure``, ``volume``, ``fluid-level``, ``fluid-volume``).
+    folder : str
+        The output folder, made if missing.
+    compile : bool
+        Also build ``libwrinkle.so``, compare every function through ``casadi.external``
+        with the in-memory one on ``samples`` random inputs (the largest relative
+        difference is in ``manifest["compiled_check"]``) and build and run the check program
+        (its output in ``manifest["check_program_output"]``).
+    samples : int
+        Random inputs of the comparison.
+    seed : int
+        Seed of the random inputs.
+
+    Returns
+    -------
+    dict
+        The manifest, also written to ``manifest.json``.
+
+    Raises
+    ------
+    InputError
+        For an unknown control, or a fluid control of a case without a fluid.
+    CompilerError
+        With ``compile=True``, if there is no C compiler or it fails.
+    subprocess.CalledProcessError
+        With ``compile=True``, if the check program does not build or run.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import wrinkle_casadi as w
+    >>> membrane = w.Membrane(w.Case(nodes=21, aspect=4, delta=1.2))
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     manifest = export(membrane, "pressure", folder)
+    ...     sorted(os.listdir(folder))
+    ['main.c', 'manifest.json', 'reference.h', 'wrinkle.c', 'wrinkle.h']
+    >>> [f["name"] for f in manifest["functions"]]
+    ['residual_pressure', 'band_pressure', 'energy_pressure']
     """
     control = control_of(control)
     if control.fluid and membrane.case.fluid_density is None:
@@ -168,7 +225,32 @@ def export(membrane: Membrane, control: str | Control, folder: str, *, compile: 
 
 def check_compiled(functions: list[ca.Function], folder: str, y: np.ndarray, params: np.ndarray,
                    samples: int = 5, seed: int = 0) -> dict:
-    """Build ``libwrinkle.so`` and compare each function with its in-memory original."""
+    """Build ``libwrinkle.so`` in ``folder`` and compare each function with its in-memory original.
+
+    Parameters
+    ----------
+    functions : list of casadi.Function
+        The generated functions.
+    folder : str
+        The folder holding ``wrinkle.c``.
+    y, params : numpy.ndarray
+        The reference input; the samples perturb ``y`` by ``1e-2`` standard normal.
+    samples : int
+        Random inputs a function.
+    seed : int
+        Seed of the random inputs.
+
+    Returns
+    -------
+    dict
+        ``library``, ``samples`` and ``max_relative_difference`` (over every output, relative
+        to its largest magnitude).
+
+    Raises
+    ------
+    CompilerError
+        If there is no C compiler or it fails.
+    """
     library = os.path.join(folder, "libwrinkle.so")
     build(os.path.join(folder, "wrinkle.c"), library)
     rng = np.random.default_rng(seed)
@@ -186,7 +268,25 @@ def check_compiled(functions: list[ca.Function], folder: str, y: np.ndarray, par
 
 
 def run_check_program(folder: str) -> float:
-    """Build and run ``main.c``; returns the norm it prints."""
+    """Build and run ``main.c`` in ``folder``.
+
+    Parameters
+    ----------
+    folder : str
+        The folder of :func:`export`.
+
+    Returns
+    -------
+    float
+        The infinity norm of the residual that the program prints.
+
+    Raises
+    ------
+    CompilerError
+        If there is no C compiler.
+    subprocess.CalledProcessError
+        If the program does not build or run.
+    """
     cc = compiler()
     exe = os.path.join(os.path.abspath(folder), "check")
     subprocess.run([cc, "-O2", "-o", exe, "main.c", "wrinkle.c", "-lm"], cwd=folder, check=True,

@@ -132,7 +132,13 @@ def _run_dask(tasks: list[dict], scheduler: Any, finish: Callable[[dict], None])
 
 
 def default_workers() -> int:
-    """CPUs this process may use."""
+    """CPUs this process may use (its affinity on Linux, else the CPU count).
+
+    Returns
+    -------
+    int
+        At least 1.
+    """
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux

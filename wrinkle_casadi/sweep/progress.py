@@ -10,7 +10,28 @@ Progress = Callable[[int, int, int, "str | None", str], None]
 
 
 def progress_bar(stream: Any = None, width: int = 30) -> Progress:
-    """A one-line progress bar on ``stream`` (default standard error)."""
+    """A one-line progress bar on ``stream`` (default standard error), redrawn in place.
+
+    Parameters
+    ----------
+    stream : file-like, optional
+        Where to write.
+    width : int
+        Characters of the bar itself.
+
+    Returns
+    -------
+    Progress
+        ``show(done, total, failed, case, status)``, for :func:`~wrinkle_casadi.sweep.run.run_sweep`.
+
+    Examples
+    --------
+    >>> import io
+    >>> out = io.StringIO()
+    >>> progress_bar(out, width=4)(1, 2, 0, "delta=1.2", "done")
+    >>> out.getvalue().split()[:3]
+    ['[##..]', '1/2', 'cases']
+    """
     stream = sys.stderr if stream is None else stream
 
     def show(done: int, total: int, failed: int, case: str | None, status: str) -> None:

@@ -36,8 +36,21 @@ def _quantity(branch: Branch, name: str) -> np.ndarray:
 def locate(values: np.ndarray, target: float) -> tuple[int, float] | None:
     """First ``(k, w)`` along the path with ``values[k] + w (values[k+1] - values[k]) = target``.
 
-    ``0 <= w < 1``; ``None`` if the path never reaches ``target``.
+    Parameters
+    ----------
+    values : numpy.ndarray
+        A quantity along the path.
+    target : float
+        The value looked for.
 
+    Returns
+    -------
+    (int, float) or None
+        The point ``k`` and the fraction ``0 <= w < 1`` to the next; ``None`` if the path
+        never reaches ``target``.
+
+    Examples
+    --------
     >>> locate(np.array([0.0, 1.0, 3.0, 2.0]), 2.0)
     (1, 0.5)
     >>> locate(np.array([1.0, 1.2]), 2.0) is None
@@ -57,6 +70,22 @@ def at_load(branch: Branch, quantity: str, target: float) -> dict[str, Any] | No
     Linear interpolation between the two path points that bracket it; the band ends are
     interpolated too when both points have the same pattern (the same kinds in the same
     order), otherwise the bands of the nearer point are taken.
+
+    Parameters
+    ----------
+    branch : Branch
+        The path.
+    quantity : {"pressure", "volume_ratio", "fluid_level", "fluid_volume_ratio"}
+        The quantity that names the load.
+    target : float
+        Its value.
+
+    Returns
+    -------
+    dict or None
+        ``pressure``, ``volume_ratio``, ``fluid_level``, ``fluid_volume_ratio`` (``None``
+        where undefined) and the band columns ``bands``, ``band_start``, ``band_end``,
+        ``band_extent``; ``None`` if the path never reaches ``target``.
     """
     found = locate(_quantity(branch, quantity), target)
     if found is None:
@@ -85,7 +114,22 @@ def _at_name(quantity: str, value: float) -> str:
 
 
 def result_columns(obj: Branch | Result, kind: str, at: Sequence[tuple[str, float]] = ()) -> dict[str, Any]:
-    """The summary columns of a finished case (NumPy only: works on a loaded file)."""
+    """The summary columns of a finished case (NumPy only: works on a loaded file).
+
+    Parameters
+    ----------
+    obj : Branch or Result
+        The case's path or solve.
+    kind : {"path", "solve"}
+        The sweep's kind.
+    at : sequence of (str, float)
+        The named loads of a path (``at_volume_ratio = [1.5, 2]``).
+
+    Returns
+    -------
+    dict
+        The columns of :func:`summary_columns` but ``case`` and the parameters.
+    """
     if kind == "solve":
         return {"termination": "converged" if obj.converged else "failed: not converged",
                 "pressure": float(obj.pressure), "volume_ratio": float(obj.volume_ratio),
@@ -118,7 +162,19 @@ def _at_columns(quantity: str) -> tuple[str, ...]:
 
 
 def summary_columns(sweep: Sweep) -> list[str]:
-    """The columns of ``summary.csv`` for ``sweep``, in order."""
+    """The columns of ``summary.csv`` for ``sweep``, in order.
+
+    Parameters
+    ----------
+    sweep : Sweep
+        The sweep.
+
+    Returns
+    -------
+    list of str
+        ``case``, the swept parameters, ``termination``, then the columns of its kind (and
+        of its named loads, ``<column>@<quantity>=<value>``).
+    """
     columns = ["case", *sweep.parameter_names, "termination"]
     fluid = ["fluid_level"] if sweep.fluid else []
     if sweep.kind == "solve":

@@ -18,7 +18,31 @@ from .store import SUMMARY, _clean_temporaries, _prepare, case_file, finished_ro
 
 @dataclass
 class SweepReport:
-    """What a run did; ``rows`` are the summary rows in case order."""
+    """What a run did; ``rows`` are the summary rows in case order.
+
+    Attributes
+    ----------
+    outdir : str
+        The output folder.
+    summary : str
+        The path of ``summary.csv``.
+    columns : list of str
+        Its columns.
+    rows : list of dict
+        Its rows, in case order.
+    computed, skipped : list of str
+        Ids of the cases computed by this run, and of those finished by an earlier one.
+    failed : dict of str to str
+        Id and reason of each case that failed.
+    seconds : dict of str to float
+        Seconds of each computed case, in its worker.
+    processes : dict of str to int
+        Process id of the worker of each computed case.
+    wall_seconds : float
+        Seconds of the whole run.
+    workers : int or str
+        The local processes, or the Dask scheduler.
+    """
 
     outdir: str
     summary: str
@@ -34,6 +58,7 @@ class SweepReport:
 
     @property
     def cases(self) -> int:
+        """The number of cases of the sweep."""
         return len(self.rows)
 
 
@@ -41,14 +66,40 @@ def run_sweep(spec: str | os.PathLike | Sweep | dict, outdir: str | os.PathLike,
               scheduler: Any = None, progress: Progress | None = None) -> SweepReport:
     """Compute every unfinished case of ``spec`` and write ``outdir/summary.csv``.
 
-    ``spec`` is a sweep file, a :class:`Sweep` or a dictionary of its tables.
-    ``workers`` local processes (default: the CPUs available; ``1`` runs in this
-    process); or ``scheduler``, a Dask scheduler address (or a ``distributed.Client``).
-    ``progress(done, total, failed, case_id, status)`` is called once at the start
-    (``case_id`` ``None``) and after each case.  A case that fails is a ``failed: ...``
-    row.  Ctrl-C (``KeyboardInterrupt``): the workers are stopped, the finished cases
-    stay saved, the summary is written with the other cases as ``not run``, and the
-    ``KeyboardInterrupt`` is raised again.
+    A case is finished when its file ``cases/<id>.npz`` exists, loads and holds the same
+    case (and control, or load and solver); finished cases are read, not computed again.
+    A case that fails is a ``failed: ...`` row.  Ctrl-C (``KeyboardInterrupt``): the
+    workers are stopped, the finished cases stay saved, the summary is written with the
+    other cases as ``not run``, and the ``KeyboardInterrupt`` is raised again.
+
+    Parameters
+    ----------
+    spec : str, os.PathLike, Sweep or dict
+        A sweep file, a :class:`~wrinkle_casadi.sweep.spec.Sweep` or a dictionary of its
+        tables.
+    outdir : str or os.PathLike
+        The output folder (made if missing).
+    workers : int, optional
+        Local processes (default: the CPUs available; ``1`` runs in this process).
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address or client, instead of local processes.
+    progress : Progress, optional
+        ``progress(done, total, failed, case_id, status)``, called once at the start
+        (``case_id`` ``None``) and after each case.
+
+    Returns
+    -------
+    SweepReport
+        What the run did.
+
+    Raises
+    ------
+    InputError
+        For a bad sweep, bad ``workers``, both ``workers`` and ``scheduler``, Dask missing,
+        an output folder that cannot be written, another sweep running in it, or one with
+        other ``[run]`` settings.
+    KeyboardInterrupt
+        After Ctrl-C, once the summary is written.
     """
     began = time.perf_counter()
     if isinstance(spec, Sweep):

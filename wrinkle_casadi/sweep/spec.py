@@ -42,7 +42,17 @@ MAX_CASES = 100_000
 
 @dataclass(frozen=True)
 class SweepCase:
-    """One case of a sweep: its id, the swept values and the merged options."""
+    """One case of a sweep: its id, the swept values and the merged options.
+
+    Attributes
+    ----------
+    id : str
+        The case's id (:func:`case_id`), also its file name.
+    parameters : dict
+        The values of the sweep's parameter columns (``None``: not given).
+    options : dict
+        ``[base]`` < ``[grid]`` value or ``[[cases]]`` table, plus the run's solver.
+    """
 
     id: str
     parameters: dict[str, Any]  # the values of the sweep's parameter columns (None: not given)
@@ -51,7 +61,28 @@ class SweepCase:
 
 @dataclass(frozen=True)
 class Sweep:
-    """A validated sweep file."""
+    """A validated sweep file.
+
+    Attributes
+    ----------
+    source : str
+        The file, or ``"<dict>"``.
+    kind : {"path", "solve"}
+        What each case computes.
+    run : dict
+        The ``[run]`` settings with their defaults.
+    cases : tuple of SweepCase
+        The cases, in order.
+    parameter_names : tuple of str
+        The swept keys (the columns after ``case``).
+    at : tuple of (str, float)
+        The named loads of a path (quantity, value).
+    fluid : bool
+        Whether some case has a fluid.
+    notes : tuple of str
+        The notes of building the cases (:func:`~wrinkle_casadi.config.build_case`), each
+        prefixed by its case id.
+    """
 
     source: str
     kind: str
@@ -63,7 +94,13 @@ class Sweep:
     notes: tuple[str, ...] = ()
 
     def fingerprint(self) -> dict[str, Any]:
-        """The run settings that change what a case computes (stored in ``sweep.json``)."""
+        """The run settings that change what a case computes (stored in ``sweep.json``).
+
+        Returns
+        -------
+        dict
+            ``kind``, and for paths the settings of ``PATH_FINGERPRINT``.
+        """
         out: dict[str, Any] = {"kind": self.kind}
         if self.kind == "path":
             out.update({k: self.run[k] for k in PATH_FINGERPRINT})
@@ -107,6 +144,18 @@ def case_id(parameters: dict[str, Any]) -> str:
     Characters other than letters, digits and ``. _ = + -`` become ``-``; an id longer
     than 120 characters is cut and ends with a hash of the full one.
 
+    Parameters
+    ----------
+    parameters : dict
+        The case's swept values, in column order.
+
+    Returns
+    -------
+    str
+        The id (``case`` if it would be empty).
+
+    Examples
+    --------
     >>> case_id({"delta": 1.2, "M": 0.5, "energy": "standard"})
     'delta=1.2_M=0.5_energy=standard'
     """
@@ -204,12 +253,31 @@ def _resolve_file(options: dict[str, Any], folder: str | None) -> dict[str, Any]
 
 
 def parse_spec(data: dict[str, Any], source: str = "<dict>", folder: str | None = None) -> Sweep:
-    """A :class:`Sweep` from the TOML tables of a sweep file; raises :class:`InputError`.
+    """A :class:`Sweep` from the TOML tables of a sweep file.
 
-    ``folder`` is where a relative ``thickness_file`` is looked for (the sweep file's
-    folder; the working folder if ``None``).  Every case is built with
-    :func:`~wrinkle_casadi.config.build_case` (and its load with ``build_load``), so a bad
-    value fails here, before anything is computed, with the case's id in the message.
+    Every case is built with :func:`~wrinkle_casadi.config.build_case` (and its load with
+    ``build_load``), so a bad value fails here, before anything is computed, with the
+    case's id in the message.
+
+    Parameters
+    ----------
+    data : dict
+        The tables ``[base]``, ``[grid]`` or ``[[cases]]``, and ``[run]``.
+    source : str
+        The file, for messages.
+    folder : str, optional
+        Where a relative ``thickness_file`` is looked for (the sweep file's folder; the
+        working folder if ``None``).
+
+    Returns
+    -------
+    Sweep
+        The sweep.
+
+    Raises
+    ------
+    InputError
+        With one line naming the table, key or case, for anything invalid.
     """
     where = _where(source)
     if not isinstance(data, dict):
@@ -310,7 +378,23 @@ def parse_spec(data: dict[str, Any], source: str = "<dict>", folder: str | None 
 
 
 def load_spec(path: str | os.PathLike) -> Sweep:
-    """Read and validate a sweep file (TOML); raises :class:`InputError` with one line."""
+    """Read and validate a sweep file (TOML).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    Sweep
+        The sweep; relative thickness files are taken from the file's folder.
+
+    Raises
+    ------
+    InputError
+        With one line, if the file cannot be read or parsed or is not a valid sweep.
+    """
     path = os.fspath(path)
     data = read_toml(path, "sweep file")
     return parse_spec(data, source=path, folder=os.path.dirname(os.path.abspath(path)))

@@ -39,7 +39,24 @@ def _cell(value: Any) -> str:
 
 
 def write_summary(path: str, columns: Sequence[str], rows: Sequence[dict[str, Any]]) -> str:
-    """Write the CSV table atomically (temporary file, then rename); returns ``path``."""
+    """Write the CSV table atomically (temporary file, then rename).
+
+    ``None`` and NaN are empty cells, floats their ``repr``, booleans ``true``/``false``.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    columns : sequence of str
+        The header.
+    rows : sequence of dict
+        The rows; a missing column is an empty cell.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")
     writer.writerow(columns)
@@ -50,7 +67,18 @@ def write_summary(path: str, columns: Sequence[str], rows: Sequence[dict[str, An
 
 
 def read_summary(path: str) -> list[dict[str, str]]:
-    """The rows of a ``summary.csv`` as dictionaries of strings."""
+    """The rows of a ``summary.csv`` as dictionaries of strings.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+
+    Returns
+    -------
+    list of dict of str to str
+        One a row, keyed by the header.
+    """
     with open(path, newline="") as handle:
         return list(csv.DictReader(handle))
 
@@ -72,6 +100,20 @@ def _write_atomic(path: str, text: str) -> None:
 
 
 def case_file(outdir: str, case: SweepCase) -> str:
+    """The file of a case: ``<outdir>/cases/<id>.npz``.
+
+    Parameters
+    ----------
+    outdir : str
+        The output folder.
+    case : SweepCase
+        The case.
+
+    Returns
+    -------
+    str
+        The path.
+    """
     return os.path.join(outdir, CASES, f"{case.id}.npz")
 
 
@@ -88,6 +130,20 @@ def finished_row(sweep: Sweep, case: SweepCase, path: str) -> dict[str, Any] | N
 
     Finished means: the file exists and loads, holds the same case, and the same control
     (paths, not interrupted) or the same load and solver (solves).
+
+    Parameters
+    ----------
+    sweep : Sweep
+        The sweep.
+    case : SweepCase
+        The case.
+    path : str
+        Its file.
+
+    Returns
+    -------
+    dict or None
+        The row's columns of :func:`~wrinkle_casadi.sweep.rows.result_columns`.
     """
     if not os.path.exists(path):
         return None

@@ -55,9 +55,25 @@ def _compute(task: dict[str, Any]) -> Branch | Result:
 def run_case(task: dict[str, Any]) -> dict[str, Any]:
     """Compute one case, save its file and return its summary row (runs in a worker).
 
-    ``task`` is a plain dictionary (id, kind, options, run, file, at), so it can be sent
-    to a process or a Dask worker; the worker builds its own membrane.  Any error becomes
-    ``{"status": "failed", "reason": ...}``; only Ctrl-C propagates.
+    ``task`` is a plain dictionary, so it can be sent to a process or a Dask worker; the
+    worker builds its own membrane.  Any error becomes a failed outcome; only Ctrl-C
+    propagates.
+
+    Parameters
+    ----------
+    task : dict
+        ``id``, ``kind``, ``options``, ``run``, ``file`` and ``at`` of the case.
+
+    Returns
+    -------
+    dict
+        ``id``, ``pid`` and ``seconds``, with ``status="done"`` and the ``row``, or
+        ``status="failed"`` and the ``reason`` on one line.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On Ctrl-C, or when the path was interrupted (the case is not finished).
     """
     began = time.perf_counter()
     out: dict[str, Any] = {"id": task["id"], "pid": os.getpid()}
