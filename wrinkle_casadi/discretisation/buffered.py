@@ -27,6 +27,11 @@ class BufferedCall:
     (nonzeros, column-major), overwritten by the next call: copy what you keep.
     ``return_code`` is the evaluation's return code (0 on success) and ``stats()`` the
     Function's statistics of the last call.  Not for use from several threads at once.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        The Function to call.
     """
 
     def __init__(self, function: ca.Function):
@@ -40,6 +45,25 @@ class BufferedCall:
             self._buffer.set_res(i, memoryview(array))
 
     def __call__(self, *args) -> list[np.ndarray]:
+        """Evaluate the Function on ``args``.
+
+        Parameters
+        ----------
+        *args : array_like
+            One argument an input, each with the input's number of nonzeros (column-major).
+
+        Returns
+        -------
+        list of numpy.ndarray
+            The output arrays, overwritten by the next call.
+
+        Raises
+        ------
+        TypeError
+            For another number of arguments.
+        ValueError
+            For an argument of another size.
+        """
         if len(args) != len(self.inputs):
             raise TypeError(f"{self.function.name()} takes {len(self.inputs)} arguments, got {len(args)}")
         for i, (target, value) in enumerate(zip(self.inputs, args)):
@@ -53,7 +77,15 @@ class BufferedCall:
 
     @property
     def return_code(self) -> int:
+        """The return code of the last evaluation (0 on success)."""
         return int(self._buffer.ret())
 
     def stats(self) -> dict:
+        """The Function's statistics of the last call.
+
+        Returns
+        -------
+        dict
+            CasADi's statistics (``success``, timings, ...).
+        """
         return self._buffer.stats()

@@ -26,7 +26,18 @@ class CompilerError(WrinkleError, RuntimeError):
 
 
 def compiler() -> str:
-    """The C compiler on ``PATH`` (``$CC``, ``gcc`` or ``cc``)."""
+    """The C compiler on ``PATH`` (``$CC``, ``gcc`` or ``cc``).
+
+    Returns
+    -------
+    str
+        Its command.
+
+    Raises
+    ------
+    CompilerError
+        If there is none.
+    """
     for candidate in (os.environ.get("CC"), "gcc", "cc"):
         if candidate and shutil.which(candidate):
             return candidate
@@ -34,13 +45,35 @@ def compiler() -> str:
 
 
 def cache_folder() -> str:
+    """The folder of the compiled libraries, made if missing.
+
+    Returns
+    -------
+    str
+        ``$WRINKLE_CASADI_CACHE``, or ``~/.cache/wrinkle_casadi``.
+    """
     folder = os.environ.get("WRINKLE_CASADI_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "wrinkle_casadi")
     os.makedirs(folder, exist_ok=True)
     return folder
 
 
 def generate(functions: list[ca.Function], folder: str, name: str = "wrinkle") -> str:
-    """Write ``name.c`` and ``name.h`` for ``functions`` into ``folder``; returns the C path."""
+    """Write ``name.c`` and ``name.h`` for ``functions`` into ``folder``.
+
+    Parameters
+    ----------
+    functions : list of casadi.Function
+        The Functions (each exported under its own name).
+    folder : str
+        The folder.
+    name : str
+        The file stem.
+
+    Returns
+    -------
+    str
+        The path of the C source.
+    """
     generator = ca.CodeGenerator(f"{name}.c", {"with_header": True, "verbose": False})
     for function in functions:
         generator.add(function)
@@ -49,7 +82,20 @@ def generate(functions: list[ca.Function], folder: str, name: str = "wrinkle") -
 
 
 def build(source: str, library: str) -> None:
-    """Compile ``source`` to the shared library ``library`` (atomically)."""
+    """Compile ``source`` to the shared library ``library`` (atomically).
+
+    Parameters
+    ----------
+    source : str
+        The C file.
+    library : str
+        The library to write (a temporary file beside it, then renamed).
+
+    Raises
+    ------
+    CompilerError
+        If there is no compiler or it fails.
+    """
     cc = compiler()
     folder = os.path.dirname(os.path.abspath(library))
     fd, tmp = tempfile.mkstemp(dir=folder, suffix=".so.tmp")
@@ -65,7 +111,24 @@ def build(source: str, library: str) -> None:
 
 
 def compiled(functions: list[ca.Function]) -> dict[str, ca.Function]:
-    """The functions compiled (cached) and loaded with ``casadi.external``, by name."""
+    """The functions compiled (cached) and loaded with ``casadi.external``, by name.
+
+    Parameters
+    ----------
+    functions : list of casadi.Function
+        The Functions; the cache key is a hash of their serialisation and the compiler
+        command.
+
+    Returns
+    -------
+    dict of str to casadi.Function
+        The loaded external Functions.
+
+    Raises
+    ------
+    CompilerError
+        If a library has to be built and there is no compiler or it fails.
+    """
     digest = hashlib.sha256()
     for function in functions:
         digest.update(function.serialize().encode())

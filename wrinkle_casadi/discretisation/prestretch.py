@@ -32,7 +32,19 @@ from .problem import Problem
 
 @dataclass(frozen=True)
 class PrestretchedState:
-    """Stage-1 result: nodal positions and the quantities the inflation needs."""
+    """Stage-1 result: nodal positions and the quantities the inflation needs.
+
+    Attributes
+    ----------
+    nodes : numpy.ndarray
+        Node-interleaved ``[r_0, z_0, ..., r_N, z_N]``.
+    force : float
+        The axial force on the top disk.
+    tension : float or None
+        ``tau``, the force per unit undeformed circumference (relaxed mode).
+    mode : {"relaxed", "standard"}
+        How the state was found.
+    """
 
     nodes: np.ndarray  # node-interleaved [r_0, z_0, ..., r_N, z_N]
     force: float  # axial force on the top disk
@@ -41,14 +53,17 @@ class PrestretchedState:
 
     @property
     def bottom_radius(self) -> float:
+        """The radius ``r_0`` of the bottom disk."""
         return float(self.nodes[0])
 
     @property
     def top_radius(self) -> float:
+        """The radius ``r_N`` of the top disk."""
         return float(self.nodes[-2])
 
     @property
     def top_position(self) -> float:
+        """The height ``z_N`` of the top disk."""
         return float(self.nodes[-1])
 
     @property
@@ -71,7 +86,29 @@ def natural_stretch_for_tension(force: ca.Function, thickness: np.ndarray, tau: 
     """Solve ``h Wbar'(l) = tau`` element by element (vectorised Newton, ``l >= 1``).
 
     ``Wbar'`` increases from 0 at ``l = 1``, so each equation has one root ``l >= 1``.
-    Returns the stretches and ``dl/dtau = 1/(h Wbar''(l))``.
+
+    Parameters
+    ----------
+    force : casadi.Function
+        ``l -> (Wbar'(l), Wbar''(l))`` of the material.
+    thickness : numpy.ndarray
+        ``h`` of each element.
+    tau : float
+        The tension.
+    guess : numpy.ndarray
+        First stretches.
+
+    Returns
+    -------
+    stretches : numpy.ndarray
+        ``l`` of each element.
+    rates : numpy.ndarray
+        ``dl/dtau = 1/(h Wbar''(l))``.
+
+    Raises
+    ------
+    ConvergenceError
+        If a residual stays above ``1e-12 max(tau, 1)``.
     """
     stretch = np.maximum(np.asarray(guess, dtype=float), 1.0)
     for _ in range(100):
@@ -91,6 +128,24 @@ def uniform_tension_stretches(problem: Problem) -> tuple[np.ndarray, float]:
 
     A scalar Newton iteration on ``tau`` (``sum l_e(tau) dZ_e`` increases with ``tau``),
     safeguarded by bisection, with the element stretches solved for each ``tau``.
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem (its case, thickness and element lengths).
+
+    Returns
+    -------
+    stretches : numpy.ndarray
+        ``l_e`` (ones for ``delta = 1``).
+    tau : float
+        The tension (0 for ``delta = 1``).
+
+    Raises
+    ------
+    ConvergenceError
+        If the iteration does not reach ``1e-13`` relative in 200 steps, or an element's
+        stretch does not converge.
     """
     case = problem.case
     n = problem.elements
@@ -117,7 +172,29 @@ def uniform_tension_stretches(problem: Problem) -> tuple[np.ndarray, float]:
 
 
 def natural_stretches(problem: Problem, thickness: np.ndarray, tau: float, guess: np.ndarray) -> np.ndarray:
-    """Solve ``h Wbar'(l) = tau`` for ``l`` at each given thickness."""
+    """Solve ``h Wbar'(l) = tau`` for ``l`` at each given thickness.
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem (its material).
+    thickness : numpy.ndarray
+        The thicknesses.
+    tau : float
+        The tension.
+    guess : numpy.ndarray
+        First stretches.
+
+    Returns
+    -------
+    numpy.ndarray
+        The stretches.
+
+    Raises
+    ------
+    ConvergenceError
+        If a stretch does not converge.
+    """
     material = problem.case.material
     force = _uniaxial_force(material, material.parameter_values())
     return natural_stretch_for_tension(force, np.asarray(thickness, dtype=float), tau, guess)[0]
@@ -131,6 +208,21 @@ def relaxed_prestretch(problem: Problem) -> PrestretchedState:
     thinnest section is the end ``Z = 0``, which is a node), so that ``Af`` converges at
     second order with the mesh.  Every element is then hoop-wrinkled or on the tense
     boundary, and the cylinder is an exact discrete equilibrium at zero load.
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem of the case.
+
+    Returns
+    -------
+    PrestretchedState
+        The cylinder, its top force ``2 pi tau`` and ``tau``.
+
+    Raises
+    ------
+    ConvergenceError
+        If the uniform-tension stretches do not converge.
     """
     stretches, tau = uniform_tension_stretches(problem)
     radius = float(np.max(stretches) ** -0.5)

@@ -56,7 +56,23 @@ class Layout:
     top_free: bool
 
     def free_dofs(self, elements: int) -> np.ndarray:
-        """Indices into the node-interleaved vector ``[r_0, z_0, ..., r_N, z_N]``."""
+        """The free nodal values of a mesh of ``elements`` elements.
+
+        Parameters
+        ----------
+        elements : int
+            ``N``.
+
+        Returns
+        -------
+        numpy.ndarray of int
+            Indices into the node-interleaved vector ``[r_0, z_0, ..., r_N, z_N]``, increasing.
+
+        Examples
+        --------
+        >>> Layout("inflation", True).free_dofs(2).tolist(), Layout("prestretch", False).free_dofs(2).tolist()
+        ([2, 3, 5], [0, 2, 3, 4])
+        """
         n = elements
         interior = np.arange(2, 2 * n)
         if self.kind == "prestretch":
@@ -133,6 +149,28 @@ class Problem:
 
         Defaults: no loads, smoothing width and material from the case, end radii 1,
         top at ``delta L``, thickness at the element midpoints.
+
+        Parameters
+        ----------
+        **values : float or numpy.ndarray
+            Entries of :attr:`parameter_layout` by name (``thickness`` an array of ``N``).
+
+        Returns
+        -------
+        numpy.ndarray
+            The vector, of :attr:`parameter_size` entries.
+
+        Raises
+        ------
+        KeyError
+            For a name that is not in the layout.
+
+        Examples
+        --------
+        >>> problem = Problem(Case(nodes=21, aspect=4, delta=1.2))
+        >>> vector = problem.parameters(pressure=0.5)
+        >>> problem.parameter(vector, "pressure"), problem.parameter(vector, "top_position")
+        (0.5, 4.8)
         """
         out = np.zeros(self.parameter_size)
         defaults: dict[str, Any] = {
@@ -151,7 +189,20 @@ class Problem:
         return out
 
     def parameter(self, vector: np.ndarray, name: str) -> Any:
-        """Read one named entry (a float, or the thickness array) from a vector."""
+        """Read one named entry from a parameter vector.
+
+        Parameters
+        ----------
+        vector : numpy.ndarray
+            A parameter vector.
+        name : str
+            An entry of :attr:`parameter_layout`.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The value; a copy of the array for ``thickness``.
+        """
         value = np.asarray(vector)[self.parameter_layout[name]]
         return float(value[0]) if name != "thickness" else value.copy()
 
@@ -263,7 +314,20 @@ class Problem:
 
     # ------------------------------------------------------------------ controls
     def unknowns(self, control: str | Control) -> tuple[ca.MX, ca.MX]:
-        """``(y, L)``: the unknowns of a control and the function whose gradient vanishes."""
+        """The unknowns of a control and its stationary function.
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        y : casadi.MX
+            The free nodal values, then ``xi`` under a constraint.
+        L : casadi.MX
+            The function whose gradient in ``y`` vanishes at an equilibrium.
+        """
         ctrl = control_of(control)
         x, params = self._x, self._params
         if not ctrl.constrained:
@@ -277,11 +341,45 @@ class Problem:
         return ca.vertcat(x, xi), self.energy(x, substituted)[0] + ctrl.stationary_term(xi, named)
 
     def unknown_size(self, control: str | Control) -> int:
-        """Number of unknowns ``y`` of a control."""
+        """Number of unknowns ``y`` of a control.
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        int
+            :attr:`size`, plus one under a constraint.
+        """
         return self.size + control_of(control).constraints
 
     def residual_function(self, control: str | Control) -> ca.Function:
-        """``residual(y, parameters)``: gradient of ``L`` with respect to the unknowns."""
+        """``residual(y, parameters)``: the gradient of ``L`` with respect to the unknowns.
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        casadi.Function
+            Assembled from the kernels (compiled with ``compiled=True``), built on first use.
+
+        Examples
+        --------
+        The pre-stretched tube is an equilibrium at zero pressure:
+
+        >>> from wrinkle_casadi.discretisation.prestretch import relaxed_prestretch
+        >>> problem = Problem(Case(nodes=21, aspect=4, delta=1.2))
+        >>> state = relaxed_prestretch(problem)
+        >>> parameters = problem.parameters(bottom_radius=state.bottom_radius, top_radius=state.top_radius)
+        >>> residual = problem.residual_function("pressure")(state.nodes[problem.free], parameters)
+        >>> bool(np.max(np.abs(np.asarray(residual))) < 1e-12)
+        True
+        """
         return self._functions(control)[0]
 
     def jacobian_function(self, control: str | Control) -> ca.Function:
@@ -289,6 +387,16 @@ class Problem:
 
         ``J`` is symmetric; its pattern is the full band of half-width 3 (node-by-node
         unknowns), with one dense border row and column for the volume controls.
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        casadi.Function
+            Built on first use.
         """
         return self._functions(control)[1]
 
@@ -298,6 +406,16 @@ class Problem:
         ``band[3 + d, j] = J[j + d, j]`` for ``d = -3..3`` (LAPACK-style, entries outside
         the matrix are zero); ``border`` is the last column above the corner for the
         volume controls (empty otherwise), ``corner`` its diagonal entry.
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        casadi.Function
+            Built on first use.
         """
         return self._functions(control)[2]
 
@@ -308,6 +426,16 @@ class Problem:
         border column of the continuation's bordered system, from the kernels' exact
         derivatives.  Only the entries :attr:`load_entries` of ``direction`` are taken into
         account (:meth:`check_direction`); other parameters are held fixed along a path.
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        casadi.Function
+            Built on first use.
         """
         return self._functions(control)[3]
 
@@ -315,12 +443,33 @@ class Problem:
         """``(y, parameters, direction) -> (J, residual, load derivative)`` from one kernel pass.
 
         The three pieces of the continuation's bordered Jacobian, symbolic (not compiled).
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        casadi.Function
+            Built on first use.
         """
         self.symbolic_functions(control)
         return self.cache[("tangent system", control_of(control).name)]
 
     def export_energy_function(self, control: str | Control) -> ca.Function:
-        """``energy(y, parameters) -> (potential, quantities...)`` from the kernels."""
+        """``energy(y, parameters) -> (potential, quantities...)`` from the kernels (for code generation).
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        casadi.Function
+            Built on first use.
+        """
         self.symbolic_functions(control)
         return self.cache[("export energy", control_of(control).name)]
 
@@ -329,6 +478,16 @@ class Problem:
 
         For per-point quantities along a path: no NumPy/DM conversions, and in compiled
         mode no interpreted evaluation either.
+
+        Parameters
+        ----------
+        control : str or Control
+            The control whose compiled kernels hold the energy (compiled mode).
+
+        Returns
+        -------
+        BufferedCall
+            Cached: one a problem (and mode).
         """
         key = ("energy call", self.compiled)
         if key not in self.cache:
@@ -367,19 +526,54 @@ class Problem:
         return np.flatnonzero(self.free % 2 == 0)
 
     def smallest_radius(self, y: np.ndarray) -> float:
-        """The smallest free nodal radius of the unknowns ``y`` (``inf`` if none is free)."""
+        """The smallest free nodal radius of the unknowns ``y``.
+
+        Parameters
+        ----------
+        y : numpy.ndarray
+            The unknowns.
+
+        Returns
+        -------
+        float
+            The smallest radius, ``inf`` if none is free.
+        """
         radii = np.asarray(y)[self.radius_indices]
         return float(np.min(radii)) if radii.size else float("inf")
 
     def check_direction(self, direction: np.ndarray) -> None:
-        """Raise ``ValueError`` if ``direction`` moves a parameter outside :attr:`load_entries`."""
+        """Check that a load direction moves only the entries :attr:`load_entries`.
+
+        Parameters
+        ----------
+        direction : numpy.ndarray
+            A direction in the parameter vector.
+
+        Raises
+        ------
+        ValueError
+            If it moves another parameter.
+        """
         moving = [name for name, sl in self.parameter_layout.items()
                   if name not in self.load_entries and np.any(np.asarray(direction)[sl] != 0)]
         if moving:
             raise ValueError(f"a path may vary only {self.load_entries}; the direction moves {moving}")
 
     def reference_functions(self, control: str | Control) -> tuple[ca.Function, ca.Function]:
-        """Residual and Jacobian by ``casadi.hessian`` of ``L`` (independent check of the assembly)."""
+        """Residual and Jacobian by ``casadi.hessian`` of ``L`` (an independent check of the assembly).
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        residual : casadi.Function
+            ``(y, parameters) -> residual``.
+        jacobian : casadi.Function
+            ``(y, parameters) -> (jacobian, residual)``.
+        """
         ctrl = control_of(control)
         key = ("reference", ctrl.name)
         if key not in self.cache:
@@ -402,7 +596,18 @@ class Problem:
         return self.cache[ctrl.name]
 
     def symbolic_functions(self, control: str | Control) -> tuple:
-        """``(residual, jacobian, band, load_derivative)`` assembled from the kernels, before compilation."""
+        """``(residual, jacobian, band, load_derivative)`` assembled from the kernels, before compilation.
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        tuple of casadi.Function
+            Built on first use.
+        """
         ctrl = control_of(control)
         key = ("symbolic", ctrl.name)
         if key not in self.cache:
