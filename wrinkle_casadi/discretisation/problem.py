@@ -50,6 +50,13 @@ class Layout:
     ``inflation``: ``r_0, z_0 = 0, r_N`` fixed, ``z_N`` fixed or free (``top_free``, as the
     support says).  ``prestretch``: ``z_0 = 0`` and ``z_N = delta L`` fixed, both end radii
     free (the standard pre-stretch).
+
+    Parameters
+    ----------
+    kind : {"inflation", "prestretch"}
+        The layout.
+    top_free : bool
+        Whether ``z_N`` is an unknown (``inflation`` only).
     """
 
     kind: str

@@ -582,6 +582,16 @@ class Gent(Material):
     far above any tolerance, so Newton fails and the step is cut), while Ipopt rejects the
     infinite energy.  :meth:`check_prestretch` refuses a pre-stretch at or beyond the lock.
 
+    Parameters
+    ----------
+    jm : float
+        The lock, the largest ``I1 - 3``, positive.
+
+    Raises
+    ------
+    InputError
+        For a ``jm`` that is not a positive finite number.
+
     Examples
     --------
     >>> Gent(20.0).strain_energy(1.0, 1.0, 20.0)
@@ -687,6 +697,19 @@ class Ogden(Material):
     relaxation assumes the Baker-Ericksen inequalities, which hold when every
     ``mu_k alpha_k > 0`` (as in Ogden's fit of Treloar's data); other sets are accepted as
     given.  ``strain_energy`` takes the flat values ``mu_1, ..., mu_K, alpha_1, ..., alpha_K``.
+
+    Parameters
+    ----------
+    mu : sequence of float
+        The moduli ``mu_k``, in units of ``C1``.
+    alpha : sequence of float
+        The exponents ``alpha_k``, nonzero, as many as the moduli.
+
+    Raises
+    ------
+    InputError
+        For lists of different lengths, an empty list, a zero exponent, a value that is
+        not finite, or a shear modulus that is not positive.
 
     Examples
     --------
