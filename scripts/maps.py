@@ -22,17 +22,51 @@ import os
 import numpy as np
 
 import wrinkle_casadi as w
-from wrinkle_casadi.path import follow
 
 
 def extent(bands: list[dict]) -> float:
+    """Total length of the wrinkled intervals, in units of ``L``.
+
+    Parameters
+    ----------
+    bands : list of WrinkledInterval
+        The intervals of one state.
+
+    Returns
+    -------
+    float
+        The sum of their lengths.
+    """
     return float(sum(b["end"] - b["start"] for b in bands))
 
 
 def extent_map(cases, control, axis, value_of, bound):
+    """One row of a map a case: the wrinkled extent along its path, interpolated onto ``axis``.
+
+    Only the stable part of each path counts: up to the first point where its abscissa
+    turns back.
+
+    Parameters
+    ----------
+    cases : iterable of Case
+        The rows of the map.
+    control : str
+        The control of the paths.
+    axis : numpy.ndarray
+        The abscissa of the map.
+    value_of : callable
+        ``value_of(branch)`` gives the abscissa of a path's points.
+    bound : float
+        The bound on ``V/Vpre`` of the paths.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(len(cases), len(axis))``; NaN beyond a path's end.
+    """
     rows = []
     for case in cases:
-        branch = follow(w.Membrane(case), control, max_volume_ratio=bound, max_steps=400, ds_max=0.3)
+        branch = w.follow(w.Membrane(case), control, max_volume_ratio=bound, max_steps=400, ds_max=0.3)
         x = value_of(branch)
         e = np.array([extent(b) for b in branch.wrinkled])
         # the stable part of the path: up to the first point where the load turns back
@@ -43,6 +77,18 @@ def extent_map(cases, control, axis, value_of, bound):
 
 
 def main(argv=None) -> dict:
+    """Compute the three maps, write ``maps.npz`` and the figures.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir``, ``--nodes``, ``--quick``; ``None`` reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The limit pressures and the number of cases without a maximum.
+    """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--outdir", default=os.path.join("docs", "figures"))
     parser.add_argument("--nodes", type=int, default=41)
@@ -67,7 +113,7 @@ def main(argv=None) -> dict:
     limits = np.full((limit_deltas.size, limit_ms.size), np.nan)
     for i, d in enumerate(limit_deltas):
         for j, m in enumerate(limit_ms):
-            branch = follow(w.Membrane(w.Case(nodes=args.nodes, delta=d, thickness=w.LinearThickness(m))),
+            branch = w.follow(w.Membrane(w.Case(nodes=args.nodes, delta=d, thickness=w.LinearThickness(m))),
                             "pressure", max_volume_ratio=25.0, max_steps=400)
             maxima = [lp["pressure"] for lp in branch.limit_points if lp["kind"] == "maximum"]
             if maxima:
@@ -76,13 +122,11 @@ def main(argv=None) -> dict:
              thicknesses=thicknesses, volumes=volumes, volume_map=volume_map, limit_deltas=limit_deltas,
              limit_ms=limit_ms, limits=limits)
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     def draw(x, y, z, xlabel, ylabel, title, label, name, vmin=0.0):
-        fig, ax = plt.subplots(figsize=(6.4, 4.6))
+        fig = Figure(figsize=(6.4, 4.6))
+        ax = fig.subplots()
         mesh = ax.pcolormesh(x, y, z, shading="nearest", cmap="magma_r", vmin=vmin)
         fig.colorbar(mesh, ax=ax, label=label)
         ax.set_xlabel(xlabel)
@@ -90,7 +134,6 @@ def main(argv=None) -> dict:
         ax.set_title(title, fontsize=10)
         fig.tight_layout()
         fig.savefig(os.path.join(args.outdir, name), dpi=120)
-        plt.close(fig)
 
     draw(levels, deltas, level_map, r"fill level $z_w/A_0$", r"pre-stretch $\delta$",
          f"wrinkled extent, fluid filling (L = 8, M = 0.5, rho = 0.2, {args.nodes} nodes)",

@@ -45,9 +45,8 @@ import time
 import numpy as np
 
 import wrinkle_casadi as w
+from wrinkle_casadi.studies import common
 from wrinkle_casadi.studies.common import follow
-
-from . import common
 
 NAME = "prestretch"
 QUESTION = "How does the axial pre-stretch move (and remove) the pressure maximum of a gas-inflated tube?"
@@ -68,6 +67,19 @@ def _key(m: float, delta: float) -> str:
 
 
 def main(argv=None) -> dict:
+    """Trace pressure paths over the pre-stretch scan for a uniform and a tapered tube; locate their limit points.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``prestretch.json``.
+    """
     args = common.parse(NAME, QUESTION, argv, nodes=61)
     began = time.perf_counter()
     branches, rows = {}, []
@@ -163,9 +175,9 @@ def main(argv=None) -> dict:
     common.write_json(os.path.join(args.outdir, NAME + ".json"), summary)
 
     # ------------------------------------------------------------------ figures
-    import matplotlib.pyplot as plt
+    import matplotlib
 
-    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(SHOWN)))
+    colours = matplotlib.colormaps["viridis"](np.linspace(0.0, 0.85, len(SHOWN)))
     fig, axes = common.figure(1, 2, figsize=(11, 4.6), sharey=True)
     for ax, (label, m) in zip(axes, THICKNESSES):
         for colour, delta in zip(colours, SHOWN):
