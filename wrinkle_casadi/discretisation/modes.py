@@ -28,7 +28,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-from scipy.linalg import eig_banded
+from scipy.linalg import eig_banded, solve_banded
 from scipy.linalg.lapack import dpbtrf
 
 from ..model.variations import Fields
@@ -77,6 +77,26 @@ class ModeCheck:
         return {"modes_checked": self.modes_checked, "critical_wave_number": self.critical_wave_number,
                 "unstable_wave_numbers": list(self.unstable_wave_numbers),
                 "lowest_eigenvalues": [{"n": n, "eigenvalue": value} for n, value in self.lowest_eigenvalues]}
+
+
+def lowest_vector(band: np.ndarray, value: float, iterations: int = 4) -> np.ndarray:
+    """The eigenvector of the symmetric banded matrix (upper storage) for its lowest ``value``.
+
+    Inverse iteration with the shift just below ``value`` (banded LU solves).
+    """
+    u = HALF_BAND
+    size = band.shape[1]
+    full = np.zeros((2 * u + 1, size))
+    full[: u + 1] = band  # upper part, as solve_banded stores it
+    for row in range(1, u + 1):  # the lower part: entry (j + row, j) = entry (j, j + row)
+        full[u + row, : size - row] = band[u - row, row:]
+    shift = value - 1e-8 * max(abs(value), float(np.max(np.abs(band[u]))))
+    full[u] -= shift
+    v = np.ones(size) + 0.5 * (-1.0) ** np.arange(size)
+    for _ in range(iterations):
+        v = solve_banded((u, u), full, v)
+        v /= np.linalg.norm(v)
+    return v
 
 
 class ModeAnalysis:
@@ -190,12 +210,13 @@ class ModeAnalysis:
             _, info = dpbtrf(shifted, lower=0, overwrite_ab=1)
             if info != 0:
                 unstable.append(n)
-            if eigenvalues or (mode and info != 0 and critical_vector is None):
-                values, vectors = eig_banded(k, lower=False, select="i", select_range=(0, 0))
+            want_mode = mode and info != 0 and critical_vector is None
+            if eigenvalues or want_mode:
+                value = float(eig_banded(k, lower=False, eigvals_only=True, select="i", select_range=(0, 0))[0])
                 if eigenvalues:
-                    lowest.append((n, float(values[0])))
-                if mode and info != 0 and critical_vector is None:
-                    critical_vector = (n, vectors[:, 0] * self._scale)
+                    lowest.append((n, value))
+                if want_mode:
+                    critical_vector = (n, lowest_vector(k, value) * self._scale)
         shape = None
         if critical_vector is not None:
             n, v = critical_vector

@@ -107,21 +107,32 @@ class WrinkledInterval(Record):
 
 @dataclass(frozen=True, eq=False)
 class Stability(Record):
-    """The axisymmetric stability of an equilibrium (``Result.stability``).
+    """The stability of an equilibrium (``Result.stability``): axisymmetric and per wave number.
 
     Attributes
     ----------
     negative_eigenvalues : int
-        Negative eigenvalues of the Hessian, or of its restriction to the tangent space of
-        the volume constraint under a volume control.
+        Negative eigenvalues of the axisymmetric Hessian, or of its restriction to the
+        tangent space of the volume constraint under a volume control.
     stable : bool
-        Whether there is none.
+        Stable against every mode checked: axisymmetrically and, when ``modes_checked``
+        is positive, against every wave number ``1 .. modes_checked``.
     control : str
         The control of the solve.
     of : str
         Which matrix was counted (``"Hessian"`` or ``"tangent space of the volume constraint"``).
     note : str
-        What the count does not cover (non-axisymmetric modes).
+        Which modes the verdict covers.
+    axisymmetric_stable : bool
+        No negative eigenvalue (the ``n = 0`` verdict).
+    modes_checked : int
+        The largest wave number checked (0: none, the verdict is axisymmetric only).
+    critical_wave_number : int or None
+        The smallest unstable wave number, ``None`` when every checked one is stable.
+    unstable_wave_numbers : list of int
+        Every unstable wave number in ``1 .. modes_checked``.
+    lowest_eigenvalues : list of dict
+        ``{"n", "eigenvalue"}``: the lowest eigenvalue of ``(K_n, M)`` for each checked ``n``.
     """
 
     negative_eigenvalues: int
@@ -129,3 +140,17 @@ class Stability(Record):
     control: str
     of: str
     note: str
+    axisymmetric_stable: bool = True
+    modes_checked: int = 0
+    critical_wave_number: int | None = None
+    unstable_wave_numbers: list = dataclasses.field(default_factory=list)
+    lowest_eigenvalues: list = dataclasses.field(default_factory=list)
+
+    @classmethod
+    def from_dict(cls, value: Mapping[str, Any]) -> "Stability":
+        """The record of ``value``; a record without the wave-number fields is axisymmetric only."""
+        if isinstance(value, cls):
+            return value
+        defaults = {"axisymmetric_stable": value.get("stable"), "modes_checked": 0, "critical_wave_number": None,
+                    "unstable_wave_numbers": [], "lowest_eigenvalues": []}
+        return super().from_dict({**defaults, **dict(value)})
