@@ -12,10 +12,16 @@ from hypothesis import strategies as st
 
 import wrinkle_casadi
 from wrinkle_casadi.discretisation.problem import Problem
+from wrinkle_casadi.model.supports import SUPPORTS
 from wrinkle_casadi.results.wrinkles import classify
 
 CONTROLS = ("pressure", "fluid-level", "volume", "fluid-volume")
 FD_STEP = 1e-6
+
+
+def end_options(end: str) -> dict[str, float]:
+    """Every option of the support ``end`` at 2 (a dead force of 2, a spring of stiffness 2 at rest at 2, ...)."""
+    return {option.key: 2.0 for option in SUPPORTS[end].options}
 
 
 @pytest.fixture(scope="module")
@@ -39,9 +45,10 @@ def unknowns_and_parameters(problem: Problem, control: str, radius: float, seed:
     full = np.empty(2 * r.size)
     full[0::2], full[1::2] = r, z
     x = full[problem.free]
+    support = problem.support.defaults(problem.case, 1.0, z[-1])  # the case's options, as a membrane sets them
     params = problem.parameters(pressure=0.3, level=5.0, bottom_radius=r[0], top_radius=r[-1],
                                 top_position=z[-1], volume=1.01 * math.pi * radius**2 * z[-1],
-                                fluid_volume=0.9 * math.pi * radius**2 * 5.0)
+                                fluid_volume=0.9 * math.pi * radius**2 * 5.0, **support)
     if control == "volume":
         y = np.concatenate([x, [0.3]])  # the pressure is the extra unknown
     elif control == "fluid-volume":
@@ -233,12 +240,12 @@ def test_fluid_level_residual_continuous_as_surface_crosses_a_node(problem):
     assert np.max(np.abs(values[1] - values[0])) <= 1e-7
 
 
-@pytest.mark.parametrize("end", ["fixed", "axial-force"])
+@pytest.mark.parametrize("end", list(SUPPORTS))
 @pytest.mark.parametrize("control", CONTROLS)
 def test_kernel_assembly_equals_casadi_hessian(control, end):
     """Residual and Jacobian assembled from element and node kernels against casadi.hessian of L."""
     case = wrinkle_casadi.Case(nodes=21, delta=1.5, thickness=wrinkle_casadi.LinearThickness(0.5),
-                               fluid_density=0.2, end=end, axial_force=2.0)
+                               fluid_density=0.2, end=end, **end_options(end))
     problem = Problem(case)
     for radius, seed in STATES:
         y, params = unknowns_and_parameters(problem, control, radius, seed)  # z_N is free for axial-force
@@ -264,7 +271,7 @@ def test_kernel_assembly_equals_casadi_hessian(control, end):
 def test_load_derivative_equals_forward_mode(control, end):
     """The closed-form dR/d(load) against CasADi forward mode, for every load entry."""
     case = wrinkle_casadi.Case(nodes=21, delta=1.5, thickness=wrinkle_casadi.LinearThickness(0.5),
-                               fluid_density=0.2, end=end, axial_force=2.0)
+                               fluid_density=0.2, end=end, **end_options(end))
     problem = Problem(case)
     y, params = unknowns_and_parameters(problem, control, 0.8, 1)
     residual = problem.residual_function(control)

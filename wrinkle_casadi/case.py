@@ -26,10 +26,12 @@ from .errors import InputError, check_finite
 from .model.controls import LOAD_KINDS, Control, control_of
 from .model.material import Material, MooneyRivlin, material_from_dict
 from .model.names import ENERGIES, SWITCHES
+from .model.supports import option_owners, support_of
 from .model.thickness import Thickness, UniformThickness, thickness_from_dict
 
 PRESTRETCH_MODES = ("relaxed", "standard")
-END_CONDITIONS = ("fixed", "axial-force")
+# the options of every registered support (key -> support name, declaration): one Case field each
+SUPPORT_OPTIONS = option_owners()
 
 
 def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
@@ -38,7 +40,18 @@ def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
     return value
 
 
+def _with_support_options(cls: type) -> type:
+    """Add one keyword-only field per support option (:data:`SUPPORT_OPTIONS`), default ``None``."""
+    for key in SUPPORT_OPTIONS:
+        if key in cls.__annotations__:
+            raise TypeError(f"support option {key!r} is the name of a Case field; give the option another key")
+        cls.__annotations__[key] = "float | None"
+        setattr(cls, key, field(default=None, kw_only=True))
+    return cls
+
+
 @dataclass(frozen=True)
+@_with_support_options
 class Case:
     """One membrane problem (dimensionless, see ``docs/theory.md``).
 
@@ -60,15 +73,20 @@ class Case:
         Axial pre-stretch ``Lf/L0 >= 1``.
     prestretch : {"relaxed", "standard"}
         How the pre-stretched state is computed (MODEL section 6).
-    end : {"fixed", "axial-force"}
-        Top end held at ``z = delta L`` or free to slide under a dead axial force.
-    axial_force : float or None
-        The dead axial force for ``end="axial-force"``; ``None`` means the pre-stretch
-        force, ``0`` a closed tube whose ends are pushed only by the pressure.
+    end : str
+        The support of the top disk, a name in
+        :data:`~wrinkle_casadi.model.supports.SUPPORTS`: ``fixed`` (held at
+        ``z = delta L``), ``axial-force`` (free to slide under a dead axial force), ...
     fluid_density : float or None
         Dimensionless fluid weight ``rho g A0^2 / (C1 H0)`` (> 0), needed by fluid loads.
     nodes : int
         Number of mesh nodes, ``N + 1`` for ``N >= 4`` elements on a uniform grid.
+    axial_force, ... : float or None
+        Keyword only: the options of the supports (:data:`SUPPORT_OPTIONS`), one field
+        each, ``None`` when not given (the support's default).  Only the options of
+        ``end`` may be given, and a required one must be: ``axial_force`` is the dead
+        force of ``axial-force`` (default: the pre-stretch force; ``0`` is a closed tube
+        whose ends are pushed only by the pressure).
     """
 
     aspect: float = 8.0
@@ -80,7 +98,6 @@ class Case:
     delta: float = 1.0
     prestretch: str = "relaxed"
     end: str = "fixed"
-    axial_force: float | None = None
     fluid_density: float | None = None
     nodes: int = 101
 
@@ -97,7 +114,7 @@ class Case:
         _choice("energy", self.energy, ENERGIES)
         _choice("switching", self.switching, SWITCHES)
         _choice("prestretch", self.prestretch, PRESTRETCH_MODES)
-        _choice("end", self.end, END_CONDITIONS)
+        support = support_of(self.end)
         if isinstance(self.nodes, bool) or not isinstance(self.nodes, int):
             if isinstance(self.nodes, float) and self.nodes.is_integer():
                 object.__setattr__(self, "nodes", int(self.nodes))
@@ -105,8 +122,7 @@ class Case:
                 raise InputError(f"nodes must be an integer >= 5 (at least 4 elements), got {self.nodes!r}")
         if self.nodes < 5:
             raise InputError(f"nodes must be an integer >= 5 (at least 4 elements), got {self.nodes!r}")
-        if self.axial_force is not None:
-            object.__setattr__(self, "axial_force", check_finite("axial_force", self.axial_force))
+        self._check_support_options(support)
         if self.fluid_density is not None:
             rho = check_finite("fluid_density", self.fluid_density)
             if rho <= 0:
@@ -121,6 +137,20 @@ class Case:
         object.__setattr__(self, "aspect", aspect)
         object.__setattr__(self, "delta", delta)
         object.__setattr__(self, "smooth_width", width)
+
+    def _check_support_options(self, support: Any) -> None:
+        """Each given support option is allowed and belongs to ``end``; the required ones are given."""
+        for key, (owner, option) in SUPPORT_OPTIONS.items():
+            if getattr(self, key) is None:
+                continue
+            value = option.check(getattr(self, key))
+            if owner != self.end:
+                raise InputError(f"{key} = {value:g} is an option of end {owner}, not of end {self.end}; "
+                                 f"set end to {owner} or leave {key} out")
+            object.__setattr__(self, key, value)
+        for option in support.options:
+            if option.default is None and getattr(self, option.key) is None:
+                raise InputError(f"end {self.end} needs {option.key} ({option.meaning})")
 
     @property
     def elements(self) -> int:

@@ -15,6 +15,7 @@ import sys
 from typing import Any, Sequence
 
 from . import __version__
+from .case import SUPPORT_OPTIONS
 from .config import (
     CASE_KEYS,
     DIMENSION_KEYS,
@@ -29,6 +30,7 @@ from .config import (
 )
 from .errors import ConvergenceError, InputError, WrinkleError
 from .model.material import material_names
+from .model.supports import SUPPORTS
 
 PROG = "wrinkle-casadi"
 LOAD_CONTROLS = ("pressure", "volume", "fluid-level", "fluid-volume")
@@ -68,8 +70,7 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--switch", choices=("exact", "smooth"), help="state switching of the relaxed energy (default exact)")
     g.add_argument("--smooth-width", type=float, help="half-width of the smooth switch, stretch units (default 0.01)")
     g.add_argument("--prestretch", choices=("relaxed", "standard"), help="how the pre-stretched state is computed")
-    g.add_argument("--end", choices=("fixed", "axial-force"), help="top end fixed or free under a dead axial force")
-    g.add_argument("--axial-force", type=float, help="dead axial force (default: the pre-stretch force; 0 = closed free end)")
+    _add_support_options(g)
     g.add_argument("--fluid-density", type=float, help="fluid weight rho g A0^2/(C1 H0) > 0, for fluid loads")
     _add_material_options(parser)
     d = parser.add_argument_group("dimensional input (sets aspect, alpha or the moduli of the material, and "
@@ -86,6 +87,17 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     loads.add_argument("--volume-ratio", type=float, help="gas volume over the pre-stretched volume")
     loads.add_argument("--fluid-level", type=float, help="fluid surface height above the bottom end, z/A0")
     loads.add_argument("--fluid-volume-ratio", type=float, help="fluid volume over the pre-stretched volume")
+
+
+def _add_support_options(group: Any) -> None:
+    """``--end`` and the flags of every registered support's declared options."""
+    group.add_argument("--end", choices=tuple(SUPPORTS), help="support of the top disk: " + "; ".join(
+        f"{name} ({support.description})" for name, support in SUPPORTS.items()) + " (default fixed)")
+    for key, (owner, option) in SUPPORT_OPTIONS.items():
+        allowed = f", {option.allowed}" if option.minimum > -math.inf else ""
+        default = "required" if option.default is None else f"default: {option.default_meaning}"
+        group.add_argument("--" + key.replace("_", "-"), type=float,
+                           help=f"with --end {owner}: {option.meaning}{allowed} ({default})")
 
 
 def _add_material_options(parser: argparse.ArgumentParser) -> None:

@@ -46,7 +46,8 @@ MEANING = {
             "in CasADi's column-major layout: entry (i, j) at index i + 7 j)",
     "border": "last column of the Jacobian above its diagonal (volume controls; empty otherwise)",
     "corner": "last diagonal entry of the Jacobian (volume controls; empty otherwise)",
-    "potential": "total potential Pi = U - p V - rho Fl - F z_N",
+    "potential": "total potential Pi = U - p V - rho Fl + E(z_N), with E the top support's energy (-F z_N for a "
+                 "dead force, 0 for a fixed top)",
     "internal": "strain energy U",
     "volume": "volume between the end disks (frustum sum)",
     "fluid_volume": "fluid volume below the level",

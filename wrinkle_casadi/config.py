@@ -9,6 +9,10 @@ The material is ``material = "<name>"`` with the keys of its declared parameters
 (:class:`~wrinkle_casadi.model.material.Parameter`: ``alpha``, ``jm``, ``ogden_mu``, ...);
 a list parameter takes a TOML array or a comma-separated string.  With dimensional input
 the moduli among them are in MPa.
+
+The support of the top disk is ``end = "<name>"`` with the keys of its declared options
+(:class:`~wrinkle_casadi.model.supports.Option`: ``axial_force``, ...), numbers in the
+dimensionless units; an option of another support is an error.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import difflib
 import tomllib
 from typing import Any
 
-from .case import Case, Dimensions, Load
+from .case import SUPPORT_OPTIONS, Case, Dimensions, Load
 from .errors import InputError
 from .model.material import ALIASES, MATERIALS, MooneyRivlin, Parameter, material_class, material_from_dict
 from .model.thickness import LinearThickness, UniformThickness, read_thickness_csv
@@ -26,7 +30,7 @@ from .model.thickness import LinearThickness, UniformThickness, read_thickness_c
 MATERIAL_OPTIONS: dict[str, tuple[str, Parameter]] = {
     p.key: (name, p) for name, cls in MATERIALS.items() for p in cls.parameters}
 CASE_KEYS = ("aspect", "material", *MATERIAL_OPTIONS, "delta", "M", "thickness_file", "nodes", "energy", "switch",
-             "smooth_width", "prestretch", "end", "axial_force", "fluid_density")
+             "smooth_width", "prestretch", "end", *SUPPORT_OPTIONS, "fluid_density")
 LOAD_KEYS = ("pressure", "volume_ratio", "fluid_level", "fluid_volume_ratio")
 DIMENSION_KEYS = ("radius_mm", "length_mm", "thickness_mm", "c1_mpa", "c2_mpa", "density_kg_m3", "gravity_m_s2")
 REQUIRED_DIMENSIONS = ("radius_mm", "length_mm", "thickness_mm", "c1_mpa")
@@ -35,7 +39,8 @@ KNOWN_KEYS = CASE_KEYS + DIMENSION_KEYS + LOAD_KEYS + RUN_KEYS
 # keys that take a list (a TOML array or a comma-separated string)
 LIST_KEYS = tuple(key for key, (_, p) in MATERIAL_OPTIONS.items() if p.sequence)
 if len(set(KNOWN_KEYS)) != len(KNOWN_KEYS):
-    raise TypeError(f"a material option takes the key of another option: {sorted(MATERIAL_OPTIONS)}")
+    raise TypeError(f"a material or support option takes the key of another option: "
+                    f"{sorted([*MATERIAL_OPTIONS, *SUPPORT_OPTIONS])}")
 
 
 def normalise_key(key: str) -> str:
@@ -170,7 +175,7 @@ def build_case(options: dict[str, Any]) -> tuple[Case, list[str]]:
     else:
         data = material_options(options)
         material = None if data is None else material_from_dict(data)
-    for key in ("aspect", "delta", "M", "smooth_width", "axial_force", "fluid_density"):
+    for key in ("aspect", "delta", "M", "smooth_width", *SUPPORT_OPTIONS, "fluid_density"):
         if options.get(key) is not None:
             _number(options, key)
     if options.get("M") is not None and options.get("thickness_file") is not None:
@@ -188,7 +193,7 @@ def build_case(options: dict[str, Any]) -> tuple[Case, list[str]]:
         fields["material"] = material
     renames = {"switch": "switching"}
     for key in ("aspect", "delta", "nodes", "energy", "switch", "smooth_width", "prestretch", "end",
-                "axial_force", "fluid_density"):
+                *SUPPORT_OPTIONS, "fluid_density"):
         if options.get(key) is not None:
             fields[renames.get(key, key)] = options[key]
     return Case(**fields), notes  # Case validates every field, nodes included
