@@ -7,12 +7,14 @@ import json
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numpy as np
 import pytest
 
 import wrinkle_casadi as w
 from wrinkle_casadi.case import SUPPORT_OPTIONS
 from wrinkle_casadi.cli import build_parser, main
 from wrinkle_casadi.config import CASE_KEYS, build_case, read_case_file
+from wrinkle_casadi.membrane import top_force
 from wrinkle_casadi.model import supports
 from wrinkle_casadi.model.supports import SUPPORTS, Option, Support, register
 
@@ -121,3 +123,45 @@ def test_register_checks_the_declaration(monkeypatch):
         register(declare("other", Option("stiff", "stiff", "a value", default="volume")))
     register(declare("other", Option("stiff", "stiff", "a value", minimum=0.0)))
     assert supports.SUPPORTS["other"].parameters == ("stiff",) == supports.SUPPORTS["other"].loads
+
+
+@dataclass(frozen=True)
+class HeldBelow(Support):
+    """A test support: ``z_N`` free on a spring of stiffness 3 at rest at ``z = 9``, below ``delta L = 9.6``."""
+
+    name: ClassVar[str] = "held-below"
+    description: ClassVar[str] = "test"
+
+    @property
+    def parameters(self):
+        return ("held_rest",)
+
+    def defaults(self, case, prestretch_force, top_position):
+        return {"held_rest": 9.0}
+
+    def energy(self, z, scalars):
+        return 1.5 * (z - scalars["held_rest"]) ** 2
+
+    def applied_force(self, z, values):
+        return -3.0 * (z - values["held_rest"])
+
+    def start_values(self, values, prestretch_force, top_position):
+        return {"held_rest": top_position + prestretch_force / 3.0}  # pushes the disk up by the pre-stretch force
+
+
+def test_a_support_with_start_values_starts_from_its_zero_load_equilibrium(monkeypatch):
+    """The start state is the support's, found by the membrane: no code names the support."""
+    monkeypatch.setitem(SUPPORTS, "held-below", HeldBelow())
+    case = w.Case(nodes=21, aspect=8.0, delta=1.2, end="held-below")
+    membrane = w.Membrane(case)
+    start = membrane.start("pressure")
+    residual = membrane.problem.residual_function("pressure")(start, membrane.parameters())
+    assert np.max(np.abs(np.asarray(residual))) < 1e-10
+    top = membrane.prestretch.top_position
+    assert 8.0 < top < 9.0  # pulled down by the membrane, held above its length 8 by the support
+    # the membrane's axial force on the disk balances the support's, and Vpre is the start's volume
+    assert top_force(membrane.problem, membrane.prestretch.nodes, membrane.parameters()) == pytest.approx(
+        membrane.axial_force, rel=1e-9)
+    assert membrane.axial_force == pytest.approx(-3.0 * (top - 9.0), rel=1e-12)
+    result = membrane.solve(w.Load("volume-ratio", 1.0))
+    assert result.pressure == pytest.approx(0.0, abs=1e-9) and result.top_position == pytest.approx(top, rel=1e-9)

@@ -85,6 +85,28 @@ def prestretched_state(case: Case, problem: Problem) -> PrestretchedState:
     return PrestretchedState(nodes, top_force(problem, nodes, params), state.tension, case.prestretch)
 
 
+def supported_state(problem: Problem, state: PrestretchedState, values: dict[str, float],
+                    holding: dict[str, float]) -> PrestretchedState:
+    """The zero-load equilibrium of ``problem`` with the support's ``values``, from ``state``.
+
+    ``holding`` are values of some of the support's entries with which ``state`` is an
+    equilibrium (``support.start_values``); Newton load stepping moves those entries from
+    them to ``values`` at zero load with the disks of ``state``, trying the whole step
+    first.  ``tension`` is ``None``: the state is not the uniform-tension construction.
+    """
+    def at(t: float) -> np.ndarray:
+        moved = {name: value + (1 - t) * (holding.get(name, value) - value) for name, value in values.items()}
+        return problem.parameters(bottom_radius=state.bottom_radius, top_radius=state.top_radius,
+                                  top_position=state.top_position, **moved)
+
+    nodes = state.nodes.copy()
+    try:
+        nodes[problem.free], _ = step_to(problem, "pressure", nodes[problem.free], at, first_step=1.0)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"zero-load equilibrium with end {problem.case.end!r} failed: {exc}") from exc
+    return PrestretchedState(nodes, top_force(problem, nodes, at(1.0)), None, state.mode)
+
+
 def standard_prestretch(case: Case, problem: Problem) -> PrestretchedState:
     """Standard energy, free end radii, ``z_N = delta L``: Newton steps in ``delta``."""
     pre = Problem(case, Layout("prestretch", False), energy="standard")
@@ -121,6 +143,17 @@ class Membrane:
         The membrane.
     compiled : bool
         Solve with compiled C kernels (cached on disk; needs a C compiler).
+
+    Attributes
+    ----------
+    prestretch : PrestretchedState
+        The state every solve and path starts from, at zero load: the pre-stretched
+        state, or, for a support that gives ``start_values``, the zero-load equilibrium
+        with the support's values (Newton load stepping from the pre-stretched state).
+        Its volume is ``Vpre``.
+    support_values : dict
+        The support's entries of the parameter vector (its options, or their defaults
+        from the pre-stretched state).
     """
 
     def __init__(self, case: Case, compiled: bool = False):
@@ -129,9 +162,12 @@ class Membrane:
         began = time.perf_counter()
         self.case = case
         self.problem = Problem(case, compiled=compiled)
-        self.prestretch = prestretched_state(case, self.problem)
-        self.support_values = self.problem.support.defaults(case, self.prestretch.force,
-                                                            self.prestretch.top_position)
+        support = self.problem.support
+        constructed = prestretched_state(case, self.problem)
+        self.support_values = support.defaults(case, constructed.force, constructed.top_position)
+        holding = support.start_values(self.support_values, constructed.force, constructed.top_position)
+        self.prestretch = (constructed if holding is None
+                           else supported_state(self.problem, constructed, self.support_values, holding))
         self.base_parameters = self.problem.parameters(
             bottom_radius=self.prestretch.bottom_radius, top_radius=self.prestretch.top_radius,
             top_position=self.prestretch.top_position, **self.support_values)

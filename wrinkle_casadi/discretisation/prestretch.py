@@ -36,7 +36,7 @@ class PrestretchedState:
 
     nodes: np.ndarray  # node-interleaved [r_0, z_0, ..., r_N, z_N]
     force: float  # axial force on the top disk
-    tension: float | None  # tau, the force per unit undeformed circumference (relaxed mode)
+    tension: float | None  # tau of the uniform-tension construction (relaxed mode, not re-equilibrated by a support)
     mode: str
 
     @property

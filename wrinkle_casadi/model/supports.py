@@ -14,8 +14,10 @@ support         ``z_N``     energy                                axial force on
 A support is a frozen :class:`Support` with ``name``, ``description``, ``options`` (its
 declared :class:`Option` entries: case fields, case-file keys, command-line flags and
 entries of the parameter vector), ``loads`` (the entries a path may move), ``top_free``
-(whether ``z_N`` is an unknown), ``energy(z, scalars)``, ``applied_force(z, values)`` and
-``start_conflict(values, prestretch_force)``.  :func:`register` adds it to ``SUPPORTS``
+(whether ``z_N`` is an unknown), ``energy(z, scalars)``, ``applied_force(z, values)``,
+``start_values(values, prestretch_force, top_position)`` (values that hold the
+pre-stretched state, when the membrane is to start from the zero-load equilibrium with
+the support's own values instead) and ``start_conflict(values, prestretch_force)``.  :func:`register` adds it to ``SUPPORTS``
 under the name ``Case.end`` takes; validation, ``Case.to_dict``, case-file keys and flags
 and the support's values for a membrane (``defaults``) follow from the declaration.
 
@@ -139,6 +141,26 @@ class Support:
 
     def applied_force(self, z: float, values: Mapping[str, float]) -> float | None:
         """The force the support applies to the disk along ``+z`` (``None``: the membrane's reaction)."""
+        return None
+
+    def start_values(self, values: Mapping[str, float], prestretch_force: float,
+                     top_position: float) -> dict[str, float] | None:
+        """Values of some of the support's entries with which the pre-stretched state is an equilibrium.
+
+        Returning them asks the membrane to start from the zero-load equilibrium with
+        ``values`` instead of the pre-stretched state: it steps those entries from these
+        values to ``values`` by Newton load stepping from the pre-stretched state (one
+        Newton solve when the whole step converges).  ``None`` (the default): the
+        membrane starts from the pre-stretched state itself.
+
+        Parameters
+        ----------
+        values : mapping
+            The support's values for the membrane (:meth:`defaults`), by entry.
+        prestretch_force, top_position : float
+            The membrane's axial force on the top disk and its position in the
+            pre-stretched state.
+        """
         return None
 
     def start_conflict(self, values: Mapping[str, float], prestretch_force: float) -> str | None:
