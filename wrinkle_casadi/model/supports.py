@@ -9,6 +9,7 @@ support         ``z_N``     energy                                axial force on
 ==============  ==========  ====================================  ========================
 ``fixed``       ``delta L``  none                                 the membrane's reaction
 ``axial-force`` unknown     ``-F z_N`` (dead force)               ``F``
+``spring``      unknown     ``K/2 (z_N - z_rest)^2`` (spring)     ``-K (z_N - z_rest)``
 ==============  ==========  ====================================  ========================
 
 A support is a frozen :class:`Support` with ``name``, ``description``, ``options`` (its
@@ -246,4 +247,49 @@ class DeadForceEnd(Support):
         # released from the pre-stretch force, the unloaded tube has no unique state
         if abs(values["force"] - prestretch_force) > 1e-12:
             return f"the dead force {values['force']:g} differs from the pre-stretch force {prestretch_force:g}"
+        return None
+
+
+@register
+@dataclass(frozen=True)
+class SpringEnd(Support):
+    """The top disk free to slide on a linear axial spring (energy ``K/2 (z_N - z_rest)^2``).
+
+    The spring's force on the disk is ``-K (z_N - z_rest)``.  ``z_rest`` defaults to the
+    pre-stretched top position ``delta L``, where the spring carries nothing while the
+    membrane pulls the disk down by the pre-stretch force ``F_pre``; so the membrane
+    starts from the zero-load equilibrium with the spring, stepped to from the rest
+    position ``z_rest + F_pre / K`` that holds the pre-stretched state
+    (:meth:`start_values`).  ``K -> inf`` holds the disk at ``z_rest`` (the ``fixed``
+    top for the default rest position); ``K = 0`` is the dead force ``F = 0`` of
+    ``axial-force``, which holds no pre-stretch.
+    """
+
+    name: ClassVar[str] = "spring"
+    description: ClassVar[str] = "free to slide on a linear axial spring"
+    options: ClassVar[tuple[Option, ...]] = (
+        Option("spring_stiffness", "spring_stiffness", "stiffness K of the axial spring in units of C1 H0",
+               minimum=0.0),
+        Option("spring_rest", "spring_rest", "rest position z_rest of the spring, z/A0", default="top_position"),
+    )
+
+    def energy(self, z: Any, scalars: Mapping[str, Any]) -> Any:
+        return scalars["spring_stiffness"] / 2 * (z - scalars["spring_rest"]) ** 2
+
+    def applied_force(self, z: float, values: Mapping[str, float]) -> float | None:
+        return values["spring_stiffness"] * (values["spring_rest"] - z)
+
+    def start_values(self, values: Mapping[str, float], prestretch_force: float,
+                     top_position: float) -> dict[str, float] | None:
+        """The rest position at which the spring pushes the pre-stretched disk up by ``F_pre``
+        (``None`` for ``K = 0``: no rest position does)."""
+        stiffness = values["spring_stiffness"]
+        if stiffness == 0:
+            return None
+        return {"spring_rest": top_position + prestretch_force / stiffness}
+
+    def start_conflict(self, values: Mapping[str, float], prestretch_force: float) -> str | None:
+        # K = 0 is the closed tube released from the pre-stretch force: no unique unloaded state
+        if values["spring_stiffness"] == 0 and abs(prestretch_force) > 1e-12:
+            return f"a spring of stiffness 0 carries none of the pre-stretch force {prestretch_force:g}"
         return None
