@@ -1,0 +1,260 @@
+"""The top disk on a linear axial spring (end = spring): its limits, balance, solvers, paths, code and input."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.cli import main
+from wrinkle_casadi.config import build_case, read_case_file
+from wrinkle_casadi.membrane import top_force
+from wrinkle_casadi.path import follow
+from wrinkle_casadi.solvers.newton import newton_solve
+
+# a wrinkling case: L = 8, delta = 1.5 (top at delta L = 12), thickness M = 0.5
+CASE = dict(nodes=41, aspect=8.0, delta=1.5, thickness=w.LinearThickness(0.5))
+TOP = 12.0
+LOAD = w.Load("volume-ratio", 1.5)
+
+
+def nodal_difference(a: w.Result, b: w.Result) -> float:
+    return max(float(np.max(np.abs(a.nodes["r"] - b.nodes["r"]))), float(np.max(np.abs(a.nodes["z"] - b.nodes["z"]))))
+
+
+def interleaved(result: w.Result) -> np.ndarray:
+    """The nodes ``[r_0, z_0, ..., r_N, z_N]`` of a result."""
+    return np.column_stack([result.nodes["r"], result.nodes["z"]]).ravel()
+
+
+def disk_volume_rate(result: w.Result) -> float:
+    """``dV/dz_N`` of the last frustum: the pressure's push on the disk per unit pressure."""
+    r0, r1 = result.nodes["r"][-2], result.nodes["r"][-1]
+    return math.pi * (r0**2 + r0 * r1 + r1**2) / 3
+
+
+def spring(stiffness: float, **fields) -> w.Membrane:
+    return w.Membrane(w.Case(**{**CASE, **fields}, end="spring", spring_stiffness=stiffness))
+
+
+@pytest.fixture(scope="module")
+def fixed_top() -> tuple[w.Membrane, w.Result]:
+    membrane = w.Membrane(w.Case(**CASE))
+    return membrane, membrane.solve(LOAD)
+
+
+def test_a_stiff_spring_reproduces_the_fixed_top(fixed_top):
+    """K -> inf: the top sinks by F/K, F the disk's force at the fixed top; every difference is first order in F/K.
+
+    ``F = dU/dz_N - p dV/dz_N`` is the force a fixed top exerts on its disk (its reaction
+    less the pressure's push).  Given ``z_N``, the spring's equilibrium equations are the
+    fixed top's at that height, so the top node moves by ``F_K/K`` and every other node by
+    less (tolerance ``F/K``, 1.2e-3 at ``K = 1e4``).  The pressure at ``V/Vpre = 1.5``
+    moves with the top and with ``Vpre`` (the spring's start is ``F_pre/K`` shorter):
+    ``dp = -(dp/dz_N) F_K/K + (dp/dV) 1.5 dVpre``, with both rates of the fixed top from
+    finite differences of fixed-top solves; tolerance 1 % of that first-order
+    prediction (the rest is second order: 0.2 % at ``K = 1e3``, 0.02 % at ``1e4``).  The
+    differences fall tenfold from ``K = 1e3`` to ``1e4``.  Stiffer springs meet the
+    rounding floor of the residual, about ``K z_N eps`` (``3e-7`` at ``K = 1e8``), above
+    the default tolerance ``1e-10``.
+    """
+    membrane, fixed = fixed_top
+    force = fixed.axial_force - fixed.pressure * disk_volume_rate(fixed)
+    start = np.append(interleaved(fixed)[membrane.problem.free], fixed.pressure)
+    volume = LOAD.value * membrane.prestretch_volume
+
+    def fixed_pressure(top: float, target: float) -> float:
+        y, _, _ = newton_solve(membrane.problem, "volume", start, membrane.parameters(top_position=top, volume=target))
+        return float(y[-1])
+
+    h = 1e-4
+    top_rate = (fixed.pressure - fixed_pressure(TOP - h, volume)) / h
+    volume_rate = (fixed_pressure(TOP, volume + h) - fixed.pressure) / h
+    differences = {}
+    for stiffness in (1e3, 1e4):
+        membrane_k = spring(stiffness)
+        result = membrane_k.solve(LOAD)
+        sink = TOP - result.top_position
+        assert result.axial_force == pytest.approx(stiffness * sink, rel=1e-12)
+        assert sink == pytest.approx(force / stiffness, rel=0.02)
+        nodes = nodal_difference(result, fixed)
+        assert nodes <= force / stiffness and nodes == pytest.approx(sink, rel=1e-9)  # the top moves most
+        shorter = membrane_k.prestretch_volume - membrane.prestretch_volume
+        predicted = -top_rate * sink + volume_rate * LOAD.value * shorter
+        assert result.pressure - fixed.pressure == pytest.approx(predicted, rel=0.01)
+        differences[stiffness] = (nodes, abs(result.pressure - fixed.pressure))
+    for coarse, fine in zip(differences[1e3], differences[1e4]):
+        assert coarse / fine == pytest.approx(10.0, rel=0.03)
+
+
+def test_a_soft_spring_reproduces_the_closed_tube_at_the_load():
+    """K -> 0 at a load: the spring is the closed tube (dead force F = 0) plus the force K (z_rest - z_N).
+
+    At ``delta = 1`` the closed tube starts from the undeformed state (for ``delta > 1``
+    its unloaded state is not unique and Newton load stepping stalls), and both reach
+    ``V/Vpre = 1.5``.  The spring's force there, ``K (z_rest - z_N)``, moves the state by
+    that force times the tube's axial compliance ``d(state)/dF`` (a finite difference of
+    two dead-force solves): tolerance 1.1 times the prediction, plus the solver's 1e-9.
+    ``K = 0`` is the closed tube itself.
+    """
+    case = dict(CASE, delta=1.0)
+    closed = w.Membrane(w.Case(**case, end="axial-force", axial_force=0.0)).solve(LOAD)
+    eps = 1e-4
+    pushed = w.Membrane(w.Case(**case, end="axial-force", axial_force=eps)).solve(LOAD)
+    node_compliance = nodal_difference(pushed, closed) / eps
+    pressure_compliance = abs(pushed.pressure - closed.pressure) / eps
+    free = spring(0.0, delta=1.0).solve(LOAD)
+    assert nodal_difference(free, closed) <= 1e-12 and free.pressure == pytest.approx(closed.pressure, abs=1e-12)
+    stiffness = 1e-4
+    soft = spring(stiffness, delta=1.0).solve(LOAD)
+    force = stiffness * (8.0 - soft.top_position)
+    assert soft.axial_force == pytest.approx(force, rel=1e-12) and abs(force) > 1e-5
+    assert nodal_difference(soft, closed) <= 1.1 * abs(force) * node_compliance + 1e-9
+    assert abs(soft.pressure - closed.pressure) <= 1.1 * abs(force) * pressure_compliance + 1e-9
+    assert nodal_difference(soft, closed) > 0.5 * abs(force) * node_compliance  # the spring is felt
+
+
+@pytest.mark.parametrize("rest", [None, 11.0])
+def test_an_intermediate_spring_balances_the_membrane_on_the_disk(rest):
+    """K = 5: dU/dz_N (the membrane's axial force on the disk) = p dV/dz_N + K (z_rest - z_N)."""
+    membrane = spring(5.0) if rest is None else spring(5.0, spring_rest=rest)
+    z_rest = TOP if rest is None else rest
+    assert membrane.support_values == {"spring_stiffness": 5.0, "spring_rest": z_rest}
+    start = membrane.prestretch
+    # the start: the zero-load equilibrium with the spring, between the tube's length and the rest position
+    assert 8.0 < start.top_position < z_rest
+    assert start.force == pytest.approx(5.0 * (z_rest - start.top_position), rel=1e-9)
+    assert membrane.axial_force == pytest.approx(start.force, rel=1e-9)
+    for load in (w.Load("pressure", 0.3), LOAD):
+        result = membrane.solve(load)
+        spring_force = 5.0 * (z_rest - result.top_position)
+        assert result.axial_force == pytest.approx(spring_force, rel=1e-12)
+        params = membrane.parameters(pressure=result.pressure)
+        membrane_force = top_force(membrane.problem, interleaved(result), params)
+        assert membrane_force == pytest.approx(result.pressure * disk_volume_rate(result) + spring_force, rel=1e-9)
+
+
+def test_newton_and_ipopt_agree_with_the_spring():
+    membrane = spring(5.0)
+    for load in (w.Load("pressure", 0.3), LOAD):
+        newton, ipopt = membrane.solve(load), membrane.solve(load, solver="ipopt")
+        assert ipopt.solver == "ipopt" and nodal_difference(newton, ipopt) < 1e-8
+        assert newton.pressure == pytest.approx(ipopt.pressure, abs=1e-8)
+        assert newton.axial_force == pytest.approx(ipopt.axial_force, abs=1e-7)
+
+
+def test_a_path_with_the_spring_starts_at_its_equilibrium_and_meets_a_solve():
+    membrane = spring(5.0, nodes=21)
+    branch = follow(membrane, "volume", to=1.6 * membrane.prestretch_volume)
+    assert branch.termination == "reached target" and branch.top_position[0] == membrane.prestretch.top_position
+    end = membrane.solve(w.Load("volume-ratio", 1.6))
+    assert branch.pressure[-1] == pytest.approx(end.pressure, abs=1e-8)
+    assert branch.top_position[-1] == pytest.approx(end.top_position, abs=1e-8)
+
+
+def test_a_path_from_the_command_line(capsys):
+    assert main(["path", "--end", "spring", "--spring-stiffness", "5", "--control", "volume", "--to", "2",
+                 "--nodes", "21", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["termination"] == "reached target" and out["case"]["spring_stiffness"] == 5.0
+
+
+def test_a_path_cannot_start_on_a_spring_of_stiffness_0_under_a_pre_stretch():
+    membrane = spring(0.0, nodes=21)
+    assert membrane.prestretch.top_position == TOP  # no rest position holds the pre-stretched state
+    with pytest.raises(w.ConvergenceError, match="with end 'spring' a spring of stiffness 0 carries none of the "
+                                                 "pre-stretch force"):
+        follow(membrane, "pressure")
+
+
+def test_the_spring_entries_are_loads_with_exact_derivatives():
+    membrane = spring(5.0, nodes=21)
+    problem = membrane.problem
+    assert {"spring_stiffness", "spring_rest"} <= set(problem.load_entries)
+    y, params = membrane.start("pressure"), membrane.parameters(pressure=0.2)
+    y = y + 0.01 * np.random.default_rng(0).standard_normal(y.size)
+    residual = problem.residual_function("pressure")
+    ys, ps, ds = ca.MX.sym("y", y.size), ca.MX.sym("p", params.size), ca.MX.sym("d", params.size)
+    forward = ca.Function("forward", [ys, ps, ds], [ca.jtimes(residual(ys, ps), ps, ds)])
+    z_top, stiffness, rest = y[-1], 5.0, TOP
+    for name, expected in (("spring_stiffness", z_top - rest), ("spring_rest", -stiffness)):
+        direction = np.zeros(params.size)
+        direction[problem.parameter_layout[name]] = 1.0
+        ours = np.asarray(problem.load_derivative_function("pressure")(y, params, direction)).ravel()
+        np.testing.assert_allclose(ours, np.asarray(forward(y, params, direction)).ravel(), rtol=0, atol=1e-12)
+        assert ours[-1] == pytest.approx(expected, rel=1e-12) and np.all(ours[:-1] == 0)
+
+
+@pytest.mark.skipif(not (shutil.which("gcc") or shutil.which("cc")), reason="no C compiler")
+def test_code_generation_with_the_spring_compiles(tmp_path, capsys):
+    out = tmp_path / "cg"
+    assert main(["codegen", "--end", "spring", "--spring-stiffness", "5", "--control", "pressure", "--nodes", "21",
+                 "--out", str(out), "--compile", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["compiled_check"]["max_relative_difference"] <= 1e-12
+    assert summary["check_program_output"] == pytest.approx(summary["reference_residual_norm_inf"], rel=1e-12)
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert {"spring_stiffness", "spring_rest"} <= set(manifest["parameter_layout"])
+    assert manifest["unknowns"][-1] == "z_20" and manifest["case"]["end"] == "spring"
+
+
+def test_round_trips_of_a_spring_case(tmp_path):
+    case = w.Case(**CASE, end="spring", spring_stiffness=5.0, spring_rest=11.5)
+    assert w.case_from_dict(json.loads(json.dumps(case.to_dict()))) == case
+    path = tmp_path / "case.toml"
+    path.write_text('nodes = 41\naspect = 8\ndelta = 1.5\nM = 0.5\nend = "spring"\nspring_stiffness = 5\n'
+                    'spring-rest = 11.5\n')
+    assert build_case(read_case_file(str(path)))[0] == case
+    result = w.Membrane(case).solve(w.Load("pressure", 0.2))
+    loaded = w.Result.load(result.save(str(tmp_path / "r.npz")))
+    assert w.case_from_dict(loaded.case) == case and loaded.axial_force == result.axial_force
+
+
+BAD = [
+    (["--end", "spring", "--spring-stiffness", "-1"],
+     "spring_stiffness must be >= 0 (stiffness K of the axial spring in units of C1 H0), got -1.0"),
+    (["--end", "spring", "--spring-stiffness", "abc"], "argument --spring-stiffness: invalid float value: 'abc'"),
+    (["--end", "spring", "--spring-stiffness", "nan"], "spring_stiffness must be finite, got nan"),
+    (["--end", "spring", "--spring-stiffness", "1", "--spring-rest", "inf"], "spring_rest must be finite, got inf"),
+    (["--end", "spring"], "end spring needs spring_stiffness (stiffness K of the axial spring in units of C1 H0)"),
+    (["--spring-stiffness", "5"], "spring_stiffness = 5 is an option of end spring, not of end fixed; set end to "
+                                  "spring or leave spring_stiffness out"),
+    (["--end", "axial-force", "--spring-rest", "5"], "spring_rest = 5 is an option of end spring, not of end "
+                                                     "axial-force"),
+    (["--end", "spring", "--spring-stiffness", "5", "--axial-force", "3"],
+     "axial_force = 3 is an option of end axial-force, not of end spring"),
+    (["--axial-force", "3", "--end", "fixed"], "axial_force = 3 is an option of end axial-force, not of end fixed"),
+    (["--end", "sprung"], "argument --end: invalid choice: 'sprung'"),
+]
+
+
+@pytest.mark.parametrize("argv, message", BAD)
+def test_bad_spring_input_is_one_line_exit_2(argv, message, capsys):
+    assert main(["solve", "--nodes", "11", "--pressure", "0.1", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and err.startswith("wrinkle-casadi: error: ")
+
+
+@pytest.mark.parametrize("line, message", [
+    ('spring_stiffness = "stiff"', "spring_stiffness must be a number, got 'stiff'"),
+    ("spring_stiffness = -2", "spring_stiffness must be >= 0"),
+    ("spring_stiffness = true", "spring_stiffness must be a number, got True"),
+])
+def test_bad_spring_case_files_are_one_line_exit_2(line, message, tmp_path, capsys):
+    path = tmp_path / "case.toml"
+    path.write_text(f'end = "spring"\n{line}\npressure = 0.1\nnodes = 11\n')
+    assert main(["solve", "--case", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_a_negative_stiffness_in_python_is_an_input_error():
+    with pytest.raises(w.InputError) as info:
+        w.Case(end="spring", spring_stiffness=-0.5)
+    assert str(info.value) == ("spring_stiffness must be >= 0 (stiffness K of the axial spring in units of C1 H0), "
+                               "got -0.5")
