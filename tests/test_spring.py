@@ -15,6 +15,7 @@ from wrinkle_casadi.cli import main
 from wrinkle_casadi.config import build_case, read_case_file
 from wrinkle_casadi.membrane import top_force
 from wrinkle_casadi.path import follow
+from wrinkle_casadi.results.wrinkles import HOOP
 from wrinkle_casadi.solvers.newton import newton_solve
 
 # a wrinkling case: L = 8, delta = 1.5 (top at delta L = 12), thickness M = 0.5
@@ -130,6 +131,13 @@ def test_an_intermediate_spring_balances_the_membrane_on_the_disk(rest):
     assert 8.0 < start.top_position < z_rest
     assert start.force == pytest.approx(5.0 * (z_rest - start.top_position), rel=1e-9)
     assert membrane.axial_force == pytest.approx(start.force, rel=1e-9)
+    # a shorter straight cylinder of the pre-stretch's radius, every element hoop-wrinkled, uniform tension
+    unloaded = membrane.solve(w.Load("pressure", 0.0))
+    assert np.max(np.abs(start.nodes[0::2] - start.bottom_radius)) <= 1e-12
+    assert np.all(unloaded.elements["state"] == HOOP)
+    tension = unloaded.elements["T1"] * unloaded.elements["lambda2"]
+    assert np.ptp(tension) <= 1e-10 * tension[0]
+    assert 2 * math.pi * tension[0] == pytest.approx(start.force, rel=1e-9)
     for load in (w.Load("pressure", 0.3), LOAD):
         result = membrane.solve(load)
         spring_force = 5.0 * (z_rest - result.top_position)
