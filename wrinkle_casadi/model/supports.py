@@ -18,9 +18,10 @@ entries of the parameter vector), ``loads`` (the entries a path may move), ``top
 (whether ``z_N`` is an unknown), ``energy(z, scalars)``, ``applied_force(z, values)``,
 ``start_values(values, prestretch_force, top_position)`` (values that hold the
 pre-stretched state, when the membrane is to start from the zero-load equilibrium with
-the support's own values instead) and ``start_conflict(values, prestretch_force)``.  :func:`register` adds it to ``SUPPORTS``
-under the name ``Case.end`` takes; validation, ``Case.to_dict``, case-file keys and flags
-and the support's values for a membrane (``defaults``) follow from the declaration.
+the support's own values instead) and ``start_conflict(values, prestretch_force)``.
+:func:`register` adds it to ``SUPPORTS`` under the name ``Case.end`` takes; validation,
+``Case.to_dict``, case-file keys and flags and the support's values for a membrane
+(``defaults``) follow from the declaration.
 
 This module never imports CasADi: ``energy`` is written with arithmetic only, so it takes
 CasADi symbols and floats alike.
