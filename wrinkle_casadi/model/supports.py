@@ -96,8 +96,9 @@ class Support:
     """Base class of a support of the top disk (see the module docstring).
 
     A subclass is a frozen dataclass without fields: class variables ``name``,
-    ``description`` and ``options`` declare it, and it writes ``energy`` and, where
-    they differ from these, ``applied_force`` and ``start_conflict``.
+    ``description``, ``options`` and ``top_free`` declare it, and it writes ``energy``
+    and, where they differ from these, ``applied_force``, ``start_values`` and
+    ``start_conflict``.
     """
 
     name: ClassVar[str]
