@@ -18,8 +18,8 @@ from wrinkle_casadi.membrane import top_force
 from wrinkle_casadi.model import supports
 from wrinkle_casadi.model.supports import SUPPORTS, Option, Support, register
 
-# the fields of a Case dictionary written before the supports declared their options
-OLD_CASE_KEYS = ("aspect", "thickness", "material", "energy", "switching", "smooth_width", "delta", "prestretch",
+# the fields of a case dictionary whose only support option is axial_force, as saved result files hold it
+SAVED_CASE_KEYS = ("aspect", "thickness", "material", "energy", "switching", "smooth_width", "delta", "prestretch",
                  "end", "axial_force", "fluid_density", "nodes")
 
 
@@ -54,9 +54,9 @@ def test_the_dead_force_keeps_its_spellings(tmp_path, capsys):
 
 def test_a_case_dictionary_without_the_other_options_and_a_saved_result_load(tmp_path):
     case = w.Case(nodes=21, delta=1.2, end="axial-force", axial_force=0.5)
-    old = {key: value for key, value in case.to_dict().items() if key in OLD_CASE_KEYS}
-    assert set(old) == set(OLD_CASE_KEYS)
-    assert w.case_from_dict(json.loads(json.dumps(old))) == case
+    saved = {key: value for key, value in case.to_dict().items() if key in SAVED_CASE_KEYS}
+    assert set(saved) == set(SAVED_CASE_KEYS)
+    assert w.case_from_dict(json.loads(json.dumps(saved))) == case
     result = w.Membrane(w.Case(nodes=21, delta=1.2, end="axial-force")).solve(w.Load("pressure", 0.2))
     loaded = w.Result.load(result.save(str(tmp_path / "r.npz")))
     assert w.case_from_dict(loaded.case).end == "axial-force" and loaded.axial_force == result.axial_force
