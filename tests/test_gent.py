@@ -1,4 +1,4 @@
-"""The Gent material (MODEL section 13): the neo-Hookean limit, the lock guard, solvers,
+"""The Gent material (docs/theory.md section 4): the neo-Hookean limit, the lock guard, solvers,
 dimensional input, continuation and fold curves in jm, and its bad input."""
 
 from __future__ import annotations

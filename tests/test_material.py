@@ -1,4 +1,4 @@
-"""Mooney-Rivlin material law (MODEL.md section 3): energy, closed-form derivatives, errors."""
+"""Mooney-Rivlin material law (docs/theory.md section 4): energy, closed-form derivatives, errors."""
 
 from __future__ import annotations
 

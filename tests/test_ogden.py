@@ -1,4 +1,4 @@
-"""The Ogden material (MODEL section 13): the neo-Hookean term, derivatives, Ogden's fit of
+"""The Ogden material (docs/theory.md section 4): the neo-Hookean term, derivatives, Ogden's fit of
 Treloar's data given in MPa, continuation in a term's modulus, and its validation."""
 
 from __future__ import annotations

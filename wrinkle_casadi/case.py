@@ -72,7 +72,7 @@ class Case:
     delta : float
         Axial pre-stretch ``Lf/L0 >= 1``.
     prestretch : {"relaxed", "standard"}
-        How the pre-stretched state is computed (MODEL section 6).
+        How the pre-stretched state is computed (``docs/theory.md`` section 8).
     end : str
         The support of the top disk, a name in
         :data:`~wrinkle_casadi.model.supports.SUPPORTS`: ``fixed`` (held at

@@ -60,7 +60,7 @@ def _integer(name: str, minimum: int = 5):
 
 
 def _add_case_options(parser: argparse.ArgumentParser) -> None:
-    g = parser.add_argument_group("case (defaults: MODEL section 1)")
+    g = parser.add_argument_group("case (defaults: docs/theory.md section 1)")
     g.add_argument("--case", metavar="FILE.toml", help="case file with the same keys as these options; flags override it")
     g.add_argument("--aspect", type=float, help="L = L0/A0, undeformed length over radius (default 8)")
     g.add_argument("--delta", type=float, help="axial pre-stretch >= 1 (default 1)")
@@ -168,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--json", action="store_true", help="print the manifest summary as JSON")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     study = sub.add_parser("study", help="run one of the paper's studies (or all)",
-                           description="Recompute a study of MODEL section 10: data, figures and numbers.")
+                           description="Recompute a study of the paper (docs/studies.md): data, figures and numbers.")
     study.add_argument("name", help="study name or 'all' (see --list)", nargs="?")
     study.add_argument("--outdir", default="results/studies", help="output folder (a subfolder per study)")
     study.add_argument("--nodes", type=_integer("nodes"), help="mesh nodes (fewer for a quick run)")

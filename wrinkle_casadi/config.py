@@ -2,7 +2,7 @@
 
 The keys of a case file are the long options of ``wrinkle-casadi solve`` with ``_`` or
 ``-`` (``fluid_level = 8`` or ``fluid-level = 8``).  Command-line flags override the
-file; both override the defaults of MODEL section 1.  Unknown keys are rejected with a
+file; both override the defaults of ``docs/theory.md`` section 1.  Unknown keys are rejected with a
 suggestion.
 
 The material is ``material = "<name>"`` with the keys of its declared parameters

@@ -1,7 +1,7 @@
 r"""Continuation in a case parameter (``delta``, ``M`` or a material parameter) at a fixed load.
 
 Each value of the parameter is a different experiment: the membrane is pre-stretched by
-``delta`` (uniform tension, MODEL section 6), glued to disks of radius ``Af``, and
+``delta`` (uniform tension, ``docs/theory.md`` section 8), glued to disks of radius ``Af``, and
 loaded.  So the pre-stretch is part of the continued system: besides the membrane's
 unknowns ``y``, the element stretches ``l_e`` of the pre-stretch and the stretch ``l_A``
 of the thinnest end are unknowns, with the equations

@@ -3,8 +3,8 @@
 Question
 --------
 The discrete potential is a one-point quadrature on a piecewise-linear meridian, so the
-scheme should converge at second order in the element length ``h = L/N`` (MODEL
-section 7).  A wrinkled band puts a kink into the solution: the relaxed energy is only
+scheme should converge at second order in the element length ``h = L/N``
+(``docs/theory.md`` section 10).  A wrinkled band puts a kink into the solution: the relaxed energy is only
 ``C1``, and its second derivatives jump at a band edge, inside one element.  Which
 quantities keep the second order with a band present, and how well are the edges placed?
 
