@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import casadi as ca
@@ -222,3 +223,39 @@ def test_lowest_eigenvalue_converges_with_the_mesh():
         values.append(dict(check.lowest_eigenvalues)[4])
     first, second = abs(values[1] - values[0]), abs(values[2] - values[1])
     assert 3.0 < first / second < 5.0
+
+
+def test_solve_json_reports_both_verdicts(capsys):
+    from wrinkle_casadi.cli import main
+
+    argv = ["solve", "--M", "0.5", "--delta", "1.5", "--volume-ratio", "1.5", "--nodes", "81", "--json"]
+    assert main([*argv, "--modes", "40"]) == 0
+    stability = json.loads(capsys.readouterr().out)["stability"]
+    for key in ("negative_eigenvalues", "stable", "control", "of", "note"):  # the axisymmetric keys stay
+        assert key in stability
+    assert stability["axisymmetric_stable"] is True and stability["negative_eigenvalues"] == 0
+    assert stability["modes_checked"] == 40 and stability["stable"] is False
+    assert stability["critical_wave_number"] == stability["unstable_wave_numbers"][0] > 8
+    assert [e["n"] for e in stability["lowest_eigenvalues"]] == list(range(1, 41))
+    negative = [e["n"] for e in stability["lowest_eigenvalues"] if e["eigenvalue"] < 0]
+    assert negative == stability["unstable_wave_numbers"]
+    assert main([*argv[:-1], "--modes", "8"]) == 0  # text: both verdicts, with the modes they cover
+    text = capsys.readouterr().out
+    assert "axisymmetric (n = 0): stable" in text and "wave numbers n = 1..8: stable" in text
+
+
+@pytest.mark.parametrize("value", ["0", "-2", "3.5", "many", "513"])
+def test_bad_modes_are_one_line_errors(capsys, value):
+    from wrinkle_casadi.cli import main
+
+    assert main(["solve", "--pressure", "0.2", "--nodes", "21", "--modes", value]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--modes must be a positive integer" in err and repr(value) in err
+
+
+def test_results_without_wave_numbers_say_so_and_old_records_load():
+    result = w.Membrane(w.Case(nodes=21, delta=1.2)).solve(w.Load("pressure", 0.2))
+    assert result.stability.modes_checked == 0 and "axisymmetric stability only" in result.stability.note
+    record = {k: result.stability[k] for k in ("negative_eigenvalues", "stable", "control", "of", "note")}
+    restored = w.Stability.from_dict(record)
+    assert restored.axisymmetric_stable is True and restored.critical_wave_number is None

@@ -30,6 +30,7 @@ from .config import (
 )
 from .errors import ConvergenceError, InputError, WrinkleError
 from .model.controls import CONTROLS, control_of, default_control
+from .model.names import DEFAULT_MODES, MAX_MODES
 from .model.material import material_names
 from .model.supports import SUPPORTS
 
@@ -131,6 +132,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--profile", action="store_true", help="with --json: add the node and element fields")
+    run.add_argument("--modes", metavar="N_MAX", default=str(DEFAULT_MODES),
+                     help=f"check stability against the wave numbers 1..N_MAX too (default {DEFAULT_MODES}; "
+                          f"at most {MAX_MODES})")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     path = sub.add_parser("path", help="follow an equilibrium path by arclength continuation",
                           description="Trace the equilibrium path from the pre-stretched state.")
@@ -235,10 +239,50 @@ def _text_summary(result: Any) -> str:
         f"top position   {result.top_position:.6g}   end radii {result.end_radii[0]:.6g}, {result.end_radii[1]:.6g}",
         f"max radius     {result.max_radius:.6g}",
         "wrinkled Z/L   " + (", ".join(f"{w['kind']} [{w['start']:.4f}, {w['end']:.4f}]" for w in result.wrinkled) or "none"),
-        f"stability      {result.stability['negative_eigenvalues']} negative eigenvalues "
-        f"({'stable' if result.stability['stable'] else 'unstable'}; axisymmetric only)",
     ]
+    lines += _stability_lines(result.stability)
     return "\n".join(lines)
+
+
+def _stability_lines(stability: Any) -> list[str]:
+    """Both verdicts, each saying which modes it covers."""
+    axisymmetric = "stable" if stability["axisymmetric_stable"] else "unstable"
+    lines = [f"stability      axisymmetric (n = 0): {axisymmetric}, {stability['negative_eigenvalues']} negative "
+             "eigenvalues"]
+    checked = stability["modes_checked"]
+    if not checked:
+        lines.append("               non-axisymmetric modes: not checked")
+    elif stability["critical_wave_number"] is None:
+        lines.append(f"               wave numbers n = 1..{checked}: stable")
+    else:
+        unstable = stability["unstable_wave_numbers"]
+        lines.append(f"               wave numbers n = 1..{checked}: unstable, critical n = "
+                     f"{stability['critical_wave_number']} ({len(unstable)} unstable: {_ranges(unstable)})")
+    return lines
+
+
+def _ranges(values: list[int]) -> str:
+    """``[3, 4, 5, 9]`` as ``"3-5, 9"``."""
+    out, start = [], None
+    for k, v in enumerate(values):
+        if start is None:
+            start = v
+        if k + 1 == len(values) or values[k + 1] != v + 1:
+            out.append(str(start) if start == v else f"{start}-{v}")
+            start = None
+    return ", ".join(out)
+
+
+def parse_modes(value: str) -> int:
+    """``--modes``: a positive integer up to ``MAX_MODES`` (one-line error otherwise)."""
+    try:
+        modes = int(value)
+    except (TypeError, ValueError):
+        modes = None
+    if modes is None or str(modes) != str(value).strip() or not 1 <= modes <= MAX_MODES:
+        raise InputError(f"--modes must be a positive integer (the largest wave number checked) up to {MAX_MODES}, "
+                         f"got {value!r}")
+    return modes
 
 
 def _dimensional_summary(d: dict[str, Any]) -> str:
@@ -261,13 +305,14 @@ def cmd_solve(args: argparse.Namespace) -> int:
     solver = options.get("solver", "newton")
     if solver not in ("newton", "ipopt"):
         raise InputError(f"solver must be newton or ipopt, got {solver!r}")
+    modes = parse_modes(args.modes)
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     from .membrane import Membrane
 
-    result = Membrane(case, compiled=args.compiled).solve(load, solver)
+    result = Membrane(case, compiled=args.compiled).solve(load, solver, modes=modes)
     if args.out:
         result.save(args.out, overwrite=True)
     if args.plot:

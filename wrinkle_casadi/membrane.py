@@ -14,6 +14,7 @@ pre-stretched state is computed, a solver finds the equilibrium, and a NumPy-onl
 
 from __future__ import annotations
 
+import functools
 import logging
 import platform
 import time
@@ -25,6 +26,7 @@ import numpy as np
 from . import __version__
 from .case import Case, Load
 from .discretisation.prestretch import PrestretchedState, relaxed_prestretch
+from .discretisation.modes import ModeAnalysis, check_modes
 from .discretisation.problem import Layout, Problem
 from .errors import ConvergenceError, InputError
 from .model.controls import Control, control_of
@@ -177,6 +179,11 @@ class Membrane:
     def prestretch_volume(self) -> float:
         return self.prestretch.volume
 
+    @functools.cached_property
+    def modes(self) -> ModeAnalysis:
+        """The non-axisymmetric stability analysis of this membrane's states (built on first use)."""
+        return ModeAnalysis(self.problem)
+
     def parameters(self, **values: Any) -> np.ndarray:
         """The base parameter vector of this membrane with some entries replaced."""
         return self._with(self.base_parameters, **values)
@@ -200,12 +207,13 @@ class Membrane:
         return guess
 
     # ------------------------------------------------------------------ solving
-    def solve(self, load: Load, solver: str = "newton", options: Any = None) -> Result:
+    def solve(self, load: Load, solver: str = "newton", options: Any = None, modes: int = 0) -> Result:
         """Equilibrium under ``load`` by ``solver`` (``newton`` or ``ipopt``).
 
         ``options`` are the solver's: :class:`~wrinkle_casadi.solvers.options.NewtonOptions`
         or :class:`~wrinkle_casadi.solvers.options.IpoptOptions`, or a mapping of their
-        names (an unknown name is an :class:`InputError`).
+        names (an unknown name is an :class:`InputError`).  ``modes`` is the largest
+        circumferential wave number checked for stability (0: axisymmetric only).
 
         ``newton`` steps the load from the pre-stretched state, cutting steps on failure;
         ``ipopt`` minimises the energy from the pre-stretched state.  Raises
@@ -214,7 +222,7 @@ class Membrane:
         began = time.perf_counter()
         control, y, target, solver_stats = self.equilibrium(load, solver, options)
         solve_seconds = time.perf_counter() - began
-        result = self.result(control, y, target, solver, solver_stats, load)
+        result = self.result(control, y, target, solver, solver_stats, load, modes=modes)
         result.timing.update(build_s=self.build_seconds, solve_s=solve_seconds)
         return result
 
@@ -293,8 +301,14 @@ class Membrane:
         return count - control.constraints
 
     def result(self, control: str, y: np.ndarray, parameters: np.ndarray, solver: str = "newton",
-               solver_stats: dict | None = None, load: Load | None = None) -> Result:
-        """Assemble the NumPy :class:`Result` of the unknowns ``y``."""
+               solver_stats: dict | None = None, load: Load | None = None, modes: int = 0) -> Result:
+        """Assemble the NumPy :class:`Result` of the unknowns ``y``.
+
+        With ``modes > 0`` the stability is checked against the wave numbers
+        ``1 .. modes`` too, and the critical mode (if any) is added to the node fields as
+        ``mode_a``, ``mode_b``, ``mode_c``.
+        """
+        modes = check_modes(modes)
         began = time.perf_counter()
         problem = self.problem
         control = control_of(control)
@@ -321,15 +335,18 @@ class Membrane:
         negative = self.negative_eigenvalues(control, y, parameters)
         force = self.applied_force(nodes_v[-1])
         force = top_force(problem, nodes_v, effective) if force is None else force
+        waves = self.modes.check(nodes_v, effective, modes, eigenvalues=True, mode=True) if modes else None
         result = Result(
             case=self.case.to_dict(), loading=(load.to_dict() if load else {"kind": control.name}), solver=solver,
             converged=True, elements=elements,
             nodes={"Z": problem.grid.copy(), "r": r, "z": z, "r_prestretch": self.prestretch.nodes[0::2].copy(),
-                   "z_prestretch": self.prestretch.nodes[1::2].copy()},
+                   "z_prestretch": self.prestretch.nodes[1::2].copy(),
+                   **({f"mode_{k}": waves.mode[k] for k in "abc"} if waves and waves.mode else {})},
             pressure=problem.parameter(effective, "pressure"), volume=float(volume[0]),
             prestretch_volume=self.prestretch_volume, fluid_level=level_out, fluid_volume=fluid_volume_out,
             energy=float(internal[0]), axial_force=force, residual_norm=residual_norm,
-            wrinkled=wrinkled_intervals(l1, l2, problem.grid), stability=stability_summary(negative, control.name),
+            wrinkled=wrinkled_intervals(l1, l2, problem.grid),
+            stability=stability_summary(negative, control.name, waves.to_dict() if waves else None),
             solver_stats=dict(solver_stats or {}), timing={}, versions=versions(),
         )
         result.solver_stats["potential"] = float(potential[0])

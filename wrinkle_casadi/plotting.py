@@ -214,7 +214,8 @@ def plot_profile(result: Result, path: str | None = None, title: str | None = No
     path : str, optional
         A file to write the figure to (its suffix gives the format, PNG at 130 dpi).
     title : str, optional
-        The figure's heading; by default the case, the load and the axisymmetric stability.
+        The figure's heading; by default the case, the load and the stability with the
+        modes it covers.
     axes : pair of matplotlib.axes.Axes, optional
         Where to draw the meridian and the stretches. Without them the figure is its own
         and gets the heading; a caller's figure keeps its own heading and layout.
@@ -240,11 +241,28 @@ def plot_profile(result: Result, path: str | None = None, title: str | None = No
                 f"$\\rho$ = {case['fluid_density']:g}")
     else:
         load = f"p = {result.pressure:.4g}, $V/V_{{pre}}$ = {result.volume_ratio:.4g}"
-    stability = result.stability
-    stable = "stable" if stability.stable else f"unstable ({stability.negative_eigenvalues} neg. eig.)"
     heading = title or (f"L = {case['aspect']:g}, {_shape(case)}, $\\delta$ = {case['delta']:g}; {load}; "
-                        f"axisymmetric: {stable}")
+                        f"{stability_label(result.stability)}")
     return _finish(left.figure, own, heading, path)
+
+
+def stability_label(stability) -> str:
+    """The verdicts of a stability record, each naming the modes it covers.
+
+    >>> from wrinkle_casadi.results.result import stability_summary
+    >>> stability_label(stability_summary(0, "pressure"))
+    'axisymmetric: stable; n >= 1 not checked'
+    """
+    axisymmetric = ("stable" if stability["axisymmetric_stable"]
+                    else f"unstable ({stability['negative_eigenvalues']} neg. eig.)")
+    checked = stability["modes_checked"]
+    if not checked:
+        waves = "n >= 1 not checked"
+    elif stability["critical_wave_number"] is None:
+        waves = f"n = 1..{checked}: stable"
+    else:
+        waves = f"n = 1..{checked}: unstable from n = {stability['critical_wave_number']}"
+    return f"axisymmetric: {axisymmetric}; {waves}"
 
 
 def _path_axes(branch: Branch) -> tuple[np.ndarray, np.ndarray, str, str, Any]:

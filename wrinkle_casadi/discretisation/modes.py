@@ -31,6 +31,8 @@ import numpy as np
 from scipy.linalg import eig_banded, solve_banded
 from scipy.linalg.lapack import dpbtrf
 
+from ..errors import InputError
+from ..model.names import MAX_MODES
 from ..model.variations import Fields
 from .buffered import BufferedCall
 from .problem import Problem
@@ -39,6 +41,16 @@ HALF_BAND = 5  # three unknowns a node: an element couples unknowns at most 5 ap
 GAUSS = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
 TOLERANCE = 1e-10  # the shift tau, relative to the largest diagonal entry of M^-1/2 K M^-1/2
 PAIRS = tuple((k, l) for l in range(6) for k in range(l + 1))  # upper triangle of an element matrix
+
+
+def check_modes(value: Any) -> int:
+    """``value`` as a number of wave numbers to check: an integer in ``0 .. MAX_MODES``.
+
+    Raises :class:`~wrinkle_casadi.errors.InputError` naming the value otherwise.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= value <= MAX_MODES:
+        raise InputError(f"modes must be an integer from 0 (axisymmetric only) to {MAX_MODES}, got {value!r}")
+    return int(value)
 
 
 @dataclass(frozen=True)

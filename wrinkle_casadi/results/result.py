@@ -277,7 +277,7 @@ class Result:
             raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi result ({exc})") from None
 
 
-def stability_summary(negative: int, control: str) -> Stability:
+def stability_summary(negative: int, control: str, waves: dict | None = None) -> Stability:
     """The ``stability`` record of a result.
 
     Parameters
@@ -287,6 +287,10 @@ def stability_summary(negative: int, control: str) -> Stability:
     control : str
         The control of the solve; under a constrained control the count is on the
         constraint's tangent space.
+    waves : dict, optional
+        The check of the wave numbers ``1 .. modes_checked`` (``modes_checked``,
+        ``unstable_wave_numbers``, ``lowest_eigenvalues``); without it the verdict is
+        axisymmetric only.
 
     Returns
     -------
@@ -299,4 +303,13 @@ def stability_summary(negative: int, control: str) -> Stability:
     ('tangent space of the volume constraint', True)
     """
     kind = "tangent space of the volume constraint" if control_of(control).constrained else "Hessian"
-    return Stability(int(negative), negative == 0, control, kind, AXISYMMETRIC_NOTE)
+    if not waves or not waves.get("modes_checked"):
+        return Stability(int(negative), negative == 0, control, kind, AXISYMMETRIC_NOTE)
+    checked = int(waves["modes_checked"])
+    unstable = [int(n) for n in waves["unstable_wave_numbers"]]
+    note = (f"axisymmetric modes and wave numbers n = 1..{checked} checked; shorter waves (n > {checked}) "
+            "were not")
+    return Stability(int(negative), negative == 0 and not unstable, control, kind, note,
+                     axisymmetric_stable=negative == 0, modes_checked=checked,
+                     critical_wave_number=unstable[0] if unstable else None, unstable_wave_numbers=unstable,
+                     lowest_eigenvalues=[dict(e) for e in waves.get("lowest_eigenvalues", [])])
