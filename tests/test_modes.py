@@ -259,3 +259,41 @@ def test_results_without_wave_numbers_say_so_and_old_records_load():
     record = {k: result.stability[k] for k in ("negative_eigenvalues", "stable", "control", "of", "note")}
     restored = w.Stability.from_dict(record)
     assert restored.axisymmetric_stable is True and restored.critical_wave_number is None
+
+
+@pytest.fixture(scope="module")
+def checked_path():
+    membrane = w.Membrane(w.Case(**REFERENCE))
+    return membrane, w.follow(membrane, "volume", to=3 * membrane.prestretch_volume, modes=64)
+
+
+def test_a_path_checks_every_point_and_locates_where_stability_changes(checked_path):
+    membrane, branch = checked_path
+    critical = branch.arrays["critical_wave_number"]
+    assert branch.modes_checked == 64 and critical.shape == branch.arrays["load"].shape
+    assert critical[0] == 0 and critical[-1] == 0 and np.any(critical > 0)  # loses, then regains
+    kinds = [e["kind"] for e in branch.non_axisymmetric_events]
+    assert kinds == ["loses", "regains"]
+    analysis = membrane.modes
+    for event in branch.non_axisymmetric_events:
+        k0, k1 = event["between"]
+        assert event["located"] and branch.loads[k0] <= event["load"] <= branch.loads[k1]
+        assert bool(critical[k0]) != bool(critical[k1]) and 1 <= event["wave_number"] <= 64
+    # bisection: just past the located load the state is on the event's side
+    loses = branch.non_axisymmetric_events[0]
+    result = membrane.solve(w.Load("volume-ratio", loses["volume_ratio"] * (1 + 1e-6)), modes=64)
+    assert not result.stability.stable and result.stability.axisymmetric_stable
+
+
+def test_path_json_and_files_carry_the_wave_numbers(checked_path, tmp_path):
+    _, branch = checked_path
+    summary = json.loads(json.dumps(branch.summary()))
+    assert summary["modes_checked"] == 64 and len(summary["non_axisymmetric_events"]) == 2
+    for key in ("load", "pressure", "volume_ratio", "fluid_level", "wave_number", "kind"):
+        assert key in summary["non_axisymmetric_events"][0]
+    points = summary["points"]
+    assert points[0]["critical_wave_number"] is None and isinstance(points[5]["critical_wave_number"], int)
+    branch.save(tmp_path / "b.npz")
+    loaded = w.Branch.load(str(tmp_path / "b.npz"))
+    assert loaded.non_axisymmetric_events == branch.non_axisymmetric_events
+    np.testing.assert_array_equal(loaded.arrays["critical_wave_number"], branch.arrays["critical_wave_number"])

@@ -153,6 +153,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--ds", type=float, default=0.05, help="first arclength step (default 0.05)")
     run.add_argument("--max-volume-step", type=float, help="largest change of V/Vpre between points "
                      "(resolves the flat part of a pressure or level path; a load path only; off by default)")
+    run.add_argument("--modes", metavar="N_MAX", help=f"check every point against the wave numbers 1..N_MAX and "
+                     f"locate where stability is lost or regained (a load path; off by default; at most {MAX_MODES})")
     run.add_argument("--compiled", action="store_true", help="compiled C kernels (cached; needs gcc)")
     run.add_argument("--out", metavar="FILE.npz", help="write the branch (.npz with JSON metadata)")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
@@ -343,6 +345,9 @@ def cmd_path(args: argparse.Namespace) -> int:
         raise InputError(f"a load path takes --control and --to, not a load ({', '.join(given)}); "
                          "a load is held fixed only with --control delta, M or a material parameter")
     case, notes = build_case(options)
+    modes = 0 if args.modes is None else parse_modes(args.modes)
+    if modes and parametric:
+        raise InputError(f"--modes applies to a load path, not to --control {args.control}")
     if parametric:
         from .parametric import case_parameters
 
@@ -387,7 +392,7 @@ def cmd_path(args: argparse.Namespace) -> int:
 
         branch = follow_parameter(membrane, control, load, to=to, **bounds)
     else:
-        branch = follow(membrane, control, to=to, max_volume_step=args.max_volume_step, **bounds)
+        branch = follow(membrane, control, to=to, max_volume_step=args.max_volume_step, modes=modes, **bounds)
     if progress:
         print(file=sys.stderr)
     if args.out:
@@ -509,6 +514,15 @@ def _path_summary(branch: Any) -> str:
         where = "at" if ev.get("located") else "near"
         lines.append(f"event          band {ev['event']} ({', '.join(ev['from']) or 'none'} -> "
                      f"{', '.join(ev['to']) or 'none'}) {where} {branch.control} = {ev['load']:.8g}")
+    if branch.modes_checked:
+        lines.append(f"wave numbers   n = 1..{branch.modes_checked} checked at every point")
+        for ev in branch.non_axisymmetric_events:
+            where = "at" if ev.get("located") else "near"
+            lines.append(f"               {ev['kind']} stability (n = {ev['wave_number']}) {where} "
+                         f"{branch.control} = {ev['load']:.8g}, p = {ev['pressure']:.6g}, "
+                         f"V/Vpre = {ev['volume_ratio']:.6g}")
+    else:
+        lines.append("wave numbers   not checked (points are checked axisymmetrically only; --modes N_MAX)")
     return "\n".join(lines)
 
 

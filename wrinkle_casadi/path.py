@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 from .errors import ConvergenceError, InputError
+from .discretisation.modes import check_modes
 from .membrane import Membrane, versions
 from .model.controls import CONTROLS as CONTROL_REGISTRY
 from .model.controls import Control, control_of
@@ -78,21 +79,28 @@ def path_start(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, 
 
 
 def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.ndarray,
-                     direction: np.ndarray) -> dict:
-    """Load, pressure, volume ratio, level, top, largest radius, nodes and bands at ``u``."""
+                     direction: np.ndarray, modes: int = 0) -> dict:
+    """Load, pressure, volume ratio, level, top, largest radius, nodes and bands at ``u``.
+
+    With ``modes > 0`` also ``critical_wave_number``: the smallest unstable wave number in
+    ``1 .. modes``, 0 when all are stable.
+    """
     problem = membrane.problem
     y, load = u[:-1], float(u[-1])
     effective = membrane.effective_parameters(control, y, base + load * direction)
     out = problem.energy_call(control)(y[: problem.size], effective)
     nodes, l1, l2 = out[5].copy(), out[6].copy(), out[7].copy()
     fluid = membrane.case.fluid_density is not None
-    return {
+    record = {
         "load": load, "pressure": problem.parameter(effective, "pressure"),
         "volume_ratio": float(out[2][0]) / membrane.prestretch_volume,
         "fluid_level": problem.parameter(effective, "level") if fluid else np.nan,
         "top_position": float(nodes[-1]), "max_radius": float(np.max(nodes[0::2])),
         "r": nodes[0::2], "z": nodes[1::2], "wrinkled": wrinkled_intervals(l1, l2, problem.grid),
     }
+    if modes:
+        record["critical_wave_number"] = membrane.modes.check(nodes, effective, modes).critical_wave_number or 0
+    return record
 
 
 def bound_reached(point: dict, max_volume_ratio: float | None, max_radius: float | None) -> str | None:
@@ -137,8 +145,13 @@ def _summary_of_point(q: dict) -> dict:
 def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = None,
            max_volume_ratio: float | None = None, max_radius: float | None = None, max_steps: int = 200,
            ds: float = 0.05, ds_max: float = 1.0, options: ContinuationOptions | dict | None = None, progress=None,
-           restart: tuple[Branch, int] | None = None, max_volume_step: float | None = None) -> Branch:
+           restart: tuple[Branch, int] | None = None, max_volume_step: float | None = None,
+           modes: int = 0) -> Branch:
     """Trace the equilibrium path of ``membrane`` under ``control``.
+
+    With ``modes > 0`` every point is checked against the wave numbers ``1 .. modes`` (its
+    ``critical_wave_number``, 0 when stable), and each change between stable and
+    unstable is located by bisection along the path (``non_axisymmetric_events``).
 
     Starts from the pre-stretched state, or with ``restart=(branch, k)`` from point ``k``
     of a stored branch of the same case and control (the predictor history and step
@@ -156,6 +169,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     """
     control = control_of(control)
     options = ContinuationOptions.of(options)
+    modes = check_modes(modes)
     if control.fluid and membrane.case.fluid_density is None:
         raise InputError(f"a {control.name} path needs a positive fluid_density, got none")
     if max_volume_step is not None and not (np.isfinite(max_volume_step) and max_volume_step > 0):
@@ -210,7 +224,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         return (point.s - path.points[-2].s) * max_volume_step / change if change > 0 else None
 
     continuation = Continuation(problem, control, base, direction, history,
-                                record=lambda u: point_quantities(membrane, control, u, base, direction),
+                                record=lambda u: point_quantities(membrane, control, u, base, direction, modes),
                                 solve_fixed=fixed, load_scale=load_scale(membrane, control))
     followed = follow_path(continuation, to=to, observers=(progress_observer(progress), bounds), ds=ds,
                            ds_max=ds_max, max_steps=max_steps, options=options,
@@ -260,17 +274,36 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         u = found[1] if found else points[k].u
         entry.update(_summary_of_point(point_quantities(membrane, control, u, base, direction)))
         events.append(entry)
+    waves = []
+    for k in range(1, len(points) if modes else 0):
+        before, after = collected[k - 1]["critical_wave_number"], collected[k]["critical_wave_number"]
+        if bool(before) == bool(after):
+            continue
+
+        def unstable(u: np.ndarray) -> bool:
+            return bool(point_quantities(membrane, control, u, base, direction, modes)["critical_wave_number"])
+
+        found = locate_change(search(k - 1, k), unstable)
+        at = point_quantities(membrane, control, found[1] if found else points[k].u, base, direction, modes)
+        last = point_quantities(membrane, control, found[0], base, direction, modes) if found else collected[k - 1]
+        kind = "loses" if after else "regains"
+        waves.append({**_summary_of_point(at), "wave_number": int(at["critical_wave_number"] if after
+                                                                  else last["critical_wave_number"]),
+                      "kind": kind, "between": [k - 1, k], "located": found is not None})
     arrays = {
         "load": loads, "arclength": np.array([p.s for p in points]),
         "iterations": np.array([p.iterations for p in points]), "step": np.array([p.ds for p in points]),
         "residual_norm": np.array([p.residual_norm for p in points]),
         "negative_eigenvalues": np.array(negatives), "unknowns": np.array([p.u[:-1] for p in points]),
     }
+    if modes:
+        arrays["critical_wave_number"] = np.array([q["critical_wave_number"] for q in collected], dtype=int)
     for name in ("pressure", "volume_ratio", "fluid_level", "top_position", "max_radius", "r", "z"):
         arrays[name] = np.array([q[name] for q in collected])
     return Branch(case=membrane.case.to_dict(), control=control.name, termination=followed.termination, message=followed.message,
                   arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
-                  bifurcation_points=bifurcations, events=events,
+                  bifurcation_points=bifurcations, events=events, modes_checked=modes,
+                  non_axisymmetric_events=waves,
                   timing={"build_s": membrane.build_seconds, "path_s": path_seconds,
                           "total_s": time.perf_counter() - began, "steps": len(points) - len(history),
                           "newton_iterations": int(sum(p.iterations for p in points[len(history):]))},

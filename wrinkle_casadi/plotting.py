@@ -281,8 +281,11 @@ def _path_axes(branch: Branch) -> tuple[np.ndarray, np.ndarray, str, str, Any]:
 def plot_load_path(branch: Branch, ax: Any = None) -> Any:
     """Draw a path: the load against ``V/Vpre`` (or ``V/Vpre`` against a continued case parameter).
 
-    Points are marked stable (no negative eigenvalue) or unstable, limit points by
-    triangles and bifurcation points by squares; the legend names only what the path has.
+    Points are marked stable or unstable with the modes the verdict covers (``n = 0``
+    alone, or ``n = 0..N`` when the path checked the wave numbers ``1..N``), limit points
+    by triangles, bifurcation points by squares, and the points where the path loses or
+    regains stability against some ``n >= 1`` by diamonds; the legend names only what the
+    path has.
 
     Parameters
     ----------
@@ -299,12 +302,24 @@ def plot_load_path(branch: Branch, ax: Any = None) -> Any:
     """
     ax = _axes(ax, figsize=(5.5, 4.8))
     x, y, xlabel, ylabel, xy = _path_axes(branch)
-    stable = branch.arrays["negative_eigenvalues"] == 0
+    axisymmetric = branch.arrays["negative_eigenvalues"] == 0
+    checked = branch.modes_checked
+    waves = branch.arrays["critical_wave_number"] == 0 if checked else np.ones_like(axisymmetric)
+    stable = axisymmetric & waves
     ax.plot(x, y, "-", color="0.6", lw=1, zorder=1)
     if np.any(stable):
-        ax.plot(x[stable], y[stable], "o", ms=3, color="tab:blue", label="axisymmetrically stable")
-    if np.any(~stable):
-        ax.plot(x[~stable], y[~stable], "o", ms=3, mfc="none", color="tab:red", label="unstable")
+        ax.plot(x[stable], y[stable], "o", ms=3, color="tab:blue",
+                label=f"stable (n = 0..{checked})" if checked else "axisymmetrically stable")
+    if np.any(~axisymmetric):
+        ax.plot(x[~axisymmetric], y[~axisymmetric], "o", ms=3, mfc="none", color="tab:red",
+                label="unstable (n = 0)" if checked else "unstable")
+    only_waves = axisymmetric & ~waves
+    if np.any(only_waves):
+        ax.plot(x[only_waves], y[only_waves], "o", ms=3, mfc="none", color="tab:orange",
+                label=f"unstable for some n in 1..{checked}")
+    for k, event in enumerate(branch.non_axisymmetric_events):
+        ax.plot(*xy(event), "D", ms=7, mfc="none", color="tab:orange",
+                label="loses / regains stability (n >= 1)" if k == 0 else None)
     for k, limit in enumerate(branch.limit_points):
         ax.plot(*xy(limit), "k^", ms=9, label="limit point" if k == 0 else None)
     for k, bifurcation in enumerate(branch.bifurcation_points):

@@ -57,6 +57,13 @@ class Branch(ArrayAttributes):
         Versions of the package, CasADi and NumPy that computed it.
     fixed_load : dict
         The load held fixed when a case parameter is continued (empty for a load path).
+    modes_checked : int
+        The largest wave number checked at every point (0: the points are checked
+        axisymmetrically only); then ``arrays["critical_wave_number"]`` holds each
+        point's smallest unstable wave number, 0 when it is stable.
+    non_axisymmetric_events : list of dict
+        Where the path loses (``kind = "loses"``) or regains stability against some
+        ``n >= 1``: load, pressure, volume ratio, fluid level and ``wave_number``.
 
     Examples
     --------
@@ -79,6 +86,8 @@ class Branch(ArrayAttributes):
     prestretch_volume: float = 1.0
     versions: dict = field(default_factory=dict)
     fixed_load: dict = field(default_factory=dict)  # the load held fixed when a case parameter is continued
+    modes_checked: int = 0  # the largest wave number checked at every point (0: axisymmetric only)
+    non_axisymmetric_events: list[dict] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         # records from their dictionaries (a loaded file, a caller's dict)
@@ -132,11 +141,14 @@ class Branch(ArrayAttributes):
                 "fluid_level": None if np.isnan(a["fluid_level"][k]) else float(a["fluid_level"][k]),
                 "wrinkled": wrinkled[k], "negative_eigenvalues": int(a["negative_eigenvalues"][k]),
             })
+            if self.modes_checked:
+                points[-1]["critical_wave_number"] = int(a["critical_wave_number"][k]) or None
         return {"control": self.control, "termination": self.termination, "message": self.message,
                 "steps": len(self) - 1, "limit_points": self.limit_points,
                 "bifurcation_points": self.bifurcation_points, "events": self.events, "points": points,
                 "timing": self.timing, "case": self.case, "prestretch_volume": self.prestretch_volume,
-                "versions": self.versions, "fixed_load": self.fixed_load}
+                "versions": self.versions, "fixed_load": self.fixed_load, "modes_checked": self.modes_checked,
+                "non_axisymmetric_events": self.non_axisymmetric_events}
 
     def save(self, path: str, overwrite: bool = True) -> str:
         """Write the path to ``path`` (``.npz`` with a JSON ``metadata`` entry) atomically.
@@ -193,6 +205,8 @@ class Branch(ArrayAttributes):
                        message=meta.get("message", ""), arrays=arrays, wrinkled=meta["wrinkled"],
                        limit_points=meta["limit_points"], bifurcation_points=meta["bifurcation_points"],
                        events=meta["events"], timing=meta["timing"], prestretch_volume=meta["prestretch_volume"],
-                       versions=meta.get("versions", {}), fixed_load=meta.get("fixed_load", {}))
+                       versions=meta.get("versions", {}), fixed_load=meta.get("fixed_load", {}),
+                       modes_checked=meta.get("modes_checked", 0),
+                       non_axisymmetric_events=meta.get("non_axisymmetric_events", []))
         except (KeyError, ValueError, TypeError) as exc:
             raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi branch ({exc})") from None

@@ -35,6 +35,7 @@ def write_npz(path: str, arrays: dict, overwrite: bool = True) -> str:
     ResultFileError
         If the file exists and ``overwrite`` is false, or if the folder cannot be written.
     """
+    path = os.fspath(path)
     if not path.endswith(".npz"):
         path = path + ".npz"
     if os.path.exists(path) and not overwrite:
