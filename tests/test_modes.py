@@ -297,3 +297,35 @@ def test_path_json_and_files_carry_the_wave_numbers(checked_path, tmp_path):
     loaded = w.Branch.load(str(tmp_path / "b.npz"))
     assert loaded.non_axisymmetric_events == branch.non_axisymmetric_events
     np.testing.assert_array_equal(loaded.arrays["critical_wave_number"], branch.arrays["critical_wave_number"])
+
+
+def test_a_state_without_a_finite_second_variation_is_not_called_stable():
+    """Two coincident nodes (a zero meridional stretch): the named reason, no eigenvalue."""
+    membrane = w.Membrane(w.Case(nodes=21, delta=1.2))
+    result = membrane.solve(w.Load("pressure", 0.2))
+    nodes = state_of(result)
+    nodes[2 * 8 : 2 * 8 + 2] = nodes[2 * 7 : 2 * 7 + 2]  # node 8 on node 7
+    check = membrane.modes.check(nodes, membrane.load_parameters(w.Load("pressure", 0.2)), 16, eigenvalues=True)
+    assert not check.stable and check.critical_wave_number is None and check.lowest_eigenvalues == ()
+    assert "not finite" in check.reason and "7" in check.reason
+    from wrinkle_casadi.results.result import stability_summary
+
+    record = stability_summary(0, "pressure", check.to_dict())
+    assert record.stable is False and record.axisymmetric_stable is True and check.reason in record.note
+
+
+def test_mode_figures(tmp_path):
+    from wrinkle_casadi.plotting import plot_mode_shape, plot_modes, plot_wave_eigenvalues
+
+    membrane = w.Membrane(w.Case(**REFERENCE))
+    result = membrane.solve(w.Load("volume-ratio", 1.5), modes=48)
+    figure = plot_modes(result, str(tmp_path / "modes.png"))
+    titles = [ax.get_title() for ax in figure.axes]
+    assert titles[0] == "stability per wave number (n = 1..48)"
+    assert titles[1].startswith(f"critical mode, n = {result.stability.critical_wave_number}")
+    assert "on the deformed surface" in titles[2] and (tmp_path / "modes.png").stat().st_size > 0
+    plain = membrane.solve(w.Load("volume-ratio", 1.5))
+    with pytest.raises(ValueError, match="solve with modes > 0"):
+        plot_wave_eigenvalues(plain)
+    with pytest.raises(ValueError, match="no critical mode"):
+        plot_mode_shape(plain)

@@ -132,6 +132,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--profile", action="store_true", help="with --json: add the node and element fields")
+    run.add_argument("--plot-modes", metavar="FILE.png", help="write a figure of the lowest eigenvalue against the "
+                     "wave number and the critical mode (a, b, c against Z/L, and in 3D)")
     run.add_argument("--modes", metavar="N_MAX", default=str(DEFAULT_MODES),
                      help=f"check stability against the wave numbers 1..N_MAX too (default {DEFAULT_MODES}; "
                           f"at most {MAX_MODES})")
@@ -254,6 +256,8 @@ def _stability_lines(stability: Any) -> list[str]:
     checked = stability["modes_checked"]
     if not checked:
         lines.append("               non-axisymmetric modes: not checked")
+    elif stability["modes_reason"]:
+        lines.append(f"               wave numbers n = 1..{checked}: not checked: {stability['modes_reason']}")
     elif stability["critical_wave_number"] is None:
         lines.append(f"               wave numbers n = 1..{checked}: stable")
     else:
@@ -310,6 +314,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     modes = parse_modes(args.modes)
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
+    _check_writable(args.plot_modes, True, "--plot-modes")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     from .membrane import Membrane
@@ -321,6 +326,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
         from .plotting import plot_profile
 
         plot_profile(result, args.plot)
+    if args.plot_modes:
+        from .plotting import plot_modes
+
+        plot_modes(result, args.plot_modes)
     if args.json:
         summary = result.summary(profile=args.profile)
         if dimensions is not None:
@@ -331,7 +340,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         print(_text_summary(result))
         if dimensions is not None:
             print(_dimensional_summary(result.dimensional(dimensions)))
-        for path in (args.out, args.plot):
+        for path in (args.out, args.plot, args.plot_modes):
             if path:
                 print(f"wrote          {path}")
     return 0

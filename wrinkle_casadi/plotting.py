@@ -256,7 +256,7 @@ def stability_label(stability) -> str:
     axisymmetric = ("stable" if stability["axisymmetric_stable"]
                     else f"unstable ({stability['negative_eigenvalues']} neg. eig.)")
     checked = stability["modes_checked"]
-    if not checked:
+    if not checked or stability["modes_reason"]:
         waves = "n >= 1 not checked"
     elif stability["critical_wave_number"] is None:
         waves = f"n = 1..{checked}: stable"
@@ -440,3 +440,176 @@ def path_figure(branch: Branch, title: str | None = None, *, axes: Sequence[Any]
         Left: the path; right: the wrinkled bands.
     """
     return plot_path(branch, None, title, axes=axes)
+
+
+def plot_wave_eigenvalues(result: Result, ax: Any = None) -> Any:
+    """Draw the lowest eigenvalue of ``(K_n, M)`` against the wave number ``n``.
+
+    Unstable wave numbers (a negative eigenvalue) are filled red; the critical one is
+    labelled. Needs a result checked with ``modes > 0``.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium, solved with ``modes > 0``.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a figure of its own if not given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If the result was checked axisymmetrically only.
+    """
+    stability = result.stability
+    if not stability["lowest_eigenvalues"]:
+        raise ValueError("the result holds no wave-number check: solve with modes > 0")
+    ax = _axes(ax, figsize=(5.5, 4.2))
+    n = np.array([e["n"] for e in stability["lowest_eigenvalues"]])
+    value = np.array([e["eigenvalue"] for e in stability["lowest_eigenvalues"]])
+    unstable = value < 0
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.plot(n, value, "-", color="0.6", lw=1)
+    ax.plot(n[~unstable], value[~unstable], "o", ms=3.5, color="tab:blue", label="stable")
+    if np.any(unstable):
+        ax.plot(n[unstable], value[unstable], "o", ms=3.5, color="tab:red", label="unstable")
+    critical = stability["critical_wave_number"]
+    if critical is not None:
+        ax.annotate(f"critical n = {critical}", (critical, value[n == critical][0]), textcoords="offset points",
+                    xytext=(-10, 12), ha="right", fontsize=8)
+    ax.set_xlabel("circumferential wave number $n$")
+    ax.set_ylabel(r"lowest eigenvalue of $(K_n, M)$")
+    ax.set_title(f"stability per wave number (n = 1..{stability['modes_checked']})", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_mode_shape(result: Result, ax: Any = None) -> Any:
+    """Draw the critical mode's amplitudes ``a, b, c`` against ``Z/L``, with the wrinkled bands.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium, solved with ``modes > 0`` and unstable for some ``n``.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a figure of its own if not given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If the result holds no critical mode.
+    """
+    if "mode_a" not in result.nodes:
+        raise ValueError("the result holds no critical mode (solve with modes > 0; every checked n may be stable)")
+    ax = _axes(ax, figsize=(5.5, 4.2))
+    s = result.nodes["Z"] / result.case["aspect"]
+    for band in result.wrinkled:
+        ax.axvspan(band["start"], band["end"], color=KIND_COLOURS.get(band["kind"], "0.8"), alpha=0.15, lw=0)
+    for name, colour in (("a", "tab:blue"), ("b", "tab:green"), ("c", "tab:purple")):
+        ax.plot(s, result.nodes[f"mode_{name}"], color=colour, lw=1.2,
+                label={"a": "a (radial, cos nT)", "b": "b (hoop, sin nT)", "c": "c (axial, cos nT)"}[name])
+    ax.set_xlabel("undeformed position $Z/L$")
+    ax.set_ylabel("mode amplitude (largest = 1)")
+    ax.set_title(f"critical mode, n = {result.stability['critical_wave_number']} (shaded: wrinkled)", fontsize=10)
+    ax.set_xlim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_mode_surface(result: Result, ax: Any = None, amplitude: float = 0.15, angles: int = 97) -> Any:
+    """Draw the deformed surface in 3D with the critical mode added (exaggerated).
+
+    The mode is scaled so that its largest displacement is ``amplitude`` times the
+    largest radius; the surface is coloured by the mode's radial displacement.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium, solved with ``modes > 0`` and unstable for some ``n``.
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        Three-dimensional axes to draw on; a figure of its own if not given.
+    amplitude : float
+        The exaggeration of the mode.
+    angles : int
+        Points around the circumference.
+
+    Returns
+    -------
+    mpl_toolkits.mplot3d.Axes3D
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If the result holds no critical mode.
+    """
+    if "mode_a" not in result.nodes:
+        raise ValueError("the result holds no critical mode (solve with modes > 0; every checked n may be stable)")
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        ax = Figure(figsize=(5.5, 6.0)).add_subplot(projection="3d")
+    n = result.stability["critical_wave_number"]
+    r, z = result.nodes["r"], result.nodes["z"]
+    a, b, c = (result.nodes[f"mode_{k}"] for k in "abc")
+    scale = amplitude * float(np.max(r)) / max(float(np.max(np.abs(np.concatenate([a, b, c])))), 1e-300)
+    t = np.linspace(0.0, 2 * np.pi, angles)
+    cos, sin = np.cos(n * t)[None, :], np.sin(n * t)[None, :]
+    radial = r[:, None] + scale * a[:, None] * cos
+    hoop = scale * b[:, None] * sin
+    x = radial * np.cos(t)[None, :] - hoop * np.sin(t)[None, :]
+    y = radial * np.sin(t)[None, :] + hoop * np.cos(t)[None, :]
+    height = z[:, None] + scale * c[:, None] * cos
+    shade = a[:, None] * cos
+    from matplotlib import cm
+
+    span = max(float(np.max(np.abs(shade))), 1e-300)
+    ax.plot_surface(x, y, height, facecolors=cm.coolwarm(0.5 + 0.5 * shade / span), rstride=1, cstride=1,
+                    linewidth=0, antialiased=False, shade=False)
+    ax.set_box_aspect((np.ptp(x), np.ptp(y), np.ptp(height)))
+    ax.set_title(f"critical mode n = {n} on the deformed surface (exaggerated)", fontsize=10)
+    ax.set_axis_off()
+    return ax
+
+
+def plot_modes(result: Result, path: str | None = None, title: str | None = None) -> Any:
+    """The wave-number figure of a result: eigenvalues against ``n``, and the critical mode.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium, solved with ``modes > 0``.
+    path : str, optional
+        A file to write the figure to.
+    title : str, optional
+        The heading; by default the case and the stability verdicts.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
+    from matplotlib.figure import Figure
+
+    has_mode = "mode_a" in result.nodes
+    fig = Figure(figsize=(15 if has_mode else 5.5, 4.8))
+    grid = fig.add_gridspec(1, 3 if has_mode else 1)
+    plot_wave_eigenvalues(result, fig.add_subplot(grid[0, 0]))
+    if has_mode:
+        plot_mode_shape(result, fig.add_subplot(grid[0, 1]))
+        plot_mode_surface(result, fig.add_subplot(grid[0, 2], projection="3d"))
+    case = result.case
+    heading = title or (f"L = {case['aspect']:g}, {_shape(case)}, $\\delta$ = {case['delta']:g}; "
+                        f"{stability_label(result.stability)}")
+    return _finish(fig, True, heading, path)

@@ -69,12 +69,16 @@ class ModeCheck:
     mode : dict or None
         The critical mode: ``{"n", "a", "b", "c"}`` at the nodes (zero at the ends),
         normalised to a largest component of 1.
+    reason : str or None
+        Why no ``K_n`` could be assembled (a second variation that is not finite at a
+        singular state); the state is then not reported stable.
     """
 
     modes_checked: int
     unstable_wave_numbers: tuple[int, ...]
     lowest_eigenvalues: tuple[tuple[int, float], ...] = ()
     mode: dict | None = field(default=None, compare=False)
+    reason: str | None = None
 
     @property
     def critical_wave_number(self) -> int | None:
@@ -83,12 +87,13 @@ class ModeCheck:
 
     @property
     def stable(self) -> bool:
-        return not self.unstable_wave_numbers
+        return not self.unstable_wave_numbers and self.reason is None
 
     def to_dict(self) -> dict[str, Any]:
         return {"modes_checked": self.modes_checked, "critical_wave_number": self.critical_wave_number,
                 "unstable_wave_numbers": list(self.unstable_wave_numbers),
-                "lowest_eigenvalues": [{"n": n, "eigenvalue": value} for n, value in self.lowest_eigenvalues]}
+                "lowest_eigenvalues": [{"n": n, "eigenvalue": value} for n, value in self.lowest_eigenvalues],
+                "reason": self.reason}
 
 
 def lowest_vector(band: np.ndarray, value: float, iterations: int = 4) -> np.ndarray:
@@ -210,8 +215,19 @@ class ModeAnalysis:
 
     def check(self, nodes: np.ndarray, parameters: np.ndarray, n_max: int, eigenvalues: bool = False,
               mode: bool = False) -> ModeCheck:
-        """Stability against ``n = 1 .. n_max`` at the state ``nodes`` under ``parameters``."""
-        a, b, c = (self.scaled(m) for m in self.coefficients(nodes, parameters))
+        """Stability against ``n = 1 .. n_max`` at the state ``nodes`` under ``parameters``.
+
+        A state where the second variation is not finite (a singular branch of the energy)
+        gets the named ``reason`` for every ``n`` and is not stable; no eigenvalue is
+        reported for it.
+        """
+        coefficients = self.coefficients(nodes, parameters)
+        bad = np.flatnonzero(~np.all(np.isfinite(np.concatenate(coefficients)), axis=0))
+        if bad.size:
+            columns = bad // 3 + 1  # interior nodes
+            return ModeCheck(n_max, (), reason=f"K_n is not finite at nodes {int(columns.min())}..{int(columns.max())} "
+                             "(a singular state of the energy): not assembled for any n")
+        a, b, c = (self.scaled(m) for m in coefficients)
         unstable, lowest = [], []
         critical_vector = None
         for n in range(1, n_max + 1):

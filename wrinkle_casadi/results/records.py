@@ -133,6 +133,8 @@ class Stability(Record):
         Every unstable wave number in ``1 .. modes_checked``.
     lowest_eigenvalues : list of dict
         ``{"n", "eigenvalue"}``: the lowest eigenvalue of ``(K_n, M)`` for each checked ``n``.
+    modes_reason : str or None
+        Why the wave numbers could not be checked (then ``stable`` is false).
     """
 
     negative_eigenvalues: int
@@ -145,6 +147,7 @@ class Stability(Record):
     critical_wave_number: int | None = None
     unstable_wave_numbers: list = dataclasses.field(default_factory=list)
     lowest_eigenvalues: list = dataclasses.field(default_factory=list)
+    modes_reason: str | None = None
 
     @classmethod
     def from_dict(cls, value: Mapping[str, Any]) -> "Stability":
@@ -152,5 +155,5 @@ class Stability(Record):
         if isinstance(value, cls):
             return value
         defaults = {"axisymmetric_stable": value.get("stable"), "modes_checked": 0, "critical_wave_number": None,
-                    "unstable_wave_numbers": [], "lowest_eigenvalues": []}
+                    "unstable_wave_numbers": [], "lowest_eigenvalues": [], "modes_reason": None}
         return super().from_dict({**defaults, **dict(value)})

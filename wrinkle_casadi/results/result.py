@@ -309,7 +309,10 @@ def stability_summary(negative: int, control: str, waves: dict | None = None) ->
     unstable = [int(n) for n in waves["unstable_wave_numbers"]]
     note = (f"axisymmetric modes and wave numbers n = 1..{checked} checked; shorter waves (n > {checked}) "
             "were not")
-    return Stability(int(negative), negative == 0 and not unstable, control, kind, note,
+    reason = waves.get("reason")
+    if reason:
+        note = f"axisymmetric modes checked; wave numbers n = 1..{checked} not: {reason}"
+    return Stability(int(negative), negative == 0 and not unstable and not reason, control, kind, note,
                      axisymmetric_stable=negative == 0, modes_checked=checked,
                      critical_wave_number=unstable[0] if unstable else None, unstable_wave_numbers=unstable,
-                     lowest_eigenvalues=[dict(e) for e in waves.get("lowest_eigenvalues", [])])
+                     lowest_eigenvalues=[dict(e) for e in waves.get("lowest_eigenvalues", [])], modes_reason=reason)
