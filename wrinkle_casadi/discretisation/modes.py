@@ -28,8 +28,6 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-from scipy.linalg import eig_banded, solve_banded
-from scipy.linalg.lapack import dpbtrf
 
 from ..errors import InputError
 from ..model.names import MAX_MODES
@@ -101,6 +99,8 @@ def lowest_vector(band: np.ndarray, value: float, iterations: int = 4) -> np.nda
 
     Inverse iteration with the shift just below ``value`` (banded LU solves).
     """
+    from scipy.linalg import solve_banded  # SciPy loads only when modes are checked
+
     u = HALF_BAND
     size = band.shape[1]
     full = np.zeros((2 * u + 1, size))
@@ -227,6 +227,9 @@ class ModeAnalysis:
             columns = bad // 3 + 1  # interior nodes
             return ModeCheck(n_max, (), reason=f"K_n is not finite at nodes {int(columns.min())}..{int(columns.max())} "
                              "(a singular state of the energy): not assembled for any n")
+        from scipy.linalg import eig_banded  # SciPy loads only when modes are checked
+        from scipy.linalg.lapack import dpbtrf
+
         a, b, c = (self.scaled(m) for m in coefficients)
         unstable, lowest = [], []
         critical_vector = None
