@@ -229,6 +229,50 @@ def per_size(make, control: str, n: int, repeats: int) -> dict:
     return row
 
 
+MODES = 64  # the wave numbers of the non-axisymmetric check (the command line's default)
+
+
+def mode_timings(n: int, repeats: int) -> dict:
+    """The non-axisymmetric check of one state, ``n = 1 .. MODES``, interpreted and compiled.
+
+    The state is the gas-carrying band of the reference geometry (``M = 0.5``,
+    ``delta = 1.5``, ``V/Vpre = 1.5``, unstable from ``n`` in the thirties).
+
+    Parameters
+    ----------
+    n : int
+        Elements.
+    repeats : int
+        Repeats of each timing.
+
+    Returns
+    -------
+    dict
+        ``N``, the check's time (``K_A, K_B, K_C`` and a Cholesky factorisation per ``n``)
+        interpreted and compiled, the compiled time of ``K_A, K_B, K_C`` alone, the time
+        with the lowest eigenvalue of every ``n`` and the critical mode, and the
+        critical wave number.
+    """
+    load = w.Load("volume-ratio", 1.5)
+    out: dict = {"N": n}
+    for label, compiled in (("interpreted", False), ("compiled", True)):
+        membrane = w.Membrane(w.Case(nodes=n + 1, thickness=w.LinearThickness(0.5), delta=1.5), compiled=compiled)
+        result = membrane.solve(load)
+        nodes = np.empty(2 * (n + 1))
+        nodes[0::2], nodes[1::2] = result.nodes["r"], result.nodes["z"]
+        params = membrane.load_parameters(load)
+        params[membrane.problem.parameter_layout["pressure"]] = result.pressure
+        analysis = membrane.modes
+        check = analysis.check(nodes, params, MODES)
+        out[f"{label}_check_ms"] = 1e3 * median_time(lambda: analysis.check(nodes, params, MODES), 3 * repeats)
+        if compiled:
+            out["coefficients_ms"] = 1e3 * median_time(lambda: analysis.coefficients(nodes, params), 3 * repeats)
+            out["eigenvalues_ms"] = 1e3 * median_time(
+                lambda: analysis.check(nodes, params, MODES, eigenvalues=True, mode=True), 1)
+            out["critical"] = check.critical_wave_number
+    return out
+
+
 def baselines(n: int, repeats: int, fd: bool) -> dict:
     """The gas path of the clamped tube at the volume values of our path, by five routes.
 
@@ -335,10 +379,11 @@ def machine() -> str:
 
 NOTES_MARKER = "<!-- Below this line: notes kept by scripts/benchmark.py when it rewrites the tables. -->"
 
-TARGETS = {"step_ms": 2.0, "path_s": 0.5, "ratio": 4.5, "speedup": 30.0}
+TARGETS = {"step_ms": 2.0, "path_s": 0.5, "ratio": 4.5, "speedup": 30.0, "modes_ms": 5.0}
 
 
-def targets_table(rows: dict, base: list[dict], ratios: dict | None = None) -> list[str]:
+def targets_table(rows: dict, base: list[dict], ratios: dict | None = None, modes: list[dict] | None = None
+                  ) -> list[str]:
     """Where the performance targets stand, from this run's numbers.
 
     The size ratio is the median of alternating runs (``ratios``, by case) where given,
@@ -352,6 +397,8 @@ def targets_table(rows: dict, base: list[dict], ratios: dict | None = None) -> l
         The :func:`baselines`.
     ratios : dict, optional
         The :func:`interleaved_ratio` of each case.
+    modes : list of dict, optional
+        The :func:`mode_timings`.
 
     Returns
     -------
@@ -385,6 +432,11 @@ def targets_table(rows: dict, base: list[dict], ratios: dict | None = None) -> l
             speedup = fd / b["timings"]["ours, arclength, compiled"]
             lines.append(f"| at least {TARGETS['speedup']:g}x faster than the SciPy finite-difference path "
                          f"(N = 400) | {speedup:.0f}x | {status(speedup >= TARGETS['speedup'])} |")
+    for m in modes or []:
+        if m["N"] == 400:
+            lines.append(f"| N = 400: K_n and its inertia for all n <= {MODES} <= {TARGETS['modes_ms']:g} ms "
+                         f"(compiled) | {m['compiled_check_ms']:.2f} ms | "
+                         f"{status(m['compiled_check_ms'] <= TARGETS['modes_ms'])} |")
     if len(lines) == 4:  # the targets are set at N = 400 and 1600, which this run left out
         return lines[:2] + ["The targets are set at N = 400 and 1600; this run did not include them.", ""]
     return lines + [""]
@@ -413,7 +465,8 @@ def kept_notes(path: str) -> list[str]:
     return [NOTES_MARKER + text.split(NOTES_MARKER, 1)[1].rstrip("\n"), ""]
 
 
-def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: dict | None = None) -> None:
+def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: dict | None = None,
+                 modes: list[dict] | None = None) -> None:
     """Write the Markdown report of the run to ``path`` (atomically), keeping its notes.
 
     Parameters
@@ -428,6 +481,8 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
         Repeats of each timing.
     ratios : dict, optional
         The :func:`interleaved_ratio` of each case.
+    modes : list of dict, optional
+        The :func:`mode_timings`.
     """
     lines = ["# Performance", "",
              f"Written by `scripts/benchmark.py` on {time.strftime('%Y-%m-%d')}. Machine: {machine()}.",
@@ -464,11 +519,21 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
                          f"{b['fd_max_pressure_difference']:.1e}, exact-Jacobian SciPy "
                          f"{b['exact_max_pressure_difference']:.1e}.")
             lines.append("")
+    if modes:
+        lines += [f"## Non-axisymmetric check, n = 1..{MODES} (gas-carrying band, M = 0.5, delta = 1.5, "
+                  "V/Vpre = 1.5)", "",
+                  "| N | check ms (interp.) | check ms (compiled) | K_A, K_B, K_C ms (compiled) | "
+                  "with eigenvalues and mode ms (compiled) | critical n |", "|---|---|---|---|---|---|"]
+        for m in modes:
+            lines.append(f"| {m['N']} | {m['interpreted_check_ms']:.2f} | {m['compiled_check_ms']:.2f} | "
+                         f"{m['coefficients_ms']:.3f} | {m['eigenvalues_ms']:.1f} | {m['critical']} |")
+        lines += ["", "The check is the assembly of `K_A, K_B, K_C` and one banded Cholesky factorisation of "
+                  "`M^-1/2 K_n M^-1/2 + tau I` per wave number (LAPACK `dpbtrf`).", ""]
     lines += ["Step time is the continuation loop alone (predictor, bordered corrector, step control, a volume "
               "bound); `path s` is the full `follow` with per-point stability, wrinkle bands, limit points and "
               "events. `eval ms` is one residual-and-Jacobian evaluation and `solve ms` one sparse LU solve of "
               "the Jacobian, both called as the corrector calls them (NumPy buffers, no conversions).", ""]
-    lines += targets_table(rows, base, ratios)
+    lines += targets_table(rows, base, ratios, modes)
     lines += kept_notes(path)
     with open(path + ".tmp", "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines))
@@ -506,7 +571,8 @@ def main(argv=None) -> dict:
     ratios = {name: interleaved_ratio(make, control, 400, 1600, max(5, 3 * args.repeats))
               for name, (make, control) in cases.items()} if {400, 1600} <= set(args.sizes) else {}
     base = [baselines(n, args.repeats, fd=n <= 400) for n in args.baseline_sizes]
-    write_report(args.out, rows, base, args.repeats, ratios)
+    modes = [mode_timings(n, args.repeats) for n in args.baseline_sizes]
+    write_report(args.out, rows, base, args.repeats, ratios, modes)
     print(open(args.out, encoding="utf-8").read())
     return {"rows": rows, "baselines": base}
 

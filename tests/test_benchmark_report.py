@@ -71,3 +71,10 @@ def test_a_run_without_the_target_sizes_says_so(bench):
     small = {"gas": [row(50, 0.3, 0.05)], "fluid": [row(50, 0.3, 0.05)]}
     text = "\n".join(bench.targets_table(small, []))
     assert "did not include them" in text and "| met |" not in text and "not met" not in text
+
+
+def test_the_mode_check_target_is_judged(bench):
+    fast = "\n".join(bench.targets_table(tables(1.5, 6.0, 0.2), base(10.0, 0.2), modes=[{"N": 400, "compiled_check_ms": 4.0}]))
+    slow = "\n".join(bench.targets_table(tables(1.5, 6.0, 0.2), base(10.0, 0.2), modes=[{"N": 400, "compiled_check_ms": 6.5}]))
+    assert "for all n <= 64 <= 5 ms (compiled) | 4.00 ms | met |" in fast
+    assert "for all n <= 64 <= 5 ms (compiled) | 6.50 ms | not met |" in slow

@@ -143,7 +143,12 @@ class ModeAnalysis:
             r[:, :n_el], z[:, :n_el], r[:, 1:], z[:, 1:], params[problem.parameter_layout["thickness"]].T, dz, scalars)
         self.function = ca.Function("mode_coefficients", [nodes, params], [ca.densify(ca.vertcat(*out))],
                                     ["nodes", "parameters"], ["coefficients"])
-        self._call = BufferedCall(self.function)
+        evaluated = self.function
+        if problem.compiled:  # with the problem's kernels: compiled C, cached on disk
+            from .compiled import compiled
+
+            evaluated = compiled([self.function])[self.function.name()]
+        self._call = BufferedCall(evaluated)
 
     def kernel(self, zero: bool = False) -> ca.Function:
         """The element kernel: the upper triangles (21 entries each) of ``K_A, K_B, K_C``.
@@ -230,19 +235,22 @@ class ModeAnalysis:
         from scipy.linalg import eig_banded  # SciPy loads only when modes are checked
         from scipy.linalg.lapack import dpbtrf
 
-        a, b, c = (self.scaled(m) for m in coefficients)
+        a, b, c = (np.asfortranarray(self.scaled(m)) for m in coefficients)
         unstable, lowest = [], []
         critical_vector = None
+        work = np.empty_like(a, order="F")  # K_n, overwritten by its factor
         for n in range(1, n_max + 1):
-            k = a + n * b + n * n * c
-            tau = TOLERANCE * max(float(np.max(np.abs(k[HALF_BAND]))), 1e-300)
-            shifted = k.copy()
-            shifted[HALF_BAND] += tau
-            _, info = dpbtrf(shifted, lower=0, overwrite_ab=1)
+            np.multiply(c, float(n * n), out=work)
+            work += a
+            work += n * b
+            diagonal = work[HALF_BAND]
+            diagonal += TOLERANCE * max(float(np.max(np.abs(diagonal))), 1e-300)
+            _, info = dpbtrf(work, lower=0, overwrite_ab=1)
             if info != 0:
                 unstable.append(n)
             want_mode = mode and info != 0 and critical_vector is None
             if eigenvalues or want_mode:
+                k = a + n * b + n * n * c
                 value = float(eig_banded(k, lower=False, eigvals_only=True, select="i", select_range=(0, 0))[0])
                 if eigenvalues:
                     lowest.append((n, value))
