@@ -25,8 +25,10 @@ Results
 Figures
     :func:`plot_profile` (:func:`plot_meridian` and :func:`plot_stretches` of a result),
     :func:`plot_path` (:func:`plot_load_path` and :func:`plot_band_map` of a path),
-    :func:`path_figure` (Matplotlib; drawn on the caller's axes or on figures that no
-    ``pyplot`` state holds, with the backend left alone).
+    :func:`path_figure`, :func:`plot_modes` (:func:`plot_wave_eigenvalues`,
+    :func:`plot_mode_shape` and :func:`plot_mode_surface` of a result checked per wave
+    number) (Matplotlib; drawn on the caller's axes or on figures that no ``pyplot``
+    state holds, with the backend left alone).
 Code, sweeps and studies
     :func:`export_code` (C source of the residual, band and energy), :func:`run_sweep`
     and :func:`load_spec` (parameter sweeps), :func:`load_study` (a study of the paper).
@@ -75,6 +77,8 @@ _LAZY = {
     "run_sweep": "sweep", "load_spec": "sweep",
     "plot_profile": "plotting", "plot_meridian": "plotting", "plot_stretches": "plotting",
     "plot_path": "plotting", "plot_load_path": "plotting", "plot_band_map": "plotting", "path_figure": "plotting",
+    "plot_modes": "plotting", "plot_wave_eigenvalues": "plotting", "plot_mode_shape": "plotting",
+    "plot_mode_surface": "plotting",
     "load_study": "studies:load",
 }
 
