@@ -179,3 +179,19 @@ def test_script_wraps_the_study(module):
     assert namespace["main"] is module.main
     assert module.QUESTION and "\n" not in module.QUESTION
 
+
+
+def test_modes_study_instability_follows_the_pressurised_band(tmp_path):
+    from wrinkle_casadi.studies import modes
+
+    summary, files, _ = run(modes, tmp_path, "--nodes", "21")
+    assert {"modes.csv", "modes.npz", "modes_critical.png", "modes.json"} <= set(files)
+    cases = summary["cases"]
+    gas = cases["M0.5.d1.5.relaxed.relaxed"]["gas"]
+    assert gas["unstable_points"] > 0 and gas["loses_at"]  # a gas-carrying band is unstable to fine folds
+    assert all(cases[f"M1.d{d:g}.{p}.relaxed"][m]["unstable_points"] == 0  # uniform tubes stay stable
+               for d in modes.DELTAS for p in modes.PRESTRETCHES for m in ("gas", "fluid"))
+    assert cases["M0.5.d1.5.relaxed.relaxed"]["fluid"]["unstable_points"] == 0  # a dry band is stable
+    relaxed = [s for k, t in cases.items() if k.endswith(".relaxed") for s in t.values()]
+    assert sum(s["unstable_not_pressurised"] for s in relaxed) == 0
+    assert cases["M0.5.d1.5.relaxed.standard"]["gas"]["unstable_points"] > 0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib
 
 NAMES = ("prestretch", "medium", "thickness", "end_conditions", "relaxed_vs_standard", "softening",
-         "routes", "mesh_convergence", "dimensional")
+         "routes", "mesh_convergence", "dimensional", "modes")
 
 
 def load(name: str):

@@ -1,0 +1,185 @@
+r"""Modes: where the relaxed states lose stability against non-axisymmetric wave numbers.
+
+Question
+--------
+The relaxed energy averages over fine wrinkles, and a state whose wrinkled part carries
+pressure can still be unstable against folds with ``n`` waves around the circumference
+(Patil, Nordmark and Eriksson, J. Mech. Phys. Solids 2016).  Along gas and fluid filling,
+for thick-top, uniform and thick-bottom tubes and several pre-stretches, where is each
+state unstable, at which wave numbers, and does that follow where the band carries
+pressure?  And for the standard energy?
+
+Setup
+-----
+``L = 8``, ``alpha = 0.1``, fixed ends, ``rho = 0.2``; ``M`` in {0.5, 1, 1.5}, ``delta`` in
+{1.2, 1.5, 2}, both pre-stretch modes (``relaxed`` and ``standard``); for each a gas path
+with the volume prescribed (``V/Vpre`` from 1 to 3) and a fluid path with the fluid
+volume prescribed (``Vf/Vpre`` from 0 to 3), every point checked against ``n = 1..64``
+(``follow(..., modes=64)``); and the standard energy for ``M = 0.5``, ``delta = 1.5``.
+A band *carries pressure* at a point when some hoop-wrinkled element lies below the
+fluid surface (fluid) or when any does (gas: the pressure acts everywhere).
+
+Numerical choices
+-----------------
+* 81 nodes: the critical wave numbers of the reference gas state change by one or two
+  from 81 to 401 nodes (``tests/test_modes.py``), and ``n = 64`` resolves a wavelength of
+  about ten elements' circumference at the band.
+* A point is unstable when ``K_n`` is not positive definite for some ``n <= 64``; the
+  changes between stable and unstable are located by bisection along the path.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import time
+
+import numpy as np
+
+import wrinkle_casadi as w
+from wrinkle_casadi.studies import common
+from wrinkle_casadi.studies.common import follow
+
+NAME = "modes"
+QUESTION = ("Where do relaxed-energy states lose stability against non-axisymmetric wave numbers, and does that "
+            "follow where the wrinkled band carries pressure?")
+
+MS = (0.5, 1.0, 1.5)
+DELTAS = (1.2, 1.5, 2.0)
+PRESTRETCHES = ("relaxed", "standard")
+MODES = 64
+V_END = 3.0
+
+
+def _case(m: float, delta: float, prestretch: str, nodes: int, energy: str = "relaxed") -> w.Case:
+    thickness = w.UniformThickness() if m == 1.0 else w.LinearThickness(m)
+    return w.Case(aspect=8.0, delta=delta, thickness=thickness, fluid_density=0.2, nodes=nodes,
+                  prestretch=prestretch, energy=energy)
+
+
+def _pressurised(branch: w.Branch, k: int, fluid: bool) -> bool:
+    """Whether a hoop-wrinkled element of point ``k`` carries pressure."""
+    bands = [b for b in branch.wrinkled[k] if b["kind"] == "hoop"]
+    if not bands:
+        return False
+    if not fluid:
+        return True
+    z = branch.arrays["z"][k]
+    s = np.linspace(0.0, 1.0, z.size)
+    level = float(branch.arrays["fluid_level"][k])
+    return any(np.interp(b["start"], s, z) < level for b in bands)
+
+
+def _summary(branch: w.Branch, ratio: np.ndarray, fluid: bool) -> dict:
+    critical = branch.arrays["critical_wave_number"]
+    unstable = critical > 0
+    pressurised = np.array([_pressurised(branch, k, fluid) for k in range(len(branch))])
+    events = branch.non_axisymmetric_events
+    vpre = branch.prestretch_volume
+
+    def where(event: dict) -> float:
+        return float(event["load"] / vpre)
+
+    return {
+        "points": int(len(branch)), "unstable_points": int(np.sum(unstable)),
+        "unstable_and_pressurised": int(np.sum(unstable & pressurised)),
+        "unstable_not_pressurised": int(np.sum(unstable & ~pressurised)),
+        "stable_and_pressurised": int(np.sum(~unstable & pressurised)),
+        "critical_min": int(np.min(critical[unstable])) if np.any(unstable) else None,
+        "critical_max": int(np.max(critical[unstable])) if np.any(unstable) else None,
+        "loses_at": [where(e) for e in events if e["kind"] == "loses"],
+        "regains_at": [where(e) for e in events if e["kind"] == "regains"],
+        "end_ratio": float(ratio[-1]), "termination": branch.termination,
+    }
+
+
+def main(argv=None) -> dict:
+    """Trace gas and fluid volume paths with the wave-number check for each case and summarise.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        ``--outdir`` and ``--nodes`` (:func:`~wrinkle_casadi.studies.common.parse`); ``None``
+        reads ``sys.argv``.
+
+    Returns
+    -------
+    dict
+        The numbers behind the claims, also written to ``modes.json``.
+    """
+    args = common.parse(NAME, QUESTION, argv, nodes=81)
+    began = time.perf_counter()
+    cases = [(m, delta, pre, "relaxed") for m, delta, pre in itertools.product(MS, DELTAS, PRESTRETCHES)]
+    cases.append((0.5, 1.5, "relaxed", "standard"))
+    table, rows, curves = {}, [], {}
+    for m, delta, pre, energy in cases:
+        membrane = w.Membrane(_case(m, delta, pre, args.nodes, energy))
+        vpre = membrane.prestretch_volume
+        key = f"M{m:g}.d{delta:g}.{pre}.{energy}"
+        table[key] = {}
+        for medium, control in (("gas", "volume"), ("fluid", "fluid-volume")):
+            branch = follow(membrane, control, to=V_END * vpre, max_steps=400, modes=MODES)
+            ratio = branch.arrays["load"] / vpre
+            summary = _summary(branch, ratio, medium == "fluid")
+            table[key][medium] = summary
+            curves[f"{key}.{medium}"] = (ratio, branch.arrays["critical_wave_number"])
+            rows.append((m, delta, pre, energy, medium, summary["points"], summary["unstable_points"],
+                         summary["unstable_and_pressurised"], summary["unstable_not_pressurised"],
+                         summary["stable_and_pressurised"], summary["critical_min"], summary["critical_max"],
+                         ";".join(f"{v:.4g}" for v in summary["loses_at"]),
+                         ";".join(f"{v:.4g}" for v in summary["regains_at"])))
+    seconds = time.perf_counter() - began
+    common.write_csv(os.path.join(args.outdir, "modes.csv"),
+                     ("M", "delta", "prestretch", "energy", "medium", "points", "unstable_points",
+                      "unstable_and_pressurised", "unstable_not_pressurised", "stable_and_pressurised",
+                      "critical_min", "critical_max", "loses_at", "regains_at"), rows)
+    np.savez(os.path.join(args.outdir, "modes.npz"),
+             **{f"{k}.ratio": v[0] for k, v in curves.items()}, **{f"{k}.critical": v[1] for k, v in curves.items()})
+
+    # ------------------------------------------------------------------ figure
+    fig, axes = common.figure(2, 3, figsize=(14, 7.5), sharey=True)
+    for column, m in enumerate(MS):
+        for row, medium in enumerate(("gas", "fluid")):
+            ax = axes[row][column]
+            for delta, colour in zip(DELTAS, ("tab:blue", "tab:orange", "tab:green")):
+                for pre, style in (("relaxed", "-o"), ("standard", "--s")):
+                    ratio, critical = curves[f"M{m:g}.d{delta:g}.{pre}.relaxed.{medium}"]
+                    shown = np.where(critical > 0, critical, np.nan)
+                    ax.plot(ratio, shown, style, color=colour, ms=3, lw=1,
+                            label=f"$\\delta$ = {delta:g}, {pre} pre-stretch")
+            if not any(np.any(curves[f"M{m:g}.d{d:g}.{p}.relaxed.{medium}"][1] > 0) for d in DELTAS
+                       for p in PRESTRETCHES):
+                ax.text(0.5, 0.5, f"stable for n = 1..{MODES}\nat every point of every path", ha="center",
+                        va="center", transform=ax.transAxes, fontsize=9, color="0.35")
+            ax.set_xlim(0.0 if medium == "fluid" else 1.0, V_END)
+            ax.set_title(f"{medium}, M = {m:g}", fontsize=10)
+            ax.set_xlabel("fluid volume $V_f/V_{pre}$" if medium == "fluid" else "volume ratio $V/V_{pre}$")
+            ax.set_ylim(0, MODES + 2)
+            ax.grid(alpha=0.3)
+            if column == 0:
+                ax.set_ylabel(f"critical wave number (gaps: stable for n = 1..{MODES})")
+    axes[0][0].legend(fontsize=7)
+    common.save_figure(fig, os.path.join(args.outdir, "modes_critical.png"))
+
+    # ------------------------------------------------------------------ claims
+    gas_ref, fluid_ref = table["M0.5.d1.5.relaxed.relaxed"]["gas"], table["M0.5.d1.5.relaxed.relaxed"]["fluid"]
+    standard = table["M0.5.d1.5.relaxed.standard"]["gas"]
+    uniform = [table[f"M1.d{d:g}.{p}.relaxed"][med] for d in DELTAS for p in PRESTRETCHES for med in ("gas", "fluid")]
+    unpressurised = sum(s["unstable_not_pressurised"] for t in table.values() for s in t.values())
+    unstable_total = sum(s["unstable_points"] for t in table.values() for s in t.values())
+    claims = {
+        "reference_gas": (f"gas, M = 0.5, delta = 1.5: {gas_ref['unstable_points']} of {gas_ref['points']} points "
+                          f"unstable for some n <= {MODES}, critical n {gas_ref['critical_min']}..{gas_ref['critical_max']},"
+                          f" lost at V/Vpre {gas_ref['loses_at']} and regained at {gas_ref['regains_at']}"),
+        "reference_fluid": (f"fluid, M = 0.5, delta = 1.5: {fluid_ref['unstable_points']} of {fluid_ref['points']} "
+                            f"points unstable"),
+        "uniform": (f"uniform tubes (M = 1): {sum(s['unstable_points'] for s in uniform)} unstable points in "
+                    f"{len(uniform)} paths"),
+        "pressure": (f"unstable points whose band carries no pressure: {unpressurised} of {unstable_total}"),
+        "standard": (f"standard energy, gas, M = 0.5, delta = 1.5: {standard['unstable_points']} of "
+                     f"{standard['points']} points unstable, critical n {standard['critical_min']}.."
+                     f"{standard['critical_max']}"),
+    }
+    out = {"nodes": args.nodes, "modes": MODES, "seconds": seconds, "cases": table, "claims": claims}
+    common.write_json(os.path.join(args.outdir, "modes.json"), out)
+    return out
