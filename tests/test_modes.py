@@ -329,3 +329,17 @@ def test_mode_figures(tmp_path):
         plot_wave_eigenvalues(plain)
     with pytest.raises(ValueError, match="no critical mode"):
         plot_mode_shape(plain)
+
+
+def test_a_checked_path_figure_has_the_critical_wave_number_panel(checked_path):
+    from wrinkle_casadi.plotting import plot_critical_wave_number, plot_path
+
+    _, branch = checked_path
+    figure = plot_path(branch)
+    assert [ax.get_title() for ax in figure.axes][2] == "non-axisymmetric stability (n = 1..64)"
+    labels = figure.axes[0].get_legend_handles_labels()[1]
+    assert "stable (n = 0..64)" in labels and "unstable for some n in 1..64" in labels
+    plain = w.follow(w.Membrane(w.Case(nodes=21, aspect=4, delta=1.2)), "pressure", to=0.3)
+    assert len(plot_path(plain).axes) == 2
+    with pytest.raises(ValueError, match="modes > 0"):
+        plot_critical_wave_number(plain)

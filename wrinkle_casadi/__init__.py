@@ -78,7 +78,7 @@ _LAZY = {
     "plot_profile": "plotting", "plot_meridian": "plotting", "plot_stretches": "plotting",
     "plot_path": "plotting", "plot_load_path": "plotting", "plot_band_map": "plotting", "path_figure": "plotting",
     "plot_modes": "plotting", "plot_wave_eigenvalues": "plotting", "plot_mode_shape": "plotting",
-    "plot_mode_surface": "plotting",
+    "plot_mode_surface": "plotting", "plot_critical_wave_number": "plotting",
     "load_study": "studies:load",
 }
 

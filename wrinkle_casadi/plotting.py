@@ -409,7 +409,14 @@ def plot_path(branch: Branch, path: str | None = None, title: str | None = None,
     >>> [t.get_text() for t in figure.axes[1].texts]
     ['no wrinkled element on this path']
     """
-    left, right, own = _pair(axes, (11, 4.8))
+    if axes is None and branch.modes_checked:  # a third panel: the critical wave number
+        from matplotlib.figure import Figure
+
+        left, right, third = Figure(figsize=(16, 4.8)).subplots(1, 3)
+        own = True
+        plot_critical_wave_number(branch, third)
+    else:
+        left, right, own = _pair(axes, (11, 4.8))
     plot_load_path(branch, left)
     plot_band_map(branch, right)
     if not any(branch.wrinkled):  # the empty band panel on the path's own abscissa
@@ -420,6 +427,50 @@ def plot_path(branch: Branch, path: str | None = None, title: str | None = None,
     heading = title or (f"L = {case['aspect']:g}, {shape}, {stretch}, end {case['end']}; "
                         f"{len(branch) - 1} steps, {branch.termination}")
     return _finish(left.figure, own, heading, path)
+
+
+def plot_critical_wave_number(branch: Branch, ax: Any = None) -> Any:
+    """Draw each point's critical wave number against the path's abscissa.
+
+    Points stable for every checked ``n`` are drawn at 0 (open circles); the points where
+    the path loses or regains stability are vertical lines.
+
+    Parameters
+    ----------
+    branch : Branch
+        A path traced with ``modes > 0``.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a figure of its own if not given.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If the path was checked axisymmetrically only.
+    """
+    if not branch.modes_checked:
+        raise ValueError("the path holds no wave-number check: follow it with modes > 0")
+    ax = _axes(ax, figsize=(5.5, 4.8))
+    x, _, xlabel, _, xy = _path_axes(branch)
+    critical = branch.arrays["critical_wave_number"]
+    unstable = critical > 0
+    ax.plot(x[unstable], critical[unstable], "o", ms=3.5, color="tab:orange", label="critical n (unstable)")
+    ax.plot(x[~unstable], np.zeros(int(np.sum(~unstable))), "o", ms=3.5, mfc="none", color="tab:blue",
+            label=f"stable for n = 1..{branch.modes_checked}")
+    for k, event in enumerate(branch.non_axisymmetric_events):
+        ax.axvline(xy(event)[0], color="tab:orange", lw=0.8, ls="--",
+                   label="loses / regains stability" if k == 0 else None)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("critical wave number $n$")
+    ax.set_ylim(-2, branch.modes_checked + 2)
+    ax.set_title(f"non-axisymmetric stability (n = 1..{branch.modes_checked})", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
 
 
 def path_figure(branch: Branch, title: str | None = None, *, axes: Sequence[Any] | None = None) -> Any:
