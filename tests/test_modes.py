@@ -343,3 +343,30 @@ def test_a_checked_path_figure_has_the_critical_wave_number_panel(checked_path):
     assert len(plot_path(plain).axes) == 2
     with pytest.raises(ValueError, match="modes > 0"):
         plot_critical_wave_number(plain)
+
+
+def k0_fluid_difference(nodes_count: int) -> float:
+    """Largest entry of (the (a, c) block of K_0) - (the axisymmetric Hessian), relative, under fluid."""
+    membrane = w.Membrane(w.Case(**{**CASE, "nodes": nodes_count}))
+    load = w.Load("fluid-level", 3.0)
+    result = membrane.solve(load)
+    nodes, params, problem = state_of(result), membrane.load_parameters(load), membrane.problem
+    analysis = ModeAnalysis(problem)
+    n_el = problem.elements
+    symbols = [ca.MX.sym("nodes", nodes.size), ca.MX.sym("parameters", params.size)]
+    r, z = symbols[0][0::2].T, symbols[0][1::2].T
+    scalars, _ = problem._scalars(symbols[1])
+    dz, _ = problem._lengths()
+    out = analysis.kernel(zero=True).map(n_el)(r[:, :n_el], z[:, :n_el], r[:, 1:], z[:, 1:],
+                                                symbols[1][problem.parameter_layout["thickness"]].T, dz, scalars)
+    k0 = dense(analysis.band(np.array(ca.Function("k0", symbols, [ca.densify(ca.vertcat(*out))])(nodes, params))))
+    ac = np.sort(np.concatenate([np.arange(0, k0.shape[0], 3), np.arange(2, k0.shape[0], 3)]))
+    axisymmetric = np.array(ca.densify(problem.jacobian_function("fluid-level")(nodes[problem.free], params)[0]))
+    return float(np.max(np.abs(k0[np.ix_(ac, ac)] - axisymmetric)) / np.max(np.abs(axisymmetric)))
+
+
+def test_k0_under_fluid_converges_to_the_axisymmetric_hessian_at_second_order():
+    """The fluid term's two Gauss points against the exact rule of the axisymmetric model."""
+    coarse, middle, fine = (k0_fluid_difference(n) for n in (11, 21, 41))
+    assert 0 < fine < middle < coarse
+    assert 3.0 < coarse / middle < 5.0 and 3.0 < middle / fine < 5.0
