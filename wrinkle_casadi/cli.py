@@ -29,13 +29,13 @@ from .config import (
     read_case_file,
 )
 from .errors import ConvergenceError, InputError, WrinkleError
-from .model.controls import CONTROLS, control_of, default_control
+from .model.controls import CONTROL_NAMES, control_of, default_control
 from .model.names import DEFAULT_MODES, MAX_MODES
 from .model.material import material_names
 from .model.supports import SUPPORTS
 
 PROG = "wrinkle-casadi"
-LOAD_CONTROLS = tuple(CONTROLS)
+LOAD_CONTROLS = CONTROL_NAMES
 
 
 class _Parser(argparse.ArgumentParser):

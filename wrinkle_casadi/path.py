@@ -27,7 +27,7 @@ import numpy as np
 from .errors import ConvergenceError, InputError
 from .discretisation.modes import check_modes
 from .membrane import Membrane, versions
-from .model.controls import CONTROLS as CONTROL_REGISTRY
+from .model.controls import CONTROL_NAMES as CONTROLS  # noqa: F401  (the path controls' names)
 from .model.controls import Control, control_of
 from .results.branch import Branch
 from .results.wrinkles import wrinkled_intervals
@@ -49,7 +49,6 @@ from .solvers.ipopt import ipopt_solve
 from .solvers.newton import newton_solve, solve_tolerance
 from .solvers.options import ContinuationOptions, IpoptOptions
 
-CONTROLS = tuple(CONTROL_REGISTRY)
 
 
 def load_direction(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, np.ndarray]:

@@ -348,12 +348,16 @@ class Problem:
         if not ctrl.constrained:
             return x, self.energy(x, params)[0]
         xi = ca.MX.sym(ctrl.unknown_symbol)
-        pieces = [params[i] for i in range(self.parameter_size)]
-        for name, value in ctrl.substitutions(xi).items():
-            pieces[self.parameter_layout[name].start] = value if isinstance(value, ca.MX) else ca.MX(value)
-        substituted = ca.vertcat(*pieces)
         _, named = self._scalars(params, ctrl, xi)
-        return ca.vertcat(x, xi), self.energy(x, substituted)[0] + ctrl.stationary_term(xi, named)
+        return (ca.vertcat(x, xi),
+                self.energy(x, self.substituted(params, ctrl, xi))[0] + ctrl.stationary_term(xi, named))
+
+    def substituted(self, params: ca.MX, control: Control, unknown: ca.MX) -> ca.MX:
+        """The parameter vector ``params`` with a control's substitutions (its unknown, held entries)."""
+        pieces = [params[i] for i in range(self.parameter_size)]
+        for name, value in control.substitutions(unknown).items():
+            pieces[self.parameter_layout[name].start] = value if isinstance(value, ca.MX) else ca.MX(value)
+        return ca.vertcat(*pieces)
 
     def unknown_size(self, control: str | Control) -> int:
         """Number of unknowns ``y`` of a control.

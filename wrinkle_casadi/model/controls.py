@@ -29,7 +29,7 @@ Every other module reads these objects; none tests a control's name.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 from ..errors import InputError
@@ -93,7 +93,6 @@ class Control:
     ratio: bool = False
     ipopt: str = "unconstrained"
     description: str = ""
-    parameters: tuple[str, ...] = field(default=())
     rest: float = 0.0
     path_start: float = 0.0
     path_start_solve: bool = False
@@ -106,6 +105,11 @@ class Control:
         """Whether the control adds an unknown and a constraint (one negative eigenvalue
         of the bordered Jacobian belongs to the constraint)."""
         return self.unknown is not None
+
+    @property
+    def parameters(self) -> tuple[str, ...]:
+        """The parameter entries the control itself adds: the target of its constraint."""
+        return (self.parameter,) if self.constrained else ()
 
     @property
     def constraints(self) -> int:
@@ -245,18 +249,19 @@ CONTROLS: dict[str, Control] = {
         Control("pressure", "pressure", "pressure", description="gas pressure p",
                 failure_hint="above the limit pressure? try volume control"),
         Control("volume", "volume-ratio", "volume", unknown="pressure", unknown_symbol="p", quantity="volume",
-                held=(("density", 0.0),), ratio=True, ipopt="multiplier", parameters=("volume",), rest=1.0, path_start=1.0,
+                held=(("density", 0.0),), ratio=True, ipopt="multiplier", rest=1.0, path_start=1.0,
                 minimum=(0.0, False, "relative to the pre-stretched volume"),
                 description="gas volume V/Vpre; the pressure is an unknown"),
         Control("fluid-level", "fluid-level", "level", fluid=True, minimum=(0.0, True, "height above the bottom end"),
                 description="fluid level zw"),
         Control("fluid-volume", "fluid-volume-ratio", "fluid_volume", unknown="level", unknown_symbol="zw",
                 quantity="fluid_volume", weight="density", fluid=True, ratio=True, ipopt="variable",
-                parameters=("fluid_volume",), path_start=1e-3, path_start_solve=True, caps=(1.0, 0.9, 0.5),
+                path_start=1e-3, path_start_solve=True, caps=(1.0, 0.9, 0.5),
                 minimum=(0.0, False, "relative to the pre-stretched volume"),
                 description="fluid volume Vf/Vpre; the level is an unknown"),
     )
 }
+CONTROL_NAMES = tuple(CONTROLS)
 LOAD_KINDS = tuple(c.load_kind for c in CONTROLS.values())
 
 

@@ -50,10 +50,7 @@ def formulation(problem: Problem, control: Control) -> tuple[ca.MX, ca.MX, ca.MX
     if not control.constrained:
         return x, params, problem.energy(x, params)[0], ca.MX(0, 1)
     xi = ca.MX.sym(control.unknown_symbol) if control.ipopt == "variable" else ca.MX(0.0)
-    pieces = [params[i] for i in range(problem.parameter_size)]
-    for name, value in control.substitutions(xi).items():
-        pieces[lay[name].start] = value if isinstance(value, ca.MX) else ca.MX(value)
-    out = problem.energy(x, ca.vertcat(*pieces))
+    out = problem.energy(x, problem.substituted(params, control, xi))
     potential, quantity = out[0], out[names.index(control.quantity)]
     constraint = quantity - params[lay[control.parameter]]
     if control.ipopt == "multiplier":

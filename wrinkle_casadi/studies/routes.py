@@ -418,7 +418,7 @@ def plot_solvers(rows: list[dict], swept: dict, path: str, nodes: int) -> str:
     for kind, entries in swept.items():
         values = np.array([e["value"] for e in entries])
         for row, solver in enumerate(SOLVERS):
-            level = row + (0.18 if kind == "fluid-volume-ratio" else -0.18)
+            level = row + (0.18 if w.control_of(kind).fluid else -0.18)
             for outcome, style in styles.items():
                 pick = np.array([e[solver]["outcome"] == outcome for e in entries])
                 if pick.any():

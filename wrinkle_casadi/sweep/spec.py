@@ -17,12 +17,12 @@ from typing import Any, Sequence
 
 from ..config import KNOWN_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key, read_toml
 from ..errors import InputError
+from ..model.controls import CONTROL_NAMES as CONTROLS
 from ..model.controls import CONTROLS as CONTROL_REGISTRY
 from ..model.controls import control_of, default_control
 
 SECTIONS = ("base", "grid", "cases", "run")
 KINDS = ("path", "solve")
-CONTROLS = tuple(CONTROL_REGISTRY)
 SOLVERS = ("newton", "ipopt")
 # named loads of a path: run key -> the quantity along the branch
 AT_KEYS = {"at_pressure": "pressure", "at_volume_ratio": "volume_ratio", "at_fluid_level": "fluid_level",
