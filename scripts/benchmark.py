@@ -527,8 +527,10 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
         for m in modes:
             lines.append(f"| {m['N']} | {m['interpreted_check_ms']:.2f} | {m['compiled_check_ms']:.2f} | "
                          f"{m['coefficients_ms']:.3f} | {m['eigenvalues_ms']:.1f} | {m['critical']} |")
-        lines += ["", "The check is the assembly of `K_A, K_B, K_C` and one banded Cholesky factorisation of "
-                  "`M^-1/2 K_n M^-1/2 + tau I` per wave number (LAPACK `dpbtrf`).", ""]
+        lines += ["", "The check is the assembly of `K_A, K_B, K_C` and the positive-definiteness test of "
+                  "`M^-1/2 K_n M^-1/2 + tau I` for each wave number: interpreted, a LAPACK `dpbtrf` "
+                  "per `n`; compiled, the generated banded `L D L^T` that factorises eight wave numbers "
+                  "in one pass over the columns.", ""]
     lines += ["Step time is the continuation loop alone (predictor, bordered corrector, step control, a volume "
               "bound); `path s` is the full `follow` with per-point stability, wrinkle bands, limit points and "
               "events. `eval ms` is one residual-and-Jacobian evaluation and `solve ms` one sparse LU solve of "

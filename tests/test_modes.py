@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import wrinkle_casadi as w
-from wrinkle_casadi.discretisation.modes import GAUSS, HALF_BAND, ModeAnalysis
+from wrinkle_casadi.discretisation.modes import BLOCK, GAUSS, HALF_BAND, WINDOW, ModeAnalysis, inertia_function
 from wrinkle_casadi.model.variations import Fields
 
 CASE = dict(nodes=11, aspect=4, delta=1.2, thickness=w.LinearThickness(0.7), fluid_density=0.3)
@@ -370,3 +370,46 @@ def test_k0_under_fluid_converges_to_the_axisymmetric_hessian_at_second_order():
     coarse, middle, fine = (k0_fluid_difference(n) for n in (11, 21, 41))
     assert 0 < fine < middle < coarse
     assert 3.0 < coarse / middle < 5.0 and 3.0 < middle / fine < 5.0
+
+
+def random_band(rng: np.random.Generator, size: int) -> np.ndarray:
+    band = rng.standard_normal((HALF_BAND + 1, size))
+    for offset in range(1, HALF_BAND + 1):
+        band[HALF_BAND - offset, :offset] = 0.0  # padding
+    return band
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_inertia_counts_the_negative_eigenvalues_of_k_n(seed):
+    """The L D L^T step's pivot count is the Morse index of A + n B + n^2 C + tau I (Sylvester)."""
+    rng = np.random.default_rng(seed)
+    size = 23
+    a, b, c = (random_band(rng, size) for _ in range(3))
+    a[HALF_BAND] += 8.0 * (seed + 1)  # from positive definite (small n) to indefinite
+    c[HALF_BAND] -= 0.05 * seed
+    waves = np.arange(1.0, BLOCK + 1)
+    shifts = np.full(BLOCK, 1e-3)
+    start = np.concatenate([np.tile([1.0 if p == q else 0.0 for p, q in WINDOW], BLOCK), np.zeros(BLOCK), waves,
+                            shifts])
+    columns = np.zeros((3 * (HALF_BAND + 1), size + HALF_BAND))
+    for k, m in enumerate((a, b, c)):
+        columns[k * (HALF_BAND + 1) : (k + 1) * (HALF_BAND + 1), :size] = m
+    columns[HALF_BAND, size:] = 1.0
+    counts = np.asarray(inertia_function(size)(start, columns)).ravel()
+    expected = [np.sum(np.linalg.eigvalsh(dense(a + n * b + n * n * c) + 1e-3 * np.eye(size)) < 0) for n in waves]
+    assert counts.tolist() == expected
+    assert len(set(expected)) > 1  # the draws cover definite and indefinite K_n
+
+
+@pytest.mark.parametrize("case, load", [(w.Case(**REFERENCE), w.Load("volume-ratio", 1.5)),
+                                        (w.Case(nodes=81, delta=1.2), w.Load("pressure", 0.3))])
+def test_compiled_inertia_and_lapack_cholesky_give_the_same_verdicts(case, load):
+    interpreted, compiled = w.Membrane(case), w.Membrane(case, compiled=True)
+    result = interpreted.solve(load)
+    params = interpreted.load_parameters(load)
+    params = interpreted._with(params, pressure=result.pressure)
+    ours = compiled.modes.check(state_of(result), params, 5 * BLOCK + 3)  # a short last block
+    theirs = interpreted.modes.check(state_of(result), params, 5 * BLOCK + 3)
+    assert compiled.modes._inertia is not None and interpreted.modes._inertia is None
+    assert ours.unstable_wave_numbers == theirs.unstable_wave_numbers
+    assert ours.stable == (result.wrinkled == [])  # the tense state is stable, the gas-carrying band is not
