@@ -253,8 +253,18 @@ def test_bad_modes_are_one_line_errors(capsys, value):
     assert err.count("\n") == 0 and "--modes must be a positive integer" in err and repr(value) in err
 
 
+def test_solve_checks_64_wave_numbers_unless_told_otherwise():
+    membrane = w.Membrane(w.Case(**REFERENCE))
+    result = membrane.solve(w.Load("volume-ratio", 1.5))  # the gas-carrying band
+    assert result.stability.modes_checked == w.DEFAULT_MODES == 64
+    assert result.stability.axisymmetric_stable and not result.stability.stable  # both verdicts make `stable`
+    assert result.stability.critical_wave_number is not None
+    only = membrane.solve(w.Load("volume-ratio", 1.5), modes=0)
+    assert only.stability.modes_checked == 0 and only.stability.stable
+
+
 def test_results_without_wave_numbers_say_so_and_old_records_load():
-    result = w.Membrane(w.Case(nodes=21, delta=1.2)).solve(w.Load("pressure", 0.2))
+    result = w.Membrane(w.Case(nodes=21, delta=1.2)).solve(w.Load("pressure", 0.2), modes=0)
     assert result.stability.modes_checked == 0 and "axisymmetric stability only" in result.stability.note
     record = {k: result.stability[k] for k in ("negative_eigenvalues", "stable", "control", "of", "note")}
     restored = w.Stability.from_dict(record)
@@ -324,7 +334,7 @@ def test_mode_figures(tmp_path):
     assert titles[0] == "stability per wave number (n = 1..48)"
     assert titles[1].startswith(f"critical mode, n = {result.stability.critical_wave_number}")
     assert "on the deformed surface" in titles[2] and (tmp_path / "modes.png").stat().st_size > 0
-    plain = membrane.solve(w.Load("volume-ratio", 1.5))
+    plain = membrane.solve(w.Load("volume-ratio", 1.5), modes=0)
     with pytest.raises(ValueError, match="solve with modes > 0"):
         plot_wave_eigenvalues(plain)
     with pytest.raises(ValueError, match="no critical mode"):

@@ -55,6 +55,24 @@ def test_prestretch_files_and_limit_pressure_falls_with_delta(prestretch):
     uniform = {e["delta"]: e for e in summary["limit_points"]["uniform"]}
     thin = {e["delta"]: e for e in summary["limit_points"]["M = 0.5"]}
     assert thin[1.0]["p_max"] < 0.85 * uniform[1.0]["p_max"]  # the thin bottom gives way 20% earlier
+    # every point checked against n = 1..64: the gas-carrying bands of M = 0.5 are unstable to folds
+    assert "delta 1.5 unstable to folds" in summary["claims"]["folds_M0.5"]
+    assert "delta 2 stable to folds (n = 1..64)" in summary["claims"]["folds_uniform"]
+
+
+def test_verdicts_draw_each_segment_with_the_worse_end():
+    from matplotlib.figure import Figure
+
+    from wrinkle_casadi.studies import common
+
+    verdict = common.verdicts([0, 0, 0, 1, 0, 0], [0, 12, 12, 0, 0, 0])
+    assert verdict.tolist() == [0, 1, 1, 2, 0, 0]
+    ax = Figure().subplots()
+    common.draw_verdicts(ax, np.arange(6.0), np.arange(6.0), verdict, "k", "path")
+    drawn = [(line.get_linestyle(), line.get_xdata().tolist()) for line in ax.lines if len(line.get_xdata())]
+    # segments (0,1) and (1,2) take the fold verdict, (2,3) and (3,4) the axisymmetric one
+    assert drawn == [("--", [0.0, 1.0, 2.0]), (":", [2.0, 3.0, 4.0]), ("-", [4.0, 5.0])]
+    assert [line.get_label() for line in ax.lines if not len(line.get_xdata())] == ["path"]
 
 
 @pytest.fixture(scope="module")

@@ -163,6 +163,11 @@ def test_dimensional_table(dimensional_run):
     assert np.all(np.diff(starts) >= -1e-9)
     assert all(abs(row["band_start_z_mm"] - row["fill_level_mm"]) < 10 for row in fill if row["band_start_Z_mm"] > 0)
     assert 90 < summary["level_maximum_mm"] < 110
+    # both verdicts, n = 0..64: the dry band of this thick top is stable at every level
+    assert all(row["axisymmetric_stable"] and row["critical_wave_number"] is None and row["stable"] for row in fill)
+    with open(os.path.join(dimensional_run[2], "dimensional_fill.csv"), encoding="utf-8") as handle:
+        header = handle.readline().strip().split(",")
+    assert header[-3:] == ["axisymmetric_stable", "critical_wave_number", "stable"]
 
 
 def test_dimensional_moduli_options(tmp_path):

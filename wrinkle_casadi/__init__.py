@@ -13,7 +13,9 @@ Input
     :data:`CONTROLS` and :func:`control_of`.
 Solving
     :class:`Membrane`, :func:`solve`, :class:`Problem`; the solver options
-    :class:`NewtonOptions`, :class:`IpoptOptions`, :class:`ContinuationOptions`.
+    :class:`NewtonOptions`, :class:`IpoptOptions`, :class:`ContinuationOptions`;
+    :data:`DEFAULT_MODES` (the wave numbers ``1..64`` that ``solve`` checks) and
+    :data:`MAX_MODES`.
 Paths
     :func:`follow` (a load path by arclength continuation), :func:`follow_parameter` (a
     case parameter at a fixed load), :func:`follow_fold` (a limit point in a second
@@ -57,6 +59,7 @@ from .case import Case, Dimensions, Load, case_from_dict  # noqa: E402
 from .errors import ConvergenceError, InputError, ResultFileError, WrinkleError  # noqa: E402
 from .model.controls import CONTROLS, control_of  # noqa: E402
 from .model.material import Gent, MooneyRivlin, Ogden  # noqa: E402
+from .model.names import DEFAULT_MODES, MAX_MODES  # noqa: E402
 from .model.thickness import (  # noqa: E402
     CallableThickness,
     LinearThickness,
@@ -83,7 +86,7 @@ _LAZY = {
 }
 
 __all__ = ["Case", "Dimensions", "Load", "case_from_dict", "ConvergenceError", "InputError",
-           "ResultFileError", "WrinkleError", "CONTROLS", "control_of", "Gent", "MooneyRivlin", "Ogden",
+           "ResultFileError", "WrinkleError", "CONTROLS", "control_of", "DEFAULT_MODES", "MAX_MODES", "Gent", "MooneyRivlin", "Ogden",
            "CallableThickness", "LinearThickness", "TabulatedThickness", "UniformThickness",
            "read_thickness_csv", "Branch", "Result", "Stability", "WrinkledInterval", "ContinuationOptions", "IpoptOptions",
            "NewtonOptions", *_LAZY]

@@ -30,6 +30,7 @@ from .discretisation.modes import ModeAnalysis, check_modes
 from .discretisation.problem import Layout, Problem
 from .errors import ConvergenceError, InputError
 from .model.controls import Control, control_of
+from .model.names import DEFAULT_MODES
 from .results.result import Result, stability_summary
 from .results.wrinkles import classify, wrinkled_intervals
 from .solvers.inertia import negative_eigenvalues as count_inertia
@@ -207,13 +208,15 @@ class Membrane:
         return guess
 
     # ------------------------------------------------------------------ solving
-    def solve(self, load: Load, solver: str = "newton", options: Any = None, modes: int = 0) -> Result:
+    def solve(self, load: Load, solver: str = "newton", options: Any = None, modes: int = DEFAULT_MODES) -> Result:
         """Equilibrium under ``load`` by ``solver`` (``newton`` or ``ipopt``).
 
         ``options`` are the solver's: :class:`~wrinkle_casadi.solvers.options.NewtonOptions`
         or :class:`~wrinkle_casadi.solvers.options.IpoptOptions`, or a mapping of their
         names (an unknown name is an :class:`InputError`).  ``modes`` is the largest
-        circumferential wave number checked for stability (0: axisymmetric only).
+        circumferential wave number checked for stability (``DEFAULT_MODES = 64``, as on
+        the command line; 0: axisymmetric only).  ``result.stability.stable`` is true only
+        when both the axisymmetric and the checked wave numbers are stable.
 
         ``newton`` steps the load from the pre-stretched state, cutting steps on failure;
         ``ipopt`` minimises the energy from the pre-stretched state.  Raises
@@ -354,6 +357,6 @@ class Membrane:
         return result
 
 
-def solve(case: Case, load: Load, solver: str = "newton", options: Any = None) -> Result:
-    """Build ``case`` and solve it under ``load``: ``Membrane(case).solve(load, solver)``."""
-    return Membrane(case).solve(load, solver, options)
+def solve(case: Case, load: Load, solver: str = "newton", options: Any = None, modes: int = DEFAULT_MODES) -> Result:
+    """Build ``case`` and solve it under ``load``: ``Membrane(case).solve(load, solver, options, modes)``."""
+    return Membrane(case).solve(load, solver, options, modes)

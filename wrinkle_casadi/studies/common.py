@@ -373,3 +373,69 @@ def legend_row(fig, row, handles: list, ncol: int | None = None, fontsize: float
     holder = fig.add_subplot(spec[index, :])
     holder.axis("off")
     holder.legend(handles=handles, loc="center", ncol=ncol or len(handles), fontsize=fontsize, frameon=False)
+
+
+VERDICT_STYLES = ("-", "--", ":")  # stable; unstable to some n >= 1 only; axisymmetrically unstable
+
+
+def verdicts(negative: np.ndarray, critical: np.ndarray) -> np.ndarray:
+    """Each point's verdict: 0 stable, 1 unstable to a wave number ``n >= 1`` only, 2 axisymmetrically unstable.
+
+    Parameters
+    ----------
+    negative : array of int
+        The axisymmetric negative eigenvalue count of each point (``<= 0``: stable).
+    critical : array of int
+        The critical wave number of each point (0: stable for every checked ``n``).
+    """
+    negative, critical = np.asarray(negative), np.asarray(critical)
+    return np.where(negative > 0, 2, np.where(critical > 0, 1, 0))
+
+
+def draw_verdicts(ax, x: np.ndarray, y: np.ndarray, verdict: np.ndarray, colour: Any, label: str | None = None,
+                  **style: Any) -> None:
+    """A path drawn by its stability, in :data:`VERDICT_STYLES`.
+
+    Each segment between neighbouring points takes the worse verdict of its two ends, so
+    the line is continuous and a stretch is never drawn more stable than a point on it.
+    The legend entry ``label`` is a solid line of the colour, whatever the verdicts.
+    """
+    segments = np.maximum(verdict[:-1], verdict[1:])
+    start = 0
+    for k in range(1, segments.size + 1):
+        if k == segments.size or segments[k] != segments[start]:
+            ax.plot(x[start : k + 1], y[start : k + 1], VERDICT_STYLES[int(segments[start])], color=colour, **style)
+            start = k
+    if label is not None:
+        ax.plot([], [], "-", color=colour, label=label, **style)
+
+
+def label_verdicts(ax, modes: int, control: str = "pressure control") -> None:
+    """Legend entries of :func:`draw_verdicts`, naming the checked modes."""
+    labels = (f"stable (n = 0..{modes})", f"unstable to folds (some n = 1..{modes})",
+              f"axisymmetrically unstable ({control})")
+    for style, label in zip(VERDICT_STYLES, labels):
+        ax.plot([], [], style, color="k", label=label)
+
+
+def fold_summary(branch: w.Branch) -> str:
+    """Where a path checked per wave number is unstable to folds, in words.
+
+    Parameters
+    ----------
+    branch : Branch
+        A path followed with ``modes > 0``.
+
+    Returns
+    -------
+    str
+        ``"unstable to folds at k of K points (V/Vpre a to b, critical n c to d)"``, or
+        ``"stable to folds (n = 1..N) at all K points"``.
+    """
+    critical = np.asarray(branch.arrays["critical_wave_number"])
+    v = np.asarray(branch.volume_ratio)
+    unstable = critical > 0
+    if not unstable.any():
+        return f"stable to folds (n = 1..{branch.modes_checked}) at all {critical.size} points"
+    return (f"unstable to folds at {int(unstable.sum())} of {critical.size} points (V/Vpre {v[unstable].min():.2f} "
+            f"to {v[unstable].max():.2f}, critical n {int(critical[unstable].min())} to {int(critical[unstable].max())})")

@@ -33,6 +33,10 @@ Numerical choices
   volumes in ml.  Band edges are given on the undeformed membrane (``Z`` in mm, 0 to
   80) and in the deformed shape (height ``z`` in mm, 0 to 120, interpolated linearly
   between nodes).
+* Stability: every solved level and every point of the fluid-volume path is checked
+  axisymmetrically and against the wave numbers ``n = 1..64`` (``docs/theory.md``
+  section 13.5); the tables carry ``axisymmetric_stable``, ``critical_wave_number`` and
+  ``stable`` (both).
 * Check: the bottom pressure must be the hydrostatic ``rho_w g h`` of the fill level
   ``h``, whatever the membrane does.
 """
@@ -180,7 +184,8 @@ def row_of(result: w.Result, dims: w.Dimensions) -> dict:
             "band_end_z_mm": edges[-1]["end_z_mm"] if edges else None,
             "bands": edges, "max_radius_mm": d["max_radius_mm"],
             "max_radius_height_mm": float(result.nodes["z"][np.argmax(result.nodes["r"])]) * a0,
-            "top_mm": d["top_position_mm"], "stable": result.stability["stable"],
+            "top_mm": d["top_position_mm"], "axisymmetric_stable": result.stability.axisymmetric_stable,
+            "critical_wave_number": result.stability.critical_wave_number, "stable": result.stability.stable,
             "profile": {"r_mm": result.nodes["r"] * a0, "z_mm": result.nodes["z"] * a0,
                         "Z_mm": result.nodes["Z"] * a0, "state": result.elements["state"],
                         "r_pre_mm": result.nodes["r_prestretch"] * a0, "z_pre_mm": result.nodes["z_prestretch"] * a0,
@@ -210,7 +215,7 @@ def main(argv=None) -> dict:
     a0 = RADIUS_MM
     top_mm = DELTA * LENGTH_MM
     # fill by volume (passes the level maximum), and the level-controlled path (locates it)
-    volume_path = follow(membrane, "fluid-volume", max_volume_ratio=12.0)
+    volume_path = follow(membrane, "fluid-volume", max_volume_ratio=12.0, modes=w.DEFAULT_MODES)
     level_path = follow(membrane, "fluid-level", to=case.delta * case.aspect, max_volume_ratio=12.0)
     limits, source = [lp for lp in level_path.limit_points if lp["kind"] == "maximum"], "level path, located"
     if not limits:  # a long step can jump over the fold: take the vertex of a parabola through the volume path
@@ -241,7 +246,8 @@ def main(argv=None) -> dict:
             "band_start_Z_mm": bands[0]["start"] * length * a0 if bands else None,
             "band_start_z_mm": deformed_height(height, bands[0]["start"] * length) * a0 if bands else None,
             "max_radius_mm": float(vp["max_radius"][k]) * a0,
-            "negative_eigenvalues": int(vp["negative_eigenvalues"][k])})
+            "negative_eigenvalues": int(vp["negative_eigenvalues"][k]),
+            "critical_wave_number": int(vp["critical_wave_number"][k])})
     last = None  # the last state of the volume path, if it is past the level maximum
     if level_max_mm is not None and path_rows and path_rows[-1]["fill_level_mm"] < level_max_mm - 1.0:
         k = len(volume_path) - 1
@@ -260,7 +266,7 @@ def main(argv=None) -> dict:
     outdir = args.outdir
     header = ["fill_level_mm", "bottom_pressure_kpa", "hydrostatic_kpa", "fluid_volume_ml", "membrane_volume_ml",
               "band_start_Z_mm", "band_end_Z_mm", "band_start_z_mm", "band_end_z_mm", "max_radius_mm",
-              "max_radius_height_mm", "bands", "stable"]
+              "max_radius_height_mm", "bands", "axisymmetric_stable", "critical_wave_number", "stable"]
     common.write_csv(os.path.join(outdir, f"{NAME}_fill.csv"), header,
                      ([r[h] if h != "bands" else len(r["bands"]) for h in header] for r in rows))
     path_header = list(path_rows[0]) if path_rows else []
@@ -344,6 +350,15 @@ def build_summary(args, dims, case, membrane, rows, failures, limits, level_max_
             f"z = {r['band_start_z_mm']:.1f} to {r['band_end_z_mm']:.1f} mm in the deformed one (its lower edge "
             f"{r['band_start_z_mm'] - level:+.1f} mm from the surface), largest radius {r['max_radius_mm']:.2f} mm at "
             f"z = {r['max_radius_height_mm']:.1f} mm.")
+    unstable = [r for r in rows if r["critical_wave_number"] is not None]
+    path_unstable = [r for r in path_rows if r["critical_wave_number"] > 0]
+    waves = [r["critical_wave_number"] for r in unstable] + [r["critical_wave_number"] for r in path_unstable]
+    claims["stability"] = (
+        f"Checked against n = 0..{w.DEFAULT_MODES}: {sum(not r['axisymmetric_stable'] for r in rows)} of {len(rows)} "
+        f"level-controlled states are axisymmetrically unstable and {len(unstable)} unstable to a wave number "
+        f"n >= 1; on the fluid-volume path {sum(r['negative_eigenvalues'] > 0 for r in path_rows)} of "
+        f"{len(path_rows)} points are axisymmetrically unstable and {len(path_unstable)} unstable to some n >= 1"
+        + (f" (critical n {min(waves)} to {max(waves)})." if waves else "."))
     if level_max_mm is not None:
         lp = limits[0]
         claims["level_maximum"] = (

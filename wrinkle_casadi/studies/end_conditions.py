@@ -117,18 +117,20 @@ def main(argv=None) -> dict:
         info = {"label": label, "axial_force": membrane.axial_force}
         if key == "closed":
             control, y, target, stats = membrane.equilibrium(w.Load("pressure", P_SEED), solver="ipopt")
-            seed = membrane.result(control, y, target, "ipopt", stats)
+            seed = membrane.result(control, y, target, "ipopt", stats, modes=w.DEFAULT_MODES)
             info["seed"] = {"pressure": P_SEED, "volume_ratio": seed.volume_ratio, "top_position": seed.top_position,
-                            "residual_norm": seed.residual_norm, "stable": seed.stability["stable"],
+                            "residual_norm": seed.residual_norm, "stable": seed.stability.stable,
+                            "axisymmetric_stable": seed.stability.axisymmetric_stable,
+                            "critical_wave_number": seed.stability.critical_wave_number,
                             "wrinkled": seed.wrinkled}
             branch = follow(membrane, "pressure", restart=(seed_branch(membrane, "pressure", y, P_SEED), 0),
-                            max_volume_ratio=BOUND, max_steps=400)
+                            max_volume_ratio=BOUND, max_steps=400, modes=w.DEFAULT_MODES)
             volume_path = follow(membrane, "volume", to=V_PROFILE * vpre, max_steps=400,
                                  restart=(seed_branch(membrane, "volume", np.append(y, P_SEED), seed.volume), 0))
             profile = membrane.result("volume", volume_path.arrays["unknowns"][-1],
-                                      membrane.parameters(volume=V_PROFILE * vpre))
+                                      membrane.parameters(volume=V_PROFILE * vpre), modes=w.DEFAULT_MODES)
         else:
-            branch = follow(membrane, "pressure", max_volume_ratio=BOUND, max_steps=400)
+            branch = follow(membrane, "pressure", max_volume_ratio=BOUND, max_steps=400, modes=w.DEFAULT_MODES)
             profile = membrane.solve(w.Load("volume-ratio", V_PROFILE))
         info.update(branch=branch, profile=profile)
         runs[key] = info
@@ -195,6 +197,8 @@ def main(argv=None) -> dict:
         f"closed tube starts with bands at both disks (seed: {describe(closed['seed']['wrinkled'])}), the disks of radius "
         f"Af = {runs['fixed']['branch'].r[0][0]:.3f} being narrower than the unstretched tube, and its bottom band "
         f"lasts up to V/Vpre = {last_bottom:.2f}.")
+    claims["folds"] = f"Checked against n = 1..{w.DEFAULT_MODES}: " + "; ".join(
+        f"{label.replace('$', '')}: {common.fold_summary(runs[key]['branch'])}" for key, label, _, _ in ENDS) + "."
     summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "seconds": seconds, "ends": table,
                "claims": claims}
     common.write_json(os.path.join(args.outdir, NAME + ".json"), summary)
@@ -203,11 +207,9 @@ def main(argv=None) -> dict:
     fig, (ax, bx) = common.figure(1, 2, figsize=(11, 4.5))
     for key, label, _, colour in ENDS:
         b = runs[key]["branch"]
-        v, p, top, neg = b.volume_ratio, b.pressure, b.top_position, b.negative_eigenvalues
-        stable = neg == 0
-        joined = np.convolve(~stable, [1, 1, 1], "same") > 0
-        ax.plot(np.where(stable, v, np.nan), np.where(stable, p, np.nan), "-", color=colour, lw=1.8, label=label)
-        ax.plot(np.where(joined, v, np.nan), np.where(joined, p, np.nan), ":", color=colour, lw=1.8)
+        v, p, top = b.volume_ratio, b.pressure, b.top_position
+        verdict = common.verdicts(b.negative_eigenvalues, b.arrays["critical_wave_number"])
+        common.draw_verdicts(ax, v, p, verdict, colour, label, lw=1.8)
         bx.plot(v, top, "-", color=colour, lw=1.8, label=label)
         for limit in b.limit_points:
             ax.plot(limit["volume_ratio"], limit["pressure"], "k^", mfc=colour, ms=9, zorder=5)
@@ -215,7 +217,7 @@ def main(argv=None) -> dict:
     ax.plot(c0.volume_ratio[0], c0.pressure[0], "o", color="tab:red", mfc="w", ms=6,
             label=f"closed: start at p = {P_SEED:g} (Ipopt)")
     ax.plot([], [], "k^", mfc="w", label="pressure maximum")
-    ax.plot([], [], "k:", label="unstable (pressure control)")
+    common.label_verdicts(ax, w.DEFAULT_MODES)
     ax.set_xlabel(r"volume ratio $V/V_{pre}$")
     ax.set_ylabel(r"gas pressure $p\,A_0/(C_1 H_0)$")
     ax.set_title("equilibrium paths", fontsize=10)

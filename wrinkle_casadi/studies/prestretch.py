@@ -21,7 +21,8 @@ with ``p`` falling; the maximum and a later minimum are located as limit points 
 load (the package bisects on the load rate to ``1e-8``).  Pressure control, rather than
 volume control, is used because it locates the limit points directly and because its
 stability count (negative eigenvalues of the Hessian: 0 before the maximum, 1 after) is
-the one of a gas-inflated experiment with a pressure supply.
+the one of a gas-inflated experiment with a pressure supply.  Every point is checked
+against the wave numbers ``n = 1..64`` too (folds; ``docs/theory.md`` section 13.5).
 
 Numerical choices
 -----------------
@@ -86,7 +87,7 @@ def main(argv=None) -> dict:
     for label, m in THICKNESSES:
         for delta in SCAN:
             membrane = w.Membrane(_case(m, delta, args.nodes))
-            branch = follow(membrane, "pressure", max_volume_ratio=BOUND, max_steps=400)
+            branch = follow(membrane, "pressure", max_volume_ratio=BOUND, max_steps=400, modes=w.DEFAULT_MODES)
             branches[(m, delta)] = branch
             for lp in branch.limit_points:
                 rows.append((m, delta, lp["kind"], lp["pressure"], lp["volume_ratio"]))
@@ -161,6 +162,10 @@ def main(argv=None) -> dict:
             "With pre-stretch the maximum moves to larger volumes: M = 0.5 at V/Vpre = "
             + ", ".join(f"{lp['volume_ratio']:.2f} (delta {d:g})" for d, lp in moving) + ".")
 
+    for label, m in THICKNESSES:
+        paths = "; ".join(f"delta {d:g} {common.fold_summary(branches[(m, d)])}" for d in SHOWN)
+        claims[f"folds_{'uniform' if m == 1 else 'M0.5'}"] = f"{label}, checked against n = 1..{w.DEFAULT_MODES}: {paths}."
+
     summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "bound_volume_ratio": BOUND,
                "seconds": seconds, "limit_points": table, "claims": claims}
 
@@ -183,24 +188,23 @@ def main(argv=None) -> dict:
         for colour, delta in zip(colours, SHOWN):
             branch = branches[(m, delta)]
             v, p, neg = branch.volume_ratio, branch.pressure, branch.negative_eigenvalues
-            # the located limit points join the path (V grows along these paths), ending the stable part
+            critical = branch.arrays["critical_wave_number"]
+            # the located limit points join the path (V grows along these paths), ending the stable part;
+            # a limit point is unstable to folds when both its neighbours are
             for lp in branch.limit_points:
                 k = int(np.searchsorted(v, lp["volume_ratio"]))
                 v, p = np.insert(v, k, lp["volume_ratio"]), np.insert(p, k, lp["pressure"])
-                neg = np.insert(neg, k, -1)
-            stable = neg <= 0
-            unstable = (neg != 0) & (np.convolve(neg > 0, [1, 1, 1], "same") > 0)
-            # solid where axisymmetrically stable under pressure control, dotted where not; dots: computed points
-            ax.plot(np.where(stable, v, np.nan), np.where(stable, p, np.nan), "-", color=colour, lw=1.6,
-                    marker=".", ms=3, label=fr"$\delta$ = {delta:g}")
-            ax.plot(np.where(unstable, v, np.nan), np.where(unstable, p, np.nan), ":", color=colour, lw=1.8,
-                    marker=".", ms=3)
+                fold = int(min(critical[max(k - 1, 0)], critical[min(k, critical.size - 1)]))
+                neg, critical = np.insert(neg, k, -1), np.insert(critical, k, fold)
+            verdict = common.verdicts(neg, critical)
+            # by the verdict of n = 0..64 under pressure control; dots: computed points
+            common.draw_verdicts(ax, v, p, verdict, colour, fr"$\delta$ = {delta:g}", lw=1.6, marker=".", ms=3)
             for lp in branch.limit_points:
                 marker = "^" if lp["kind"] == "maximum" else "v"
                 ax.plot(lp["volume_ratio"], lp["pressure"], marker, color="k", mfc=colour, ms=8, zorder=5)
         ax.plot([], [], "k^", mfc="w", label="pressure maximum")
         ax.plot([], [], "kv", mfc="w", label="pressure minimum")
-        ax.plot([], [], "k:", label="unstable (pressure control)")
+        common.label_verdicts(ax, w.DEFAULT_MODES)
         ax.set_xscale("log")
         ax.set_xlim(1, BOUND)
         ax.set_xticks([1, 2, 3, 5, 10, 20])

@@ -53,7 +53,8 @@ Numerical choices
   where the extent falls fastest against the volume where the stiffness rises fastest;
   the stiffness at which the band would vanish.
 
-Stability is axisymmetric only (``docs/theory.md`` section 13).
+Stability: every path point is checked axisymmetrically and against the wave numbers
+``n = 1..64`` (``docs/theory.md`` section 13.5).
 """
 
 from __future__ import annotations
@@ -173,7 +174,7 @@ def trace(key: str, medium: str, nodes: int) -> dict:
     control = "fluid-volume" if fluid else "volume"
     vpre = membrane.prestretch_volume
     branch = follow(membrane, control, to=TARGETS[key, medium] * vpre, max_steps=800,
-                    options={"target_iterations": STEP_TARGET})
+                    options={"target_iterations": STEP_TARGET}, modes=w.DEFAULT_MODES)
     a = branch.arrays  # (branch.load is the file loader, so the arrays are read from the dict)
     x = a["load"] / vpre
     y = RHO * a["fluid_level"] if fluid else a["pressure"].copy()
@@ -192,12 +193,13 @@ def trace(key: str, medium: str, nodes: int) -> dict:
     for xc in CHECK_POINTS[medium]:
         if not x[0] + HALF_WIDTH < xc < x[-1] - HALF_WIDTH:
             continue
-        lo, hi = (membrane.solve(w.Load(kind, xc + s * HALF_WIDTH)) for s in (-1, 1))
+        lo, hi = (membrane.solve(w.Load(kind, xc + s * HALF_WIDTH), modes=0) for s in (-1, 1))
         value = (lo.bottom_pressure, hi.bottom_pressure)
         central = (value[1] - value[0]) / (2 * HALF_WIDTH)
         checks.append({"x": xc, "central": central, "path": float(np.interp(xc, x, stiffness))})
     return {"key": key, "label": label, "medium": medium, "x": x, "y": y, "stiffness": stiffness, "extent": ext,
             "extent_rate": rate, "band_start": start, "band_end": end, "negative_eigenvalues": negatives,
+            "folds": common.fold_summary(branch),
             "prestretch_volume": vpre, "termination": branch.termination, "points": int(x.size),
             "checks": checks, "seconds": path_seconds, "min_radius": float(np.min(a["r"])), "limit_points": branch.limit_points, "events": branch.events}
 
@@ -223,7 +225,8 @@ def analyse(p: dict) -> dict:
     out = {"points": p["points"], "x_end": float(x[-1]), "stiffness_start": float(k[0]),
            "stiffness_end": float(k[-1]), "stiffness_max": float(k[peak]), "x_stiffness_max": float(x[peak]),
            "extent_start": float(e[0]), "extent_end": float(e[-1]),
-           "stable_everywhere": bool(np.all(p["negative_eigenvalues"] == 0)), "min_radius": p["min_radius"],
+           "stable_everywhere": bool(np.all(p["negative_eigenvalues"] == 0)), "folds": p["folds"],
+           "min_radius": p["min_radius"],
            "derivative_check": max((abs(c["path"] - c["central"]) / max(abs(c["central"]), 1e-12)
                                     for c in p["checks"]), default=None),
            "seconds": p["seconds"]}
@@ -323,6 +326,8 @@ def claims(paths: dict, numbers: dict) -> dict:
             + ", ".join(f"{k} {numbers[k]['extent_end']:.3f}" for k in ("M0.5/gas", "M0.5/fluid"))
             + " of L; the uniform membrane has extent 0 on both paths. All points are axisymmetrically stable "
             f"under volume control: {all(v['stable_everywhere'] for v in numbers.values())}."),
+        "folds": f"Checked against n = 1..{w.DEFAULT_MODES}: "
+                 + "; ".join(f"{k} {v['folds']}" for k, v in numbers.items()) + ".",
         "derivative_check": (
             "Differentiated path stiffness against central differences of independent solves (half-width "
             f"{HALF_WIDTH:g}) at 12 points: largest relative gap "
