@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import wrinkle_casadi as w
-from wrinkle_casadi.discretisation.modes import BLOCK, GAUSS, HALF_BAND, WINDOW, ModeAnalysis, inertia_function
+from wrinkle_casadi.discretisation.modes import (BLOCK, GAUSS, HALF_BAND, WINDOW, ModeAnalysis, inertia_function,
+                                                lowest_pair)
 from wrinkle_casadi.model.variations import Fields
 
 CASE = dict(nodes=11, aspect=4, delta=1.2, thickness=w.LinearThickness(0.7), fluid_density=0.3)
@@ -423,3 +424,22 @@ def test_compiled_inertia_and_lapack_cholesky_give_the_same_verdicts(case, load)
     assert compiled.modes._inertia is not None and interpreted.modes._inertia is None
     assert ours.unstable_wave_numbers == theirs.unstable_wave_numbers
     assert ours.stable == (result.wrinkled == [])  # the tense state is stable, the gas-carrying band is not
+
+
+def test_lowest_pair_continued_from_a_neighbour_is_the_lowest_eigenpair():
+    rng = np.random.default_rng(5)
+    size = 40
+    a, b = random_band(rng, size), random_band(rng, size)
+    guess = None, None
+    for t in np.linspace(0.0, 1.0, 6):  # a family, as K_n over n
+        band = a + t * b
+        value, vector = lowest_pair(band, *guess)
+        exact = np.linalg.eigvalsh(dense(band))
+        assert value == pytest.approx(exact[0], rel=1e-9, abs=1e-9)
+        assert np.linalg.norm(dense(band) @ vector - value * vector) < 1e-7 * np.max(np.abs(band))
+        guess = value, vector
+    # a guess that is the pair of the second eigenvalue still gives the lowest
+    matrix = dense(a)
+    values, vectors = np.linalg.eigh(matrix)
+    value, _ = lowest_pair(a, values[1], vectors[:, 1])
+    assert value == pytest.approx(values[0], rel=1e-9, abs=1e-9)

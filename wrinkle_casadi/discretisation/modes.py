@@ -20,7 +20,9 @@ unstable).  With compiled kernels the factorisation is a banded ``L D L^T`` gene
 CasADi (:func:`inertia_function`: one column a step, eight wave numbers at once, compiled
 with the coefficients); otherwise it is LAPACK's ``dpbtrf``.  Both decide the same
 thing, whether every pivot is positive.  The lowest eigenvalue of the pencil ``(K_n, M)``
-and its mode come from LAPACK's banded eigensolver.
+and its mode come from LAPACK's banded eigensolver for the first wave number and from
+Rayleigh quotient iteration, continued from one ``n`` to the next and verified by a
+shifted Cholesky factorisation, for the others (:func:`lowest_pair`).
 """
 
 from __future__ import annotations
@@ -152,26 +154,77 @@ class ModeCheck:
                 "reason": self.reason}
 
 
-def lowest_vector(band: np.ndarray, value: float, iterations: int = 4) -> np.ndarray:
-    """The eigenvector of the symmetric banded matrix (upper storage) for its lowest ``value``.
+def band_times(band: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``K v`` for the symmetric matrix ``K`` in upper band storage."""
+    out = band[HALF_BAND] * v
+    for offset in range(1, HALF_BAND + 1):  # entry (j - offset, j) = band[HALF_BAND - offset, j]
+        row = band[HALF_BAND - offset, offset:]
+        out[:-offset] += row * v[offset:]
+        out[offset:] += row * v[:-offset]
+    return out
 
-    Inverse iteration with the shift just below ``value`` (banded LU solves).
-    """
-    from scipy.linalg import solve_banded  # SciPy loads only when modes are checked
 
+def general_band(band: np.ndarray) -> np.ndarray:
+    """The ``(2 u + 1, size)`` storage of ``solve_banded`` from upper symmetric band storage."""
     u = HALF_BAND
     size = band.shape[1]
     full = np.zeros((2 * u + 1, size))
     full[: u + 1] = band  # upper part, as solve_banded stores it
     for row in range(1, u + 1):  # the lower part: entry (j + row, j) = entry (j, j + row)
         full[u + row, : size - row] = band[u - row, row:]
-    shift = value - 1e-8 * max(abs(value), float(np.max(np.abs(band[u]))))
-    full[u] -= shift
-    v = np.ones(size) + 0.5 * (-1.0) ** np.arange(size)
-    for _ in range(iterations):
-        v = solve_banded((u, u), full, v)
+    return full
+
+
+RAYLEIGH_STEPS = 6  # Rayleigh quotient iterations from the previous wave number's pair
+PAIR_TOLERANCE = 1e-10  # residual |K v - lambda v| of an accepted pair, relative to the largest diagonal entry
+
+
+def lowest_pair(band: np.ndarray, value: float | None = None, vector: np.ndarray | None = None
+                ) -> tuple[float, np.ndarray]:
+    """The lowest eigenvalue and a unit eigenvector of the symmetric banded matrix (upper storage).
+
+    From a guess (the pair of a neighbouring wave number), Rayleigh quotient iteration with
+    banded LU solves; the answer is accepted when its residual is below
+    ``PAIR_TOLERANCE`` and ``K - (lambda - delta) I`` is positive definite (a banded
+    Cholesky), which proves no eigenvalue lies below ``lambda - delta``.  Otherwise, or
+    without a guess, LAPACK's banded eigensolver (``dsbevx``, whose reduction to
+    tridiagonal form costs ``O(size^2)``).
+    """
+    from scipy.linalg import LinAlgError, eig_banded, solve_banded  # SciPy loads only when modes are checked
+    from scipy.linalg.lapack import dpbtrf
+
+    scale = max(float(np.max(np.abs(band[HALF_BAND]))), 1e-300)
+    if value is not None and vector is not None and np.all(np.isfinite(vector)):
+        full = general_band(band)
+        v = vector / np.linalg.norm(vector)
+        lam = float(v @ band_times(band, v))
+        for _ in range(RAYLEIGH_STEPS):
+            residual = band_times(band, v) - lam * v
+            if np.linalg.norm(residual) <= PAIR_TOLERANCE * scale:
+                delta = 1e-8 * scale
+                shifted = band.copy(order="F")
+                shifted[HALF_BAND] -= lam - delta
+                if dpbtrf(shifted, lower=0, overwrite_ab=1)[1] == 0:
+                    return lam, v
+                break  # an eigenvalue, not the lowest
+            shifted = full.copy()
+            shifted[HALF_BAND] -= lam
+            try:
+                w = solve_banded((HALF_BAND, HALF_BAND), shifted, v, check_finite=False)
+            except (LinAlgError, ValueError):
+                break
+            if not np.all(np.isfinite(w)):
+                break
+            v = w / np.linalg.norm(w)
+            lam = float(v @ band_times(band, v))
+    value = float(eig_banded(band, lower=False, eigvals_only=True, select="i", select_range=(0, 0))[0])
+    full = general_band(band)
+    full[HALF_BAND] -= value - 1e-8 * max(abs(value), scale)  # inverse iteration just below it
+    v = np.ones(band.shape[1]) + 0.5 * (-1.0) ** np.arange(band.shape[1])
+    for _ in range(4):
+        v = solve_banded((HALF_BAND, HALF_BAND), full, v)
         v /= np.linalg.norm(v)
-    return v
+    return value, v
 
 
 class ModeAnalysis:
@@ -301,8 +354,6 @@ class ModeAnalysis:
             columns = bad // 3 + 1  # interior nodes
             return ModeCheck(n_max, (), reason=f"K_n is not finite at nodes {int(columns.min())}..{int(columns.max())} "
                              "(a singular state of the energy): not assembled for any n")
-        from scipy.linalg import eig_banded  # SciPy loads only when modes are checked
-
         a, b, c = (np.asfortranarray(self.scaled(m)) for m in coefficients)
         for m in (a, b, c):  # the storage above the first columns is padding
             for offset in range(1, HALF_BAND + 1):
@@ -315,15 +366,13 @@ class ModeAnalysis:
         lowest = []
         critical_vector = None
         wanted = range(1, n_max + 1) if eigenvalues else unstable[:1] if mode else ()
-        for n in wanted:
-            want_mode = mode and negative[n - 1] and critical_vector is None
-            if eigenvalues or want_mode:
-                k = a + n * b + n * n * c
-                value = float(eig_banded(k, lower=False, eigvals_only=True, select="i", select_range=(0, 0))[0])
-                if eigenvalues:
-                    lowest.append((n, value))
-                if want_mode:
-                    critical_vector = (n, lowest_vector(k, value) * self._scale)
+        value = vector = None
+        for n in wanted:  # each from the pair of the wave number before
+            value, vector = lowest_pair(a + n * b + n * n * c, value, vector)
+            if eigenvalues:
+                lowest.append((n, value))
+            if mode and negative[n - 1] and critical_vector is None:
+                critical_vector = (n, vector * self._scale)
         shape = None
         if critical_vector is not None:
             n, v = critical_vector
