@@ -174,9 +174,14 @@ def test_bad_input():
         follow_fold(membrane, bounds=(1.3, 2.0))
     with pytest.raises(w.InputError, match="pressure path of the same case"):
         follow_fold(membrane, path=follow(membrane, "volume", to=1.5 * membrane.prestretch_volume))
-    compiled = tube(nodes=21)
-    object.__setattr__(compiled.problem, "compiled", True)  # as if built with compiled=True, without compiling
-    with pytest.raises(w.InputError, match="compiled=False"):
-        FoldSystem(compiled)
     with pytest.raises(w.ConvergenceError, match="no located maximum"):
         follow_fold(tube(1.7, nodes=21))
+
+
+def test_a_compiled_membrane_gives_the_interpreted_fold():
+    """The fold system takes the symbolic kernels whatever the problem evaluates with."""
+    case = tube(nodes=21).case
+    interpreted = follow_fold(w.Membrane(case, compiled=False), "delta", to=1.3)
+    compiled = follow_fold(w.Membrane(case, compiled=True), "delta", to=1.3)
+    assert compiled.termination == interpreted.termination
+    assert np.max(np.abs(compiled.pressure - interpreted.pressure)) < 1e-9

@@ -117,6 +117,16 @@ def _add_material_options(parser: argparse.ArgumentParser) -> None:
             g.add_argument(flag, type=float, help=f"{owner}: {p.meaning}, {p.allowed}{unit}")
 
 
+def _add_compile_options(group) -> None:
+    """``--compiled`` / ``--no-compile``; neither: compiled when a C compiler exists."""
+    choice = group.add_mutually_exclusive_group()
+    choice.add_argument("--compiled", dest="compiled", action="store_const", const=True, default=None,
+                        help="compiled C kernels, or an error without a C compiler (default: compiled when a "
+                             "compiler exists, cached on disk; interpreted with a warning otherwise)")
+    choice.add_argument("--no-compile", dest="compiled", action="store_const", const=False,
+                        help="interpreted kernels (no C compiler used)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Wrinkling of pre-stretched cylindrical membranes (tension field theory).")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
@@ -126,7 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_case_options(solve)
     run = solve.add_argument_group("run")
     run.add_argument("--solver", choices=("newton", "ipopt"), help="Newton load stepping (default) or Ipopt minimisation")
-    run.add_argument("--compiled", action="store_true", help="Newton with compiled C kernels (cached; needs gcc)")
+    _add_compile_options(run)
     run.add_argument("--out", metavar="FILE.npz", help="write the result (.npz with JSON metadata)")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
@@ -157,7 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
                      "(resolves the flat part of a pressure or level path; a load path only; off by default)")
     run.add_argument("--modes", metavar="N_MAX", help=f"check every point against the wave numbers 1..N_MAX and "
                      f"locate where stability is lost or regained (a load path; off by default; at most {MAX_MODES})")
-    run.add_argument("--compiled", action="store_true", help="compiled C kernels (cached; needs gcc)")
+    _add_compile_options(run)
     run.add_argument("--out", metavar="FILE.npz", help="write the branch (.npz with JSON metadata)")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--plot", metavar="FILE.png", help="write the path and the wrinkled bands along it")

@@ -78,9 +78,6 @@ class FoldSystem:
     """
 
     def __init__(self, membrane: Membrane):
-        if getattr(membrane.problem, "compiled", False):
-            raise InputError("fold continuation differentiates the residual twice and needs the symbolic kernels: "
-                             "build the Membrane with compiled=False")
         para = ParametricSystem(membrane, Load("pressure", 0.0))  # the pressure entry is 0: p is added below
         self.membrane, self.parametric = membrane, para
         problem = membrane.problem

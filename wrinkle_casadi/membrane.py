@@ -144,8 +144,12 @@ class Membrane:
     ----------
     case : Case
         The membrane.
-    compiled : bool
-        Solve with compiled C kernels (cached on disk; needs a C compiler).
+    compiled : bool or None
+        Solve with compiled C kernels (cached on disk).  ``False`` (the default):
+        interpreted, built at once; ``None`` (the command line's default): compiled when
+        a C compiler exists and ``$WRINKLE_CASADI_COMPILE`` is not ``0``, otherwise
+        interpreted after a one-line warning; ``True``: compiled, an error without a
+        compiler.
 
     Attributes
     ----------
@@ -159,7 +163,7 @@ class Membrane:
         from the pre-stretched state).
     """
 
-    def __init__(self, case: Case, compiled: bool = False):
+    def __init__(self, case: Case, compiled: bool | None = False):
         if not isinstance(case, Case):
             raise InputError(f"Membrane needs a Case, got {type(case).__name__}")
         began = time.perf_counter()
@@ -226,7 +230,7 @@ class Membrane:
         control, y, target, solver_stats = self.equilibrium(load, solver, options)
         solve_seconds = time.perf_counter() - began
         result = self.result(control, y, target, solver, solver_stats, load, modes=modes)
-        result.timing.update(build_s=self.build_seconds, solve_s=solve_seconds)
+        result.timing.update(compiled=bool(self.problem.compiled), build_s=self.build_seconds, solve_s=solve_seconds)
         return result
 
     def equilibrium(self, load: Load, solver: str = "newton", options: Any = None

@@ -303,7 +303,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                   arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
                   bifurcation_points=bifurcations, events=events, modes_checked=modes,
                   non_axisymmetric_events=waves,
-                  timing={"build_s": membrane.build_seconds, "path_s": path_seconds,
+                  timing={"compiled": bool(problem.compiled), "build_s": membrane.build_seconds, "path_s": path_seconds,
                           "total_s": time.perf_counter() - began, "steps": len(points) - len(history),
                           "newton_iterations": int(sum(p.iterations for p in points[len(history):]))},
                   prestretch_volume=membrane.prestretch_volume, versions=versions())

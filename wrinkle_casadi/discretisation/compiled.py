@@ -4,11 +4,17 @@ The cache key is the SHA-256 of the serialised functions and the compiler comman
 a library is rebuilt only when the functions change.  Libraries are written to a
 temporary name and renamed into place, so concurrent processes never load a partial
 file.  The cache folder is ``$WRINKLE_CASADI_CACHE`` or ``~/.cache/wrinkle_casadi``.
+
+Problems built with ``compiled=None`` (the command line's default) are compiled
+(:func:`default_compiled`) when a C compiler exists and ``$WRINKLE_CASADI_COMPILE`` is not
+``0``; without a compiler, or when a build fails, they run interpreted and one warning
+line says why (:func:`try_compiled`).
 """
 
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import shutil
 import subprocess
@@ -19,6 +25,11 @@ import casadi as ca
 from ..errors import WrinkleError
 
 COMPILE_FLAGS = ("-O2", "-shared", "-fPIC")
+COMPILE_VARIABLE = "WRINKLE_CASADI_COMPILE"  # "0", "no", "false" or "off": interpreted by default
+OFF = ("0", "no", "false", "off")
+
+log = logging.getLogger(__name__)
+_warned: set[str] = set()
 
 
 class CompilerError(WrinkleError, RuntimeError):
@@ -141,3 +152,49 @@ def compiled(functions: list[ca.Function]) -> dict[str, ca.Function]:
             source = generate(functions, work, f"wrinkle_{key}")
             build(source, library)
     return {f.name(): ca.external(f.name(), library) for f in functions}
+
+
+def default_compiled() -> tuple[bool, str | None]:
+    """Whether a problem built without ``compiled=`` compiles its kernels, and if not, why.
+
+    Returns
+    -------
+    (bool, str or None)
+        ``(True, None)`` when a C compiler exists and ``$WRINKLE_CASADI_COMPILE`` is not
+        ``0``/``no``/``false``/``off``; otherwise ``(False, reason)``.
+    """
+    value = os.environ.get(COMPILE_VARIABLE, "").strip().lower()
+    if value in OFF:
+        return False, f"${COMPILE_VARIABLE}={value}"
+    try:
+        compiler()
+    except CompilerError as exc:
+        return False, str(exc)
+    return True, None
+
+
+def warn_interpreted(why: str) -> None:
+    """Say once per process, on one line, why kernels run interpreted."""
+    if why not in _warned:
+        _warned.add(why)
+        log.warning("interpreted kernels (slower): %s", why)
+
+
+def try_compiled(functions: list[ca.Function]) -> dict[str, ca.Function] | None:
+    """:func:`compiled`, or ``None`` with a one-line warning when the build fails.
+
+    Parameters
+    ----------
+    functions : list of casadi.Function
+        The Functions.
+
+    Returns
+    -------
+    dict or None
+        The loaded Functions by name; ``None``: use the Functions as they are.
+    """
+    try:
+        return compiled(functions)
+    except (CompilerError, OSError, RuntimeError) as exc:
+        warn_interpreted(" ".join(str(exc).split())[:200])
+        return None

@@ -256,11 +256,14 @@ class ModeAnalysis:
                                     ["nodes", "parameters"], ["coefficients"])
         evaluated = self.function
         self._inertia = None
+        library = None
         if problem.compiled:  # with the problem's kernels: compiled C, cached on disk
-            from .compiled import compiled
+            from .compiled import compiled, try_compiled
 
             inertia = inertia_function(self.size)
-            library = compiled([self.function, inertia])
+            wanted = [self.function, inertia]
+            library = try_compiled(wanted) if problem.compile_fallback else compiled(wanted)
+        if problem.compiled and library is not None:
             evaluated = library[self.function.name()]
             self._inertia = BufferedCall(library[inertia.name()])
             # the band columns of K_A, K_B, K_C, then five dummy identity columns

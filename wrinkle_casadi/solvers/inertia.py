@@ -59,11 +59,27 @@ def negative_eigenvalues(matrix: ca.DM) -> int:
     solution, residual = np.array(x).ravel(), np.array(ca.mtimes(matrix, x) - rhs).ravel()
     if not (np.all(np.isfinite(solution)) and np.all(np.isfinite(residual))):
         return _fallback(matrix)
-    # the matrix's entries are finite (checked above), so its norm is
-    scale = float(ca.norm_inf(matrix)) * float(np.max(np.abs(solution))) + float(np.max(np.abs(np.array(rhs))))
+    # the matrix's entries are finite (checked above); its infinity norm, the largest
+    # absolute row sum, in NumPy from the nonzeros (a CasADi norm of a DM costs ~1 ms at N = 400)
+    rows = _rows(matrix.sparsity())
+    norm = float(np.max(np.bincount(rows, np.abs(values), minlength=n)))
+    scale = norm * float(np.max(np.abs(solution))) + float(np.max(np.abs(np.array(rhs))))
     if float(np.max(np.abs(residual))) > BACKWARD_ERROR * scale:
         return _fallback(matrix)
     return int(solver.neig(matrix))
+
+
+_ROWS: dict = {}  # sparsity hash -> row index of each nonzero
+
+
+def _rows(sparsity: ca.Sparsity) -> np.ndarray:
+    key = (sparsity.size1(), sparsity.nnz(), sparsity.hash())
+    rows = _ROWS.get(key)
+    if rows is None:
+        if len(_ROWS) > 32:
+            _ROWS.clear()
+        rows = _ROWS[key] = np.asarray(sparsity.row(), dtype=np.intp)
+    return rows
 
 
 def _fallback(matrix: ca.DM) -> int:

@@ -33,8 +33,8 @@ RUN_KEYS = tuple(dict.fromkeys(PATH_RUN_KEYS + SOLVE_RUN_KEYS))
 # run settings that change a path (the named loads only change the summary)
 PATH_FINGERPRINT = ("control", "to", "max_volume_ratio", "max_radius", "max_steps", "ds")
 PATH_DEFAULTS = {"control": None, "to": None, "max_volume_ratio": None, "max_radius": None, "max_steps": 200,
-                 "ds": 0.05, "compiled": False}
-SOLVE_DEFAULTS = {"solver": "newton", "compiled": False}
+                 "ds": 0.05, "compiled": None}
+SOLVE_DEFAULTS = {"solver": "newton", "compiled": None}  # None: compiled when a C compiler exists
 ID_CHARACTERS = re.compile(r"[^A-Za-z0-9._=+-]")
 MAX_ID_LENGTH = 120
 MAX_CASES = 100_000
@@ -211,7 +211,7 @@ def _check_run(table: Any, where: str) -> tuple[str, dict[str, Any], tuple[tuple
     out = dict(PATH_DEFAULTS if kind == "path" else SOLVE_DEFAULTS)
     out.update({k: v for k, v in run.items() if k not in AT_KEYS})
     rwhere = f"[run] of {where}"
-    if not isinstance(out["compiled"], bool):
+    if out["compiled"] is not None and not isinstance(out["compiled"], bool):
         raise InputError(f"compiled in {rwhere} must be true or false, got {out['compiled']!r}")
     at: list[tuple[str, float]] = []
     if kind == "solve":

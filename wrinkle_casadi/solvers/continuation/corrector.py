@@ -129,9 +129,12 @@ def build_corrector(problem: Problem | ResidualSystem, control, options: Continu
                         ["jacobian", "residual"])
     if compiled:
         from ...discretisation.compiled import compiled as compile_functions
+        from ...discretisation.compiled import try_compiled
 
-        loaded = compile_functions([g_fun, j_fun])
-        g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
+        wanted = [g_fun, j_fun]
+        loaded = try_compiled(wanted) if getattr(problem, "compile_fallback", False) else compile_functions(wanted)
+        if loaded is not None:
+            g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
     # without the line search the rootfinder takes one Newton step a call, so that the loop
     # can stop an iteration that diverges (see newton_steps); with it, it iterates alone
     stepwise = not opts.line_search
