@@ -273,3 +273,23 @@ def test_max_volume_step_resolves_the_flat_part_of_a_level_path():
     assert a["located"] and b["located"] and abs(a["fluid_level"] - b["fluid_level"]) < 1e-9
     with pytest.raises(w.InputError, match="max_volume_step must be a positive number"):
         follow(membrane, "fluid-level", max_volume_step=-1.0)
+
+
+def test_limit_points_alternate_and_tiny_extrema_are_flagged():
+    """M = 0.5, delta = 1, 161 nodes: the plateau's wiggle has two minima sampled, the maximum between is located."""
+    membrane = w.Membrane(w.Case(thickness=w.LinearThickness(0.5), delta=1.0, nodes=161))
+    branch = follow(membrane, "pressure", max_volume_ratio=25, max_steps=2000)
+    kinds = [lp["kind"] for lp in branch.limit_points]
+    assert kinds == ["maximum", "minimum", "maximum", "minimum"]
+    assert [lp["inserted"] for lp in branch.limit_points] == [False, False, True, False]
+    assert all(lp["located"] for lp in branch.limit_points)
+    first, low, high, last = branch.limit_points
+    assert not first["tiny"] and first["size"] > 0.2  # the bulging maximum
+    assert low["tiny"] and high["tiny"] and last["tiny"]
+    assert high["load"] > max(low["load"], last["load"])
+    assert high["size"] == pytest.approx(min(high["load"] - low["load"], high["load"] - last["load"]))
+    assert low["volume_ratio"] < high["volume_ratio"] < last["volume_ratio"]
+    # the path's own points inside the bracket of the inserted maximum are below it
+    loads = branch.arrays["load"]
+    k0, k1 = high["between"]
+    assert k1 - k0 >= 2 and np.all(loads[k0 + 1 : k1] < high["load"])

@@ -525,8 +525,10 @@ def _path_summary(branch: Any) -> str:
              f"end            p = {a['pressure'][-1]:.6g}, V/Vpre = {a['volume_ratio'][-1]:.6g}"]
     for lp in branch.limit_points:
         level = "" if lp["fluid_level"] is None else f", zw = {lp['fluid_level']:.10g}"
+        tiny = (f"  (tiny: {lp['size']:.2g} from its neighbours, below the discretisation error)"
+                if lp.get("tiny") else "")
         lines.append(f"limit point    {lp['kind']}: {branch.control} = {lp['load']:.10g}, p = {lp['pressure']:.10g}, "
-                     f"V/Vpre = {lp['volume_ratio']:.6g}{level}")
+                     f"V/Vpre = {lp['volume_ratio']:.6g}{level}{tiny}")
     for bp in branch.bifurcation_points:
         lines.append(f"bifurcation    near p = {bp['pressure']:.6g}, V/Vpre = {bp['volume_ratio']:.6g}")
     for ev in branch.events:

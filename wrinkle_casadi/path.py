@@ -12,6 +12,11 @@ path:
 
 * limit points (the load turns) are located by an Illinois iteration on the load rate of
   the bordered tangent, on the hyperplane normal to the chord of the two neighbours;
+* limit points alternate (maximum, minimum, ...): where two of the same kind follow each
+  other, the turn between them is located on their chord (:func:`alternating`), and an
+  extremum whose ``size`` (its rise or drop to the neighbouring ones) is below
+  ``TINY_EXTREMUM`` of the load is flagged ``tiny``: smaller than the discretisation
+  error of the load on the meshes used here;
 * bifurcation points (the sign of ``det J_y``, the parity of its negative eigenvalues,
   changes while the load does not turn) and events of the wrinkled pattern (a band
   appears, vanishes, splits, merges or changes kind) are located by bisection along the
@@ -49,6 +54,95 @@ from .solvers.ipopt import ipopt_solve
 from .solvers.newton import newton_solve, solve_tolerance
 from .solvers.options import ContinuationOptions, IpoptOptions
 
+
+
+TINY_EXTREMUM = 1e-4  # relative size below which an extremum is flagged: limit pressures at 61 and 81 nodes differ by 7e-4
+TURN_SAMPLES = 8  # chord points sampled between two turns of the same kind
+
+
+def _turns_on_chord(search_between, first: tuple[dict, np.ndarray], second: tuple[dict, np.ndarray]
+                    ) -> list[tuple[str, np.ndarray]]:
+    """The turns of the load between two limit points, located on their chord.
+
+    The chord is sampled at ``TURN_SAMPLES - 1`` inner points; each sampled turn is
+    bracketed by its neighbouring samples (a located end, where the load rate vanishes,
+    is replaced by the midpoint towards it) and located by :func:`locate_limit`.
+    """
+    (entry_a, u_a), (entry_b, u_b) = first, second
+    search = search_between(u_a, u_b)
+    sigmas = list(search.length * np.arange(0, TURN_SAMPLES + 1) / TURN_SAMPLES)
+    samples = [u_a]
+    for sigma in sigmas[1:-1]:
+        u, _ = search.point(sigma)
+        if u is None:
+            return []
+        samples.append(u)
+    samples.append(u_b)
+    loads = [u[-1] for u in samples]
+    turns = []
+    for j in range(1, len(samples) - 1):
+        if (loads[j] - loads[j - 1]) * (loads[j + 1] - loads[j]) >= 0:
+            continue
+        left, right = samples[j - 1], samples[j + 1]
+        if (j - 1 == 0 and entry_a["located"]) or (j + 1 == len(samples) - 1 and entry_b["located"]):
+            end_sigma = sigmas[j - 1] if j - 1 == 0 else sigmas[j + 1]
+            inner, _ = search.point(0.5 * (sigmas[j] + end_sigma))
+            if inner is None:
+                continue
+            left, right = (inner, right) if j - 1 == 0 else (left, inner)
+        u = locate_limit(search_between(left, right))
+        if u is not None:
+            turns.append(("maximum" if loads[j] > loads[j - 1] else "minimum", u))
+    return turns
+
+
+def alternating(limits: list[tuple[dict, np.ndarray]], search_between, quantities) -> list[dict]:
+    """Limit points in path order, alternating, each with its ``size`` and ``tiny`` flag.
+
+    Parameters
+    ----------
+    limits : list of (dict, array)
+        Each limit point's entry (``kind``, ``load``, ``between``, ...) and its state.
+    search_between : callable
+        ``(u_a, u_b) -> ChordSearch`` on the chord of two states.
+    quantities : callable
+        ``u -> entry fields`` of a located state.
+
+    Returns
+    -------
+    list of dict
+        The entries, with the turn between two of the same kind inserted
+        (``"inserted": True``) when it is found (and an unlocated one of the two located
+        when the chord shows it); ``size`` is the smaller of its load changes to the
+        neighbouring extrema (``None`` without neighbours), ``tiny`` whether it is below
+        ``TINY_EXTREMUM * (1 + |load|)``.
+    """
+    limits = sorted(limits, key=lambda item: (item[0]["between"][0], item[0]["between"][1]))
+    k = 0
+    while k + 1 < len(limits):
+        first, second = limits[k], limits[k + 1]
+        if first[0]["kind"] != second[0]["kind"]:
+            k += 1
+            continue
+        kind = first[0]["kind"]
+        between = [first[0]["between"][0], second[0]["between"][1]]
+        turns = _turns_on_chord(search_between, first, second)
+        if not first[0]["located"]:  # a sampled turn of the first's kind on the chord locates it
+            same = [u for turn, u in turns if turn == kind]
+            if same:
+                limits[k] = ({**quantities(same[0]), "kind": kind, "between": first[0]["between"], "located": True},
+                             same[0])
+        inserted = [({**quantities(u), "kind": turn, "between": between, "located": True, "inserted": True}, u)
+                    for turn, u in turns if turn != kind]
+        limits[k + 1 : k + 1] = inserted[:1]
+        k += 1
+    entries = [entry for entry, _ in limits]
+    for k, entry in enumerate(entries):
+        changes = [abs(entry["load"] - entries[j]["load"]) for j in (k - 1, k + 1) if 0 <= j < len(entries)]
+        entry["size"] = min(changes) if changes else None
+        entry["tiny"] = bool(changes) and min(changes) < TINY_EXTREMUM * (1 + abs(entry["load"]))
+        entry.setdefault("inserted", False)
+    return entries
 
 
 def load_direction(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, np.ndarray]:
@@ -236,12 +330,13 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     def search(k0: int, k1: int) -> ChordSearch:
         return ChordSearch(problem, control, points[k0], points[k1], base, direction, weights, tolerance)
 
-    limit_points, turning = [], set()
+    limits, turning = [], set()
     for k, u, kind in turning_points(problem, control, points, base, direction, weights, tolerance):
         turning.update((k, k + 1))
         located = u is not None
-        q = point_quantities(membrane, control, u if located else points[k].u, base, direction)
-        limit_points.append({**_summary_of_point(q), "kind": kind, "between": [k - 1, k + 1], "located": located})
+        state = u if located else points[k].u
+        q = point_quantities(membrane, control, state, base, direction)
+        limits.append(({**_summary_of_point(q), "kind": kind, "between": [k - 1, k + 1], "located": located}, state))
     bifurcations = []
     for k in range(1, len(points)):
         if (negatives[k] - negatives[k - 1]) % 2 == 1 and k not in turning:
@@ -251,13 +346,20 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
             if u is not None:
                 q = point_quantities(membrane, control, u, base, direction)
                 kind = "maximum" if u[-1] >= max(loads[k - 1], loads[k]) else "minimum"
-                limit_points.append({**_summary_of_point(q), "kind": kind, "between": [k - 1, k], "located": True})
+                limits.append(({**_summary_of_point(q), "kind": kind, "between": [k - 1, k], "located": True}, u))
                 continue
             found = locate_change(search(k - 1, k), lambda u: negative_count(problem, control, u, base, direction) % 2)
             entry = {"between": [k - 1, k], "located": found is not None}
             u = found[1] if found else points[k].u
             entry.update(_summary_of_point(point_quantities(membrane, control, u, base, direction)))
             bifurcations.append(entry)
+
+    def search_between(u_a: np.ndarray, u_b: np.ndarray) -> ChordSearch:
+        return ChordSearch(problem, control, PathPoint(u_a, 0.0, 0, 0.0, 0.0), PathPoint(u_b, 0.0, 0, 0.0, 0.0),
+                           base, direction, weights, tolerance)
+
+    limit_points = alternating(limits, search_between,
+                               lambda u: _summary_of_point(point_quantities(membrane, control, u, base, direction)))
     events = []
     for k in range(1, len(points)):
         before, after = _signature(collected[k - 1]["wrinkled"]), _signature(collected[k]["wrinkled"])
