@@ -38,6 +38,7 @@ from .results.branch import Branch
 from .results.wrinkles import wrinkled_intervals
 from .solvers.continuation import (
     ChordSearch,
+    build_corrector,
     Continuation,
     FollowedPath,
     PathPoint,
@@ -259,6 +260,10 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     exactly there), a bound (``bound``), ``max_steps`` (``max steps``), a corrector that
     fails below the minimum step (``step too small``, or ``non-finite residual``), Ctrl-C
     (``interrupted``).  All converged points are kept.
+
+    ``timing``: ``setup_s`` builds (or loads from the compiled cache) the functions of
+    the steps; ``path_s`` the steps, each point's record included; ``total_s`` all of
+    it with the stability counts and the located points.
     """
     control = control_of(control)
     options = ContinuationOptions.of(options)
@@ -269,6 +274,13 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         raise InputError(f"max_volume_step must be a positive number (a change of V/Vpre), got {max_volume_step!r}")
     began = time.perf_counter()
     problem = membrane.problem
+    # the functions of the steps, built once (or loaded from the compiled cache): setup_s
+    build_corrector(problem, control, options)
+    problem.energy_call(control)
+    if modes:
+        membrane.modes
+    setup_seconds = time.perf_counter() - began
+    stepping = time.perf_counter()
     base, direction = load_direction(membrane, control)
     weights = arclength_weights(problem.residual_function(control).size1_in(0), load_scale(membrane, control))
     if restart is not None:
@@ -323,7 +335,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                            ds_max=ds_max, max_steps=max_steps, options=options,
                            step_cap=step_cap if max_volume_step is not None else None)
     points, collected = followed.points, followed.records
-    path_seconds = time.perf_counter() - began
+    path_seconds = time.perf_counter() - stepping
     negatives = [membrane.negative_eigenvalues(control, p.u[:-1], base + p.load * direction) for p in points]
     loads = np.array([p.load for p in points])
 
@@ -405,7 +417,8 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                   arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
                   bifurcation_points=bifurcations, events=events, modes_checked=modes,
                   non_axisymmetric_events=waves,
-                  timing={"compiled": bool(problem.compiled), "build_s": membrane.build_seconds, "path_s": path_seconds,
+                  timing={"compiled": bool(problem.compiled), "build_s": membrane.build_seconds,
+                          "setup_s": setup_seconds, "path_s": path_seconds,
                           "total_s": time.perf_counter() - began, "steps": len(points) - len(history),
                           "newton_iterations": int(sum(p.iterations for p in points[len(history):]))},
                   prestretch_volume=membrane.prestretch_volume, versions=versions())

@@ -42,7 +42,7 @@ from .problem import Problem
 
 HALF_BAND = 5  # three unknowns a node: an element couples unknowns at most 5 apart
 GAUSS = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
-TOLERANCE = 1e-10  # the shift tau, relative to the largest diagonal entry of M^-1/2 K M^-1/2
+TOLERANCE = 1e-10  # the shift tau, relative to a bound of the largest diagonal entry of M^-1/2 K_n M^-1/2
 PAIRS = tuple((k, l) for l in range(6) for k in range(l + 1))  # upper triangle of an element matrix
 BLOCK = 8  # wave numbers factorised together by the compiled L D L^T
 WINDOW = tuple((p, q) for p in range(HALF_BAND) for q in range(p, HALF_BAND))  # upper triangle of the 5 x 5 window
@@ -362,8 +362,9 @@ class ModeAnalysis:
             for offset in range(1, HALF_BAND + 1):
                 m[HALF_BAND - offset, :offset] = 0.0
         wave = np.arange(1, n_max + 1, dtype=float)
-        diagonals = a[HALF_BAND][None, :] + wave[:, None] * b[HALF_BAND][None, :] + wave[:, None] ** 2 * c[HALF_BAND]
-        shifts = TOLERANCE * np.maximum(np.max(np.abs(diagonals), axis=1), 1e-300)
+        # tau_n: the rounding tolerance times a bound of the largest diagonal entry of K_n
+        largest = [float(np.max(np.abs(m[HALF_BAND]))) for m in (a, b, c)]
+        shifts = TOLERANCE * np.maximum(largest[0] + wave * largest[1] + wave**2 * largest[2], 1e-300)
         negative = self._negative_pivots(a, b, c, wave, shifts)
         unstable = [n for n in range(1, n_max + 1) if negative[n - 1]]
         lowest = []
