@@ -15,6 +15,13 @@ ratios are fair):
    SciPy's ``spsolve`` and the exact sparse Jacobian; Ipopt volume control (a sequence of
    minimisations); ours interpreted and compiled.  Ratios against ours compiled.
 
+3. The commands a user types, each run as its own process, with an empty compiled-kernel
+   cache (cold) and then with the cache it left (warm): the README's main job, the
+   ``path`` command of the tube at N = 400 (with and without ``--modes 64``; its
+   ``timing.path_s`` per step too) and a 12-case sweep on 2 workers; beside them, the
+   step time of a plain CasADi arclength script of the same tube (no stability, no
+   location), run in this process.
+
 Run: ``python scripts/benchmark.py`` (about 10 minutes), ``--quick`` for a smoke run.
 SciPy is needed for the baselines only.
 """
@@ -22,10 +29,13 @@ SciPy is needed for the baselines only.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
+import shutil
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -355,6 +365,160 @@ def baselines(n: int, repeats: int, fd: bool) -> dict:
     return out
 
 
+README_JOB = ["solve", "--M", "0.5", "--delta", "1.5", "--fluid-density", "0.2", "--fluid-level", "8"]
+PATH_COMMAND = ["path", "--json", "--aspect", "20", "--delta", "1.2", "--nodes", "400", "--control", "pressure",
+                "--to", "3.0", "--max-radius", "4"]
+SWEEP_SPEC = """[base]
+aspect = 8
+nodes = 41
+fluid_density = 0.2
+
+[grid]
+delta = [1.2, 1.5, 1.8, 2.1]
+M = [0.5, 1.0, 1.5]
+
+[run]
+kind = "path"
+control = "fluid-level"
+max_volume_ratio = 3.0
+"""
+
+
+def command(argv: list[str]) -> list[str]:
+    """The ``wrinkle-casadi`` command line of ``argv``, in this interpreter's environment."""
+    program = shutil.which("wrinkle-casadi")
+    return [program, *argv] if program else [sys.executable, "-c", "import sys; from wrinkle_casadi.cli import main; "
+                                             "sys.exit(main(sys.argv[1:]))", *argv]
+
+
+def run_process(argv: list[str], cache: str) -> tuple[float, str]:
+    """Wall time of one ``wrinkle-casadi`` process with the compiled cache ``cache``, and its output."""
+    env = dict(os.environ, WRINKLE_CASADI_CACHE=cache)
+    began = time.perf_counter()
+    done = subprocess.run(command(argv), env=env, capture_output=True, text=True)
+    seconds = time.perf_counter() - began
+    if done.returncode != 0:
+        raise RuntimeError(f"wrinkle-casadi {' '.join(argv)} failed: {done.stderr.strip()[-300:]}")
+    return seconds, done.stdout
+
+
+def command_timings(repeats: int) -> dict:
+    """The commands a user types, as processes: cold (empty cache) and warm, medians of ``repeats``.
+
+    Parameters
+    ----------
+    repeats : int
+        Runs of each (cold: each with a fresh cache folder).
+
+    Returns
+    -------
+    dict
+        For each command, ``cold_s`` and ``warm_s``; for the path commands also the
+        median ``step_ms`` (``timing.path_s / steps``), ``steps`` and
+        ``iterations_per_step``; the plain CasADi script's ``plain_step_ms`` and
+        ``plain_iterations_per_step``.
+    """
+    out: dict = {}
+    with tempfile.TemporaryDirectory() as work:
+        spec = os.path.join(work, "sweep.toml")
+        with open(spec, "w", encoding="utf-8") as handle:
+            handle.write(SWEEP_SPEC)
+        jobs = {
+            "README main job (solve, N = 101, n = 1..64)": README_JOB + [
+                "--out", os.path.join(work, "reference.npz"), "--plot", os.path.join(work, "reference.png"), "--force"],
+            "path, tube N = 400": PATH_COMMAND,
+            "path, tube N = 400, --modes 64": PATH_COMMAND + ["--modes", "64"],
+            "sweep, 12 fluid paths (N = 41), 2 workers": ["sweep", spec, "--outdir", "{out}", "--workers", "2"],
+        }
+        for name, template in jobs.items():
+            cold, warm, steps = [], [], []
+            for k in range(repeats):
+                cache = os.path.join(work, f"cache_{len(out)}_{k}")
+                folders = iter(os.path.join(work, f"out_{len(out)}_{k}_{run}") for run in ("cold", "warm"))
+
+                def argv_of() -> list[str]:
+                    folder = next(folders)  # a sweep skips the cases of an existing folder: a new one a run
+                    return [folder if a == "{out}" else a for a in template]
+
+                cold.append(run_process(argv_of(), cache)[0])
+                argv = argv_of()
+                seconds, stdout = run_process(argv, cache)
+                warm.append(seconds)
+                if argv[0] == "path":
+                    timing = json.loads(stdout)["timing"]
+                    steps.append((1e3 * timing["path_s"] / timing["steps"], timing["steps"],
+                                  timing["newton_iterations"] / timing["steps"]))
+            out[name] = {"cold_s": statistics.median(cold), "warm_s": statistics.median(warm)}
+            if steps:
+                out[name]["step_ms"] = statistics.median(s[0] for s in steps)
+                out[name]["steps"], out[name]["iterations_per_step"] = steps[0][1], steps[0][2]
+    tube_case = w.Case(aspect=20, delta=1.2, nodes=401)
+    plain = [plain_casadi_path(w.Membrane(tube_case), "pressure", 20) for _ in range(repeats)]
+    out["plain_step_ms"] = statistics.median(p["ms_per_step"] for p in plain)
+    out["plain_iterations_per_step"] = plain[0]["iterations_per_step"]
+    return out
+
+
+def plain_casadi_path(membrane: w.Membrane, control: str, steps: int, ds: float = 0.05) -> dict:
+    """A plain CasADi arclength script: what a user writes on top of CasADi alone.
+
+    The problem's residual expanded into one SX graph (``Function.expand``), the bordered
+    system and its sparse Jacobian by ``casadi.jacobian``, CasADi's ``newton``
+    rootfinder as the corrector and a sparse ``casadi.solve`` for the tangent, called
+    with NumPy arrays each step; no stability, no location, a fixed step.
+
+    Parameters
+    ----------
+    membrane : Membrane
+        The membrane (interpreted).
+    control : str
+        The load control.
+    steps : int
+        Arclength steps.
+    ds : float
+        The fixed step.
+
+    Returns
+    -------
+    dict
+        ``steps`` and ``ms_per_step``.
+    """
+    problem = membrane.problem
+    residual = problem.residual_function(control).expand()
+    n = residual.size1_in(0)
+    entry = problem.parameter_layout[w.control_of(control).parameter]
+    base = membrane.parameters()
+    base[entry] = 0.0
+    direction = np.zeros_like(base)
+    direction[entry] = 1.0
+    u = ca.SX.sym("u", n + 1)
+    data = ca.SX.sym("data", 2 * (n + 1) + 1)  # anchor, tangent, ds
+    params = ca.DM(base) + u[n] * ca.DM(direction)
+    r = residual(u[:n], params)
+    arc = ca.dot(data[n + 1 : 2 * (n + 1)], u - data[: n + 1]) - data[-1]
+    g = ca.Function("g", [u, data], [ca.vertcat(r, arc)])
+    solver = ca.rootfinder("corrector", "newton", g, {"abstol": 1e-10, "max_iter": 20})
+    jacobian = ca.Function("jacobian", [u], [ca.jacobian(r, u)])
+    last = ca.DM.zeros(n + 1)
+    last[-1] = 1.0
+    y0 = membrane.start(control)
+    uk = np.append(y0, 0.0)
+    tangent = np.zeros(n + 1)
+    tangent[-1] = 1.0
+    iterations = 0
+    began = time.perf_counter()
+    for _ in range(steps):
+        bordered = ca.vertcat(jacobian(uk), ca.DM(tangent).T)
+        t = np.asarray(ca.solve(bordered, last, "csparse")).ravel()  # the tangent: a sparse bordered solve
+        tangent = t / np.linalg.norm(t)
+        guess = uk + ds * tangent
+        uk = np.asarray(solver(guess, np.concatenate([uk, tangent, [ds]]))).ravel()
+        iterations += int(solver.stats().get("iter_count", 0))
+    seconds = time.perf_counter() - began
+    return {"steps": steps, "ms_per_step": 1e3 * seconds / steps, "iterations_per_step": iterations / steps,
+            "load": float(uk[-1])}
+
+
 def machine() -> str:
     """One line about this machine: CPU, cores, Python, CasADi and NumPy versions.
 
@@ -379,11 +543,12 @@ def machine() -> str:
 
 NOTES_MARKER = "<!-- Below this line: notes kept by scripts/benchmark.py when it rewrites the tables. -->"
 
-TARGETS = {"step_ms": 2.0, "path_s": 0.5, "ratio": 4.5, "speedup": 30.0, "modes_ms": 5.0}
+TARGETS = {"step_ms": 2.0, "path_s": 0.5, "ratio": 4.5, "speedup": 30.0, "modes_ms": 5.0, "command_step_ms": 2.0,
+           "command_modes_step_ms": 4.0, "warm_s": 1.5, "cold_s": 5.0, "plain_speedup": 10.0}
 
 
-def targets_table(rows: dict, base: list[dict], ratios: dict | None = None, modes: list[dict] | None = None
-                  ) -> list[str]:
+def targets_table(rows: dict, base: list[dict], ratios: dict | None = None, modes: list[dict] | None = None,
+                  commands: dict | None = None) -> list[str]:
     """Where the performance targets stand, from this run's numbers.
 
     The size ratio is the median of alternating runs (``ratios``, by case) where given,
@@ -399,6 +564,8 @@ def targets_table(rows: dict, base: list[dict], ratios: dict | None = None, mode
         The :func:`interleaved_ratio` of each case.
     modes : list of dict, optional
         The :func:`mode_timings`.
+    commands : dict, optional
+        The :func:`command_timings`.
 
     Returns
     -------
@@ -437,6 +604,22 @@ def targets_table(rows: dict, base: list[dict], ratios: dict | None = None, mode
             lines.append(f"| N = 400: K_n and its inertia for all n <= {MODES} <= {TARGETS['modes_ms']:g} ms "
                          f"(compiled) | {m['compiled_check_ms']:.2f} ms | "
                          f"{status(m['compiled_check_ms'] <= TARGETS['modes_ms'])} |")
+    if commands:
+        path, modal = commands.get("path, tube N = 400"), commands.get("path, tube N = 400, --modes 64")
+        job = commands.get("README main job (solve, N = 101, n = 1..64)")
+        if path and modal:
+            lines.append(f"| `path` command, N = 400: path_s / steps <= {TARGETS['command_step_ms']:g} ms, <= "
+                         f"{TARGETS['command_modes_step_ms']:g} ms with `--modes 64` | {path['step_ms']:.2f} ms, "
+                         f"{modal['step_ms']:.2f} ms | {status(path['step_ms'] <= TARGETS['command_step_ms'] and modal['step_ms'] <= TARGETS['command_modes_step_ms'])} |")
+            lines.append(f"| `path` command, N = 400: process <= {TARGETS['warm_s']:g} s warm, <= "
+                         f"{TARGETS['cold_s']:g} s cold | {path['warm_s']:.2f} s, {path['cold_s']:.2f} s | "
+                         f"{status(path['warm_s'] <= TARGETS['warm_s'] and path['cold_s'] <= TARGETS['cold_s'])} |")
+            speedup = commands["plain_step_ms"] / path["step_ms"]
+            lines.append(f"| at least {TARGETS['plain_speedup']:g}x faster a step than a plain CasADi arclength "
+                         f"script (N = 400) | {speedup:.1f}x | {status(speedup >= TARGETS['plain_speedup'])} |")
+        if job:
+            lines.append(f"| README main job: process <= {TARGETS['warm_s']:g} s warm | {job['warm_s']:.2f} s | "
+                         f"{status(job['warm_s'] <= TARGETS['warm_s'])} |")
     if len(lines) == 4:  # the targets are set at N = 400 and 1600, which this run left out
         return lines[:2] + ["The targets are set at N = 400 and 1600; this run did not include them.", ""]
     return lines + [""]
@@ -466,7 +649,7 @@ def kept_notes(path: str) -> list[str]:
 
 
 def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: dict | None = None,
-                 modes: list[dict] | None = None) -> None:
+                 modes: list[dict] | None = None, commands: dict | None = None) -> None:
     """Write the Markdown report of the run to ``path`` (atomically), keeping its notes.
 
     Parameters
@@ -483,6 +666,8 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
         The :func:`interleaved_ratio` of each case.
     modes : list of dict, optional
         The :func:`mode_timings`.
+    commands : dict, optional
+        The :func:`command_timings`.
     """
     lines = ["# Performance", "",
              f"Written by `scripts/benchmark.py` on {time.strftime('%Y-%m-%d')}. Machine: {machine()}.",
@@ -531,11 +716,28 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
                   "`M^-1/2 K_n M^-1/2 + tau I` for each wave number: interpreted, a LAPACK `dpbtrf` "
                   "per `n`; compiled, the generated banded `L D L^T` that factorises eight wave numbers "
                   "in one pass over the columns.", ""]
+    if commands:
+        lines += ["## The commands a user types, as processes (compiled by default)", "",
+                  "| command | cold s (empty cache) | warm s | path_s / steps ms | steps | Newton iterations / step |",
+                  "|---|---|---|---|---|---|"]
+        for name, c in commands.items():
+            if not isinstance(c, dict):
+                continue
+            step = f"{c['step_ms']:.2f} | {c['steps']} | {c['iterations_per_step']:.2f}" if "step_ms" in c else "| |"
+            lines.append(f"| `{name}` | {c['cold_s']:.2f} | {c['warm_s']:.2f} | {step} |")
+        lines += ["", "Cold: a fresh `$WRINKLE_CASADI_CACHE`, so the process generates and compiles its kernels; "
+                  "warm: the same command again. The path command is `wrinkle-casadi " + " ".join(PATH_COMMAND)
+                  + "`; its `timing.path_s` covers the steps (each point's record included), not the setup "
+                  "(`timing.setup_s`) or the stability counts and located points after the steps. "
+                  f"A plain CasADi arclength script of the same tube (`plain_casadi_path`: the residual expanded "
+                  f"to SX, CasADi's `newton` rootfinder, a sparse tangent solve, fixed steps) takes "
+                  f"{commands['plain_step_ms']:.2f} ms a step ({commands['plain_iterations_per_step']:.2f} Newton "
+                  "iterations a step).", ""]
     lines += ["Step time is the continuation loop alone (predictor, bordered corrector, step control, a volume "
               "bound); `path s` is the full `follow` with per-point stability, wrinkle bands, limit points and "
               "events. `eval ms` is one residual-and-Jacobian evaluation and `solve ms` one sparse LU solve of "
               "the Jacobian, both called as the corrector calls them (NumPy buffers, no conversions).", ""]
-    lines += targets_table(rows, base, ratios, modes)
+    lines += targets_table(rows, base, ratios, modes, commands)
     lines += kept_notes(path)
     with open(path + ".tmp", "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines))
@@ -574,7 +776,8 @@ def main(argv=None) -> dict:
               for name, (make, control) in cases.items()} if {400, 1600} <= set(args.sizes) else {}
     base = [baselines(n, args.repeats, fd=n <= 400) for n in args.baseline_sizes]
     modes = [mode_timings(n, args.repeats) for n in args.baseline_sizes]
-    write_report(args.out, rows, base, args.repeats, ratios, modes)
+    commands = None if args.quick else command_timings(args.repeats)
+    write_report(args.out, rows, base, args.repeats, ratios, modes, commands)
     print(open(args.out, encoding="utf-8").read())
     return {"rows": rows, "baselines": base}
 

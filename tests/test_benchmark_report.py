@@ -78,3 +78,18 @@ def test_the_mode_check_target_is_judged(bench):
     slow = "\n".join(bench.targets_table(tables(1.5, 6.0, 0.2), base(10.0, 0.2), modes=[{"N": 400, "compiled_check_ms": 6.5}]))
     assert "for all n <= 64 <= 5 ms (compiled) | 4.00 ms | met |" in fast
     assert "for all n <= 64 <= 5 ms (compiled) | 6.50 ms | not met |" in slow
+
+
+def commands(step_ms: float, modes_step_ms: float, warm_s: float, plain_ms: float) -> dict:
+    path = {"cold_s": 2.5, "warm_s": warm_s, "step_ms": step_ms, "steps": 26, "iterations_per_step": 4.2}
+    return {"README main job (solve, N = 101, n = 1..64)": {"cold_s": 4.0, "warm_s": warm_s},
+            "path, tube N = 400": path, "path, tube N = 400, --modes 64": {**path, "step_ms": modes_step_ms},
+            "plain_step_ms": plain_ms, "plain_iterations_per_step": 2.1}
+
+
+def test_targets_table_judges_the_commands(bench):
+    good = "\n".join(bench.targets_table(tables(1.5, 6.0, 0.2), base(10.0, 0.2), commands=commands(1.5, 3.5, 0.9, 20.0)))
+    assert good.count("| met |") == 8 and "not met" not in good
+    assert "| 1.50 ms, 3.50 ms |" in good and "| 13.3x |" in good
+    bad = "\n".join(bench.targets_table(tables(1.5, 6.0, 0.2), base(10.0, 0.2), commands=commands(2.5, 3.5, 1.6, 20.0)))
+    assert bad.count("| not met |") == 4  # the step, both processes and the speed-up
