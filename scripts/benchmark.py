@@ -452,20 +452,22 @@ def command_timings(repeats: int) -> dict:
             if steps:
                 out[name]["step_ms"] = statistics.median(s[0] for s in steps)
                 out[name]["steps"], out[name]["iterations_per_step"] = steps[0][1], steps[0][2]
-    tube_case = w.Case(aspect=20, delta=1.2, nodes=401)
-    plain = [plain_casadi_path(w.Membrane(tube_case), "pressure", 20) for _ in range(repeats)]
+    tube = w.Membrane(w.Case(aspect=20, delta=1.2, nodes=401))
+    ours = w.follow(tube, "pressure", to=3.0, max_radius=4)  # the path command's steps
+    plain = [plain_casadi_path(tube, "pressure", np.diff(ours.arrays["arclength"])) for _ in range(repeats)]
     out["plain_step_ms"] = statistics.median(p["ms_per_step"] for p in plain)
     out["plain_iterations_per_step"] = plain[0]["iterations_per_step"]
     return out
 
 
-def plain_casadi_path(membrane: w.Membrane, control: str, steps: int, ds: float = 0.05) -> dict:
+def plain_casadi_path(membrane: w.Membrane, control: str, steps: np.ndarray) -> dict:
     """A plain CasADi arclength script: what a user writes on top of CasADi alone.
 
     The problem's residual expanded into one SX graph (``Function.expand``), the bordered
     system and its sparse Jacobian by ``casadi.jacobian``, CasADi's ``newton``
     rootfinder as the corrector and a sparse ``casadi.solve`` for the tangent, called
-    with NumPy arrays each step; no stability, no location, a fixed step.
+    with NumPy arrays each step; no stability, no location.  It takes the given arclength
+    ``steps`` in the package's metric (the steps of our path), so both do the same work.
 
     Parameters
     ----------
@@ -473,15 +475,13 @@ def plain_casadi_path(membrane: w.Membrane, control: str, steps: int, ds: float 
         The membrane (interpreted).
     control : str
         The load control.
-    steps : int
-        Arclength steps.
-    ds : float
-        The fixed step.
+    steps : array
+        The arclength steps.
 
     Returns
     -------
     dict
-        ``steps`` and ``ms_per_step``.
+        ``steps``, ``ms_per_step``, ``iterations_per_step`` and the final ``load``.
     """
     problem = membrane.problem
     residual = problem.residual_function(control).expand()
@@ -491,33 +491,30 @@ def plain_casadi_path(membrane: w.Membrane, control: str, steps: int, ds: float 
     base[entry] = 0.0
     direction = np.zeros_like(base)
     direction[entry] = 1.0
+    weights = np.concatenate([np.full(n, 1.0 / n), [1.0]])
     u = ca.SX.sym("u", n + 1)
-    data = ca.SX.sym("data", 2 * (n + 1) + 1)  # anchor, tangent, ds
-    params = ca.DM(base) + u[n] * ca.DM(direction)
-    r = residual(u[:n], params)
+    data = ca.SX.sym("data", 2 * (n + 1) + 1)  # anchor, weighted tangent, ds
+    r = residual(u[:n], ca.DM(base) + u[n] * ca.DM(direction))
     arc = ca.dot(data[n + 1 : 2 * (n + 1)], u - data[: n + 1]) - data[-1]
-    g = ca.Function("g", [u, data], [ca.vertcat(r, arc)])
-    solver = ca.rootfinder("corrector", "newton", g, {"abstol": 1e-10, "max_iter": 20})
+    solver = ca.rootfinder("corrector", "newton", ca.Function("g", [u, data], [ca.vertcat(r, arc)]),
+                           {"abstol": 1e-10, "max_iter": 20})
     jacobian = ca.Function("jacobian", [u], [ca.jacobian(r, u)])
     last = ca.DM.zeros(n + 1)
     last[-1] = 1.0
-    y0 = membrane.start(control)
-    uk = np.append(y0, 0.0)
+    uk = np.append(membrane.start(control), 0.0)
     tangent = np.zeros(n + 1)
     tangent[-1] = 1.0
     iterations = 0
     began = time.perf_counter()
-    for _ in range(steps):
-        bordered = ca.vertcat(jacobian(uk), ca.DM(tangent).T)
+    for ds in steps:
+        bordered = ca.vertcat(jacobian(uk), ca.DM(weights * tangent).T)
         t = np.asarray(ca.solve(bordered, last, "csparse")).ravel()  # the tangent: a sparse bordered solve
-        tangent = t / np.linalg.norm(t)
-        guess = uk + ds * tangent
-        uk = np.asarray(solver(guess, np.concatenate([uk, tangent, [ds]]))).ravel()
+        tangent = t / np.sqrt(np.dot(weights * t, t))
+        uk = np.asarray(solver(uk + ds * tangent, np.concatenate([uk, weights * tangent, [ds]]))).ravel()
         iterations += int(solver.stats().get("iter_count", 0))
     seconds = time.perf_counter() - began
-    return {"steps": steps, "ms_per_step": 1e3 * seconds / steps, "iterations_per_step": iterations / steps,
+    return {"steps": len(steps), "ms_per_step": 1e3 * seconds / len(steps), "iterations_per_step": iterations / len(steps),
             "load": float(uk[-1])}
-
 
 def machine() -> str:
     """One line about this machine: CPU, cores, Python, CasADi and NumPy versions.
@@ -729,8 +726,9 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
                   "warm: the same command again. The path command is `wrinkle-casadi " + " ".join(PATH_COMMAND)
                   + "`; its `timing.path_s` covers the steps (each point's record included), not the setup "
                   "(`timing.setup_s`) or the stability counts and located points after the steps. "
-                  f"A plain CasADi arclength script of the same tube (`plain_casadi_path`: the residual expanded "
-                  f"to SX, CasADi's `newton` rootfinder, a sparse tangent solve, fixed steps) takes "
+                  f"A plain CasADi arclength script of the same tube with the same arclength steps "
+                  f"(`plain_casadi_path`: the residual expanded to SX, CasADi's `newton` rootfinder, a sparse "
+                  f"tangent solve) takes "
                   f"{commands['plain_step_ms']:.2f} ms a step ({commands['plain_iterations_per_step']:.2f} Newton "
                   "iterations a step).", ""]
     lines += ["Step time is the continuation loop alone (predictor, bordered corrector, step control, a volume "
