@@ -443,3 +443,18 @@ def test_lowest_pair_continued_from_a_neighbour_is_the_lowest_eigenpair():
     values, vectors = np.linalg.eigh(matrix)
     value, _ = lowest_pair(a, values[1], vectors[:, 1])
     assert value == pytest.approx(values[0], rel=1e-9, abs=1e-9)
+
+
+def test_the_generated_columns_are_the_mass_scaled_bands(gas_state):
+    """The factorisation's input, assembled in CasADi, against the NumPy band storage of K_A, K_B, K_C."""
+    membrane, nodes, params, _ = gas_state
+    analysis = ModeAnalysis(membrane.problem)
+    size = analysis.size
+    flat = np.asarray(analysis.columns_function(nodes, params)).reshape(-1, order="F")
+    view = flat.reshape(size + HALF_BAND, 3, HALF_BAND + 1)
+    for k, band in enumerate(analysis.coefficients(nodes, params)):
+        expected = analysis.scaled(band)
+        for offset in range(1, HALF_BAND + 1):
+            expected[HALF_BAND - offset, :offset] = 0.0  # padding
+        assert np.max(np.abs(view[:size, k, :].T - expected)) <= 1e-13 * np.max(np.abs(expected))
+    assert np.all(view[size:, 0, HALF_BAND] == 1.0) and np.count_nonzero(view[size:]) == HALF_BAND

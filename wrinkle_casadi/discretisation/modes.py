@@ -254,26 +254,52 @@ class ModeAnalysis:
             r[:, :n_el], z[:, :n_el], r[:, 1:], z[:, 1:], params[problem.parameter_layout["thickness"]].T, dz, scalars)
         self.function = ca.Function("mode_coefficients", [nodes, params], [ca.densify(ca.vertcat(*out))],
                                     ["nodes", "parameters"], ["coefficients"])
-        evaluated = self.function
+        self.columns_function = ca.Function("mode_columns", [nodes, params], [self._columns_of(out)],
+                                            ["nodes", "parameters"], ["columns"])
+        evaluated, columns = self.function, self.columns_function
         self._inertia = None
         library = None
         if problem.compiled:  # with the problem's kernels: compiled C, cached on disk
             from .compiled import compiled, try_compiled
 
             inertia = inertia_function(self.size)
-            wanted = [self.function, inertia]
+            wanted = [self.function, self.columns_function, inertia]
             library = try_compiled(wanted) if problem.compile_fallback else compiled(wanted)
         if problem.compiled and library is not None:
-            evaluated = library[self.function.name()]
+            evaluated, columns = library[self.function.name()], library[self.columns_function.name()]
             self._inertia = BufferedCall(library[inertia.name()])
-            # the band columns of K_A, K_B, K_C, then five dummy identity columns
-            # (column, matrix, row): the column-major (18, size + 5) input of the inertia function
-            self._columns = np.zeros((self.size + HALF_BAND, 3, HALF_BAND + 1))
-            self._columns[self.size :, 0, HALF_BAND] = 1.0
             self._start = np.zeros(inertia.nnz_in(0))
             identity = [1.0 if p == q else 0.0 for p, q in WINDOW]
             self._start[: len(WINDOW) * BLOCK] = np.tile(identity, BLOCK)
         self._call = BufferedCall(evaluated)
+        self._columns_call = BufferedCall(columns)
+
+    def _columns_of(self, out: list) -> ca.MX:
+        """The band columns ``(18, size + 5)`` of ``M^-1/2 K_X M^-1/2`` (X = A, B, C) from the mapped kernel.
+
+        Row ``6 m + r`` is band row ``r`` (LAPACK upper storage, entry ``(j - 5 + r, j)``)
+        of matrix ``m``; the padding above the first columns is zero, and five dummy
+        identity columns close the factorisation of :func:`inertia_function`.
+        """
+        n_el = self.problem.elements
+        d = self._scale
+        rows = []
+        for m in range(3):
+            for r in range(HALF_BAND + 1):
+                own = [[], []], [[], []], [[], []]  # by component: to the element's first node, to its second
+                for index, (k, l) in enumerate(PAIRS):
+                    if HALF_BAND + k - l == r:  # element e couples unknowns 3 e + k and 3 e + l
+                        own[l % 3][l // 3].append(out[m * len(PAIRS) + index])
+                zero = ca.MX.zeros(1, n_el)
+                parts = [ca.horzcat(sum(first, zero), ca.MX(1, 1)) + ca.horzcat(ca.MX(1, 1), sum(second, zero))
+                         for first, second in own]  # component c of each node: 1 x (N + 1)
+                row = ca.reshape(ca.vertcat(*parts), 1, 3 * (n_el + 1))[:, 3 : 3 * n_el]  # the interior unknowns
+                offset = HALF_BAND - r
+                scale = np.zeros(self.size)
+                scale[offset:] = d[: self.size - offset] * d[offset:]
+                dummy = np.full((1, HALF_BAND), 1.0 if (m == 0 and r == HALF_BAND) else 0.0)
+                rows.append(ca.horzcat(row * ca.DM(scale).T, ca.DM(dummy)))
+        return ca.densify(ca.vertcat(*rows))
 
     def kernel(self, zero: bool = False) -> ca.Function:
         """The element kernel: the upper triangles (21 entries each) of ``K_A, K_B, K_C``.
@@ -351,21 +377,20 @@ class ModeAnalysis:
         gets the named ``reason`` for every ``n`` and is not stable; no eigenvalue is
         reported for it.
         """
-        coefficients = self.coefficients(nodes, parameters)
-        bad = np.flatnonzero(~np.all(np.isfinite(np.concatenate(coefficients)), axis=0))
-        if bad.size:
+        flat = self._columns_call(np.asarray(nodes, dtype=float), np.asarray(parameters, dtype=float))[0]
+        view = flat.reshape(self.size + HALF_BAND, 3, HALF_BAND + 1)[: self.size]  # (column, matrix, row)
+        finite = np.isfinite(view)
+        if not finite.all():
+            bad = np.flatnonzero(~finite.all(axis=(1, 2)))
             columns = bad // 3 + 1  # interior nodes
             return ModeCheck(n_max, (), reason=f"K_n is not finite at nodes {int(columns.min())}..{int(columns.max())} "
                              "(a singular state of the energy): not assembled for any n")
-        a, b, c = (np.asfortranarray(self.scaled(m)) for m in coefficients)
-        for m in (a, b, c):  # the storage above the first columns is padding
-            for offset in range(1, HALF_BAND + 1):
-                m[HALF_BAND - offset, :offset] = 0.0
+        a, b, c = (view[:, k, :].T for k in range(3))  # band storage (6, size), views of the columns
         wave = np.arange(1, n_max + 1, dtype=float)
         # tau_n: the rounding tolerance times a bound of the largest diagonal entry of K_n
         largest = [float(np.max(np.abs(m[HALF_BAND]))) for m in (a, b, c)]
         shifts = TOLERANCE * np.maximum(largest[0] + wave * largest[1] + wave**2 * largest[2], 1e-300)
-        negative = self._negative_pivots(a, b, c, wave, shifts)
+        negative = self._negative_pivots(flat, a, b, c, wave, shifts)
         unstable = [n for n in range(1, n_max + 1) if negative[n - 1]]
         lowest = []
         critical_vector = None
@@ -386,14 +411,14 @@ class ModeAnalysis:
                      "c": np.concatenate([zero, v[2::3], zero])}
         return ModeCheck(n_max, tuple(unstable), tuple(lowest), shape)
 
-    def _negative_pivots(self, a: np.ndarray, b: np.ndarray, c: np.ndarray, wave: np.ndarray,
+    def _negative_pivots(self, flat: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, wave: np.ndarray,
                          shifts: np.ndarray) -> np.ndarray:
-        """Per wave number, whether ``M^-1/2 K_n M^-1/2 + tau_n I`` (bands ``a, b, c``) is not positive definite."""
+        """Per wave number, whether ``M^-1/2 K_n M^-1/2 + tau_n I`` is not positive definite.
+
+        ``flat`` holds the columns of :meth:`_columns_of` (the compiled factorisation's
+        input), ``a, b, c`` the same matrices in band storage (LAPACK's).
+        """
         if self._inertia is not None:
-            columns = self._columns
-            for k, band in enumerate((a, b, c)):
-                columns[: self.size, k, :] = band.T
-            flat = columns.reshape(-1)
             start = self._start
             out = np.empty(wave.size, dtype=bool)
             for first in range(0, wave.size, BLOCK):
@@ -406,6 +431,7 @@ class ModeAnalysis:
         from scipy.linalg.lapack import dpbtrf
 
         out = np.empty(wave.size, dtype=bool)
+        a, b, c = (np.asfortranarray(m) for m in (a, b, c))
         work = np.empty_like(a, order="F")  # K_n, overwritten by its factor
         for k, n in enumerate(wave):
             np.multiply(c, n * n, out=work)
