@@ -319,6 +319,7 @@ def test_a_state_without_a_finite_second_variation_is_not_called_stable():
     check = membrane.modes.check(nodes, membrane.load_parameters(w.Load("pressure", 0.2)), 16, eigenvalues=True)
     assert not check.stable and check.critical_wave_number is None and check.lowest_eigenvalues == ()
     assert "not finite" in check.reason and "7" in check.reason
+    assert membrane.modes.critical(nodes, membrane.load_parameters(w.Load("pressure", 0.2)), 16) == -1
     from wrinkle_casadi.results.result import stability_summary
 
     record = stability_summary(0, "pressure", check.to_dict())
@@ -458,3 +459,19 @@ def test_the_generated_columns_are_the_mass_scaled_bands(gas_state):
             expected[HALF_BAND - offset, :offset] = 0.0  # padding
         assert np.max(np.abs(view[:size, k, :].T - expected)) <= 1e-13 * np.max(np.abs(expected))
     assert np.all(view[size:, 0, HALF_BAND] == 1.0) and np.count_nonzero(view[size:]) == HALF_BAND
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_the_path_s_critical_wave_number_is_the_full_check_s(compiled):
+    """``critical`` stops at the first unstable block; it gives the full check's smallest unstable n."""
+    band, tense = w.Membrane(w.Case(**REFERENCE), compiled=compiled), w.Membrane(w.Case(nodes=81, delta=1.2),
+                                                                                 compiled=compiled)
+    found = []
+    for membrane, load in ((band, w.Load("volume-ratio", 1.5)), (band, w.Load("volume-ratio", 1.2)),
+                           (band, w.Load("pressure", 0.02)), (tense, w.Load("pressure", 0.3))):
+        result = membrane.solve(load, modes=0)
+        params = membrane._with(membrane.load_parameters(load), pressure=result.pressure)
+        full = membrane.modes.check(state_of(result), params, 5 * BLOCK + 3)
+        found.append(membrane.modes.critical(state_of(result), params, 5 * BLOCK + 3))
+        assert found[-1] == (full.critical_wave_number or 0)
+    assert found[-1] == 0 and len(set(found)) == 4  # a stable state, and three different critical n

@@ -177,7 +177,7 @@ def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.n
     """Load, pressure, volume ratio, level, top, largest radius, nodes and bands at ``u``.
 
     With ``modes > 0`` also ``critical_wave_number``: the smallest unstable wave number in
-    ``1 .. modes``, 0 when all are stable.
+    ``1 .. modes``, 0 when all are stable, -1 when ``K_n`` is not finite there.
     """
     problem = membrane.problem
     y, load = u[:-1], float(u[-1])
@@ -193,7 +193,7 @@ def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.n
         "r": nodes[0::2], "z": nodes[1::2], "wrinkled": wrinkled_intervals(l1, l2, problem.grid),
     }
     if modes:
-        record["critical_wave_number"] = membrane.modes.check(nodes, effective, modes).critical_wave_number or 0
+        record["critical_wave_number"] = membrane.modes.critical(nodes, effective, modes)
     return record
 
 
@@ -244,7 +244,8 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     """Trace the equilibrium path of ``membrane`` under ``control``.
 
     With ``modes > 0`` every point is checked against the wave numbers ``1 .. modes`` (its
-    ``critical_wave_number``, 0 when stable), and each change between stable and
+    ``critical_wave_number``, 0 when stable, -1 where ``K_n`` is not finite: not called
+    stable), and each change between stable and
     unstable is located by bisection along the path (``non_axisymmetric_events``).
 
     Starts from the pre-stretched state, or with ``restart=(branch, k)`` from point ``k``

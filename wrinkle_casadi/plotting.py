@@ -457,10 +457,13 @@ def plot_critical_wave_number(branch: Branch, ax: Any = None) -> Any:
     ax = _axes(ax, figsize=(5.5, 4.8))
     x, _, xlabel, _, xy = _path_axes(branch)
     critical = branch.arrays["critical_wave_number"]
-    unstable = critical > 0
+    unstable, stable = critical > 0, critical == 0
     ax.plot(x[unstable], critical[unstable], "o", ms=3.5, color="tab:orange", label="critical n (unstable)")
-    ax.plot(x[~unstable], np.zeros(int(np.sum(~unstable))), "o", ms=3.5, mfc="none", color="tab:blue",
+    ax.plot(x[stable], np.zeros(int(np.sum(stable))), "o", ms=3.5, mfc="none", color="tab:blue",
             label=f"stable for n = 1..{branch.modes_checked}")
+    if np.any(critical < 0):
+        ax.plot(x[critical < 0], np.zeros(int(np.sum(critical < 0))), "x", ms=4, color="tab:red",
+                label="K_n not finite (not checked)")
     for k, event in enumerate(branch.non_axisymmetric_events):
         ax.axvline(xy(event)[0], color="tab:orange", lw=0.8, ls="--",
                    label="loses / regains stability" if k == 0 else None)

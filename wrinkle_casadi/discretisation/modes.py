@@ -411,22 +411,45 @@ class ModeAnalysis:
                      "c": np.concatenate([zero, v[2::3], zero])}
         return ModeCheck(n_max, tuple(unstable), tuple(lowest), shape)
 
+    def critical(self, nodes: np.ndarray, parameters: np.ndarray, n_max: int) -> int:
+        """The smallest unstable wave number in ``1 .. n_max`` at the state ``nodes``.
+
+        What a path records at each point: the wave numbers are factorised in order and
+        the search stops at the first block (compiled) or wave number (LAPACK) that is
+        unstable.  Returns 0 when every ``n`` is stable and -1 when ``K_n`` is not finite
+        (not assembled: a singular state, never called stable).
+        """
+        flat = self._columns_call(np.asarray(nodes, dtype=float), np.asarray(parameters, dtype=float))[0]
+        view = flat.reshape(self.size + HALF_BAND, 3, HALF_BAND + 1)[: self.size]
+        if not np.isfinite(view).all():
+            return -1
+        a, b, c = (view[:, k, :].T for k in range(3))
+        wave = np.arange(1, n_max + 1, dtype=float)
+        largest = [float(np.max(np.abs(m[HALF_BAND]))) for m in (a, b, c)]
+        shifts = TOLERANCE * np.maximum(largest[0] + wave * largest[1] + wave**2 * largest[2], 1e-300)
+        unstable = np.flatnonzero(self._negative_pivots(flat, a, b, c, wave, shifts, first=True))
+        return int(unstable[0]) + 1 if unstable.size else 0
+
     def _negative_pivots(self, flat: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, wave: np.ndarray,
-                         shifts: np.ndarray) -> np.ndarray:
+                         shifts: np.ndarray, first: bool = False) -> np.ndarray:
         """Per wave number, whether ``M^-1/2 K_n M^-1/2 + tau_n I`` is not positive definite.
 
         ``flat`` holds the columns of :meth:`_columns_of` (the compiled factorisation's
-        input), ``a, b, c`` the same matrices in band storage (LAPACK's).
+        input), ``a, b, c`` the same matrices in band storage (LAPACK's).  With ``first``
+        the factorisations stop after the first unstable block or wave number (the later
+        entries stay ``False``, unchecked).
         """
         if self._inertia is not None:
             start = self._start
-            out = np.empty(wave.size, dtype=bool)
-            for first in range(0, wave.size, BLOCK):
-                chunk = np.arange(first, first + BLOCK).clip(max=wave.size - 1)  # a short last block repeats
+            out = np.zeros(wave.size, dtype=bool)
+            for low in range(0, wave.size, BLOCK):
+                chunk = np.arange(low, low + BLOCK).clip(max=wave.size - 1)  # a short last block repeats
                 start[len(WINDOW) * BLOCK + BLOCK : len(WINDOW) * BLOCK + 2 * BLOCK] = wave[chunk]
                 start[len(WINDOW) * BLOCK + 2 * BLOCK :] = shifts[chunk]
                 counts = self._inertia(start, flat)[0]
-                out[first : first + BLOCK] = counts[: min(BLOCK, wave.size - first)] > 0
+                out[low : low + BLOCK] = counts[: min(BLOCK, wave.size - low)] > 0
+                if first and out[low : low + BLOCK].any():
+                    break
             return out
         from scipy.linalg.lapack import dpbtrf
 
@@ -440,4 +463,7 @@ class ModeAnalysis:
             work[HALF_BAND] += shifts[k]
             _, info = dpbtrf(work, lower=0, overwrite_ab=1)
             out[k] = info != 0
+            if first and out[k]:
+                out[k + 1 :] = False
+                break
         return out

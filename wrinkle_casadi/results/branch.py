@@ -60,7 +60,8 @@ class Branch(ArrayAttributes):
     modes_checked : int
         The largest wave number checked at every point (0: the points are checked
         axisymmetrically only); then ``arrays["critical_wave_number"]`` holds each
-        point's smallest unstable wave number, 0 when it is stable.
+        point's smallest unstable wave number, 0 when it is stable, -1 where ``K_n`` is
+        not finite (not assembled, so not called stable).
     non_axisymmetric_events : list of dict
         Where the path loses (``kind = "loses"``) or regains stability against some
         ``n >= 1``: load, pressure, volume ratio, fluid level and ``wave_number``.

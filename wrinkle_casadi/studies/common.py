@@ -386,10 +386,11 @@ def verdicts(negative: np.ndarray, critical: np.ndarray) -> np.ndarray:
     negative : array of int
         The axisymmetric negative eigenvalue count of each point (``<= 0``: stable).
     critical : array of int
-        The critical wave number of each point (0: stable for every checked ``n``).
+        The critical wave number of each point (0: stable for every checked ``n``; -1:
+        ``K_n`` not finite, not called stable).
     """
     negative, critical = np.asarray(negative), np.asarray(critical)
-    return np.where(negative > 0, 2, np.where(critical > 0, 1, 0))
+    return np.where(negative > 0, 2, np.where(critical != 0, 1, 0))
 
 
 def draw_verdicts(ax, x: np.ndarray, y: np.ndarray, verdict: np.ndarray, colour: Any, label: str | None = None,
@@ -435,7 +436,12 @@ def fold_summary(branch: w.Branch) -> str:
     critical = np.asarray(branch.arrays["critical_wave_number"])
     v = np.asarray(branch.volume_ratio)
     unstable = critical > 0
+    unassembled = int(np.sum(critical < 0))
+    extra = f"; K_n not finite at {unassembled} points" if unassembled else ""
     if not unstable.any():
+        if unassembled:
+            return f"stable to folds (n = 1..{branch.modes_checked}) at {int(np.sum(critical == 0))} points{extra}"
         return f"stable to folds (n = 1..{branch.modes_checked}) at all {critical.size} points"
     return (f"unstable to folds at {int(unstable.sum())} of {critical.size} points (V/Vpre {v[unstable].min():.2f} "
-            f"to {v[unstable].max():.2f}, critical n {int(critical[unstable].min())} to {int(critical[unstable].max())})")
+            f"to {v[unstable].max():.2f}, critical n {int(critical[unstable].min())} to "
+            f"{int(critical[unstable].max())}){extra}")
