@@ -70,6 +70,18 @@ def test_tabulated_thickness_rescaled_to_mean_one():
     assert np.trapezoid(table(s), s) == pytest.approx(1.0, rel=1e-9)
 
 
+@pytest.mark.parametrize("positions, values, inside", [
+    ((0.0, 1.0, 2.0), (1.0, 1.0, 3.0), 1.0),  # rows beyond Z/L = 1 do not enter the mean
+    ((-1.0, 0.5, 1.0), (5.0, 1.0, 1.0), None),  # nor rows before 0 (the interpolant inside does)
+])
+def test_a_table_reaching_beyond_the_membrane_is_rescaled_over_the_membrane(positions, values, inside):
+    table = w.TabulatedThickness(positions, values)
+    s = np.linspace(0, 1, 200001)
+    assert np.trapezoid(table(s), s) == pytest.approx(1.0, rel=1e-9)
+    if inside is not None:
+        assert table.scale == 1.0 and float(table(0.5)) == pytest.approx(inside)
+
+
 def test_callable_thickness_checked():
     with pytest.raises(w.InputError, match="positive"):
         w.CallableThickness(lambda s: 1 - 2 * s)

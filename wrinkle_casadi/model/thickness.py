@@ -129,8 +129,9 @@ class TabulatedThickness:
     """Thickness tabulated at ``positions`` (``Z/L``, increasing, covering ``[0, 1]``).
 
     The table is interpolated linearly.  With ``normalise=True`` (default) it is
-    rescaled to mean 1 (trapezoidal mean of the interpolant); ``scale`` records the
-    factor applied (1 if the table already had mean 1).
+    rescaled to mean 1 over the membrane (the exact mean of the interpolant on
+    ``Z/L in [0, 1]``, whatever rows lie outside it); ``scale`` records the factor
+    applied (1 if the table already had mean 1).
 
     Parameters
     ----------
@@ -178,7 +179,10 @@ class TabulatedThickness:
                 f"thickness table must cover Z/L in [0, 1], got [{s[0]:g}, {s[-1]:g}]"
             )
         _require_positive("thickness", h, s)
-        mean = float(np.sum(np.diff(s) * (h[1:] + h[:-1]) / 2) / (s[-1] - s[0]))
+        # the mean over the membrane, Z/L in [0, 1]: rows outside it only shape the interpolant at its ends
+        inner = np.concatenate([[0.0], s[(s > 0.0) & (s < 1.0)], [1.0]])
+        h_inner = np.interp(inner, s, h)
+        mean = float(np.sum(np.diff(inner) * (h_inner[1:] + h_inner[:-1]) / 2))
         scale = 1.0 / mean if self.normalise else 1.0
         if abs(scale - 1) < 1e-12:
             scale = 1.0
