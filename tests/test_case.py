@@ -19,7 +19,7 @@ from wrinkle_casadi.model.material import MooneyRivlin
         ({"aspect": math.nan}, ["aspect", "finite"]),
         ({"delta": 0.99}, ["delta", ">= 1", "0.99"]),
         ({"delta": math.inf}, ["delta", "finite"]),
-        ({"nodes": 4}, ["nodes", ">= 5", "4"]),
+        ({"nodes": 4}, ["nodes", "from 5 to 100001", "4"]),
         ({"nodes": 10.5}, ["nodes", "integer", "10.5"]),
         ({"nodes": True}, ["nodes", "integer"]),
         ({"smooth_width": -0.1}, ["smooth_width", "positive", "-0.1"]),

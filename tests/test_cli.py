@@ -92,8 +92,8 @@ BAD = [
     (["--M", "0", "--pressure", "1"], "got 0.0"),
     (["--delta", "0.9", "--pressure", "1"], "delta (axial pre-stretch) must be >= 1, got 0.9"),
     (["--alpha", "-1", "--pressure", "1"], "alpha must be >= 0"),
-    (["--nodes", "4", "--pressure", "1"], "nodes must be an integer >= 5"),
-    (["--nodes", "2.5", "--pressure", "1"], "nodes must be an integer >= 5"),
+    (["--nodes", "4", "--pressure", "1"], "nodes must be an integer from 5 to 100001"),
+    (["--nodes", "2.5", "--pressure", "1"], "nodes must be an integer from 5 to 100001"),
     (["--aspect", "-1", "--pressure", "1"], "aspect L must be positive"),
     (["--aspect", "nan", "--pressure", "1"], "aspect must be finite"),
     (["--pressure", "inf"], "pressure must be finite"),
@@ -215,3 +215,21 @@ def test_interrupted_study_stops(monkeypatch, tmp_path):
     with pytest.raises(KeyboardInterrupt):
         common.follow(None, "pressure")
     assert main(["study", "medium", "--nodes", "11", "--outdir", str(tmp_path)]) == 130
+
+
+@pytest.mark.parametrize("command", [["solve", "--pressure", "0.2"], ["path"], ["codegen", "--out", "cdir"],
+                                     ["study", "modes", "--outdir", "sdir"]])
+def test_a_huge_mesh_is_one_line_before_any_work(capsys, command):
+    assert main([*command, "--nodes", "1000000000000000000"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "from 5 to 100001" in err[0] and "1000000000000000000" in err[0]
+
+
+def test_a_huge_mesh_in_a_case_file_is_one_line(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text("nodes = 99999999999999999999999\npressure = 0.2\n")
+    assert main(["solve", "--case", str(case)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "from 5 to 100001" in err[0]
+    with pytest.raises(w.InputError, match="from 5 to 100001"):
+        w.Case(nodes=10**30)

@@ -403,7 +403,7 @@ BAD = [
     ('[grid]\ndelta = [[1.2]]\n' + OK_RUN, "[grid] key 'delta'", "must list single values"),
     ('[grid]\ndelta = ["x"]\n' + OK_RUN, "case delta=x:", "delta must be a number, got 'x'"),
     ('[grid]\ndelta = [0.5]\n' + OK_RUN, "case delta=0.5:", "delta (axial pre-stretch) must be >= 1, got 0.5"),
-    ('[base]\nnodes = 2.5\n[grid]\ndelta = [1.2]\n' + OK_RUN, "case delta=1.2:", "nodes must be an integer >= 5"),
+    ('[base]\nnodes = 2.5\n[grid]\ndelta = [1.2]\n' + OK_RUN, "case delta=1.2:", "nodes must be an integer from 5 to 100001"),
     ('[base]\ndelta = [1.2, 1.5]\n[grid]\nM = [0.5]\n' + OK_RUN, "must be a single value", "sweep it in [grid]"),
     ('[grid]\ndelta = [1.2]\n', "has no [run] table", 'kind = "path" or "solve"'),
     ('[grid]\ndelta = [1.2]\n[run]\ncontrol = "volume"\n', "needs kind", '"path" or "solve"'),

@@ -15,7 +15,7 @@ Solving
     :class:`Membrane`, :func:`solve`, :class:`Problem`; the solver options
     :class:`NewtonOptions`, :class:`IpoptOptions`, :class:`ContinuationOptions`;
     :data:`DEFAULT_MODES` (the wave numbers ``1..64`` that ``solve`` checks) and
-    :data:`MAX_MODES`.
+    :data:`MAX_MODES`; :data:`MAX_NODES`, the largest mesh.
 Paths
     :func:`follow` (a load path by arclength continuation), :func:`follow_parameter` (a
     case parameter at a fixed load), :func:`follow_fold` (a limit point in a second
@@ -59,7 +59,7 @@ from .case import Case, Dimensions, Load, case_from_dict  # noqa: E402
 from .errors import ConvergenceError, InputError, ResultFileError, WrinkleError  # noqa: E402
 from .model.controls import CONTROLS, control_of  # noqa: E402
 from .model.material import Gent, MooneyRivlin, Ogden  # noqa: E402
-from .model.names import DEFAULT_MODES, MAX_MODES  # noqa: E402
+from .model.names import DEFAULT_MODES, MAX_MODES, MAX_NODES  # noqa: E402
 from .model.thickness import (  # noqa: E402
     CallableThickness,
     LinearThickness,
@@ -86,7 +86,7 @@ _LAZY = {
 }
 
 __all__ = ["Case", "Dimensions", "Load", "case_from_dict", "ConvergenceError", "InputError",
-           "ResultFileError", "WrinkleError", "CONTROLS", "control_of", "DEFAULT_MODES", "MAX_MODES", "Gent", "MooneyRivlin", "Ogden",
+           "ResultFileError", "WrinkleError", "CONTROLS", "control_of", "DEFAULT_MODES", "MAX_MODES", "MAX_NODES", "Gent", "MooneyRivlin", "Ogden",
            "CallableThickness", "LinearThickness", "TabulatedThickness", "UniformThickness",
            "read_thickness_csv", "Branch", "Result", "Stability", "WrinkledInterval", "ContinuationOptions", "IpoptOptions",
            "NewtonOptions", *_LAZY]

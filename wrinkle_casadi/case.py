@@ -25,9 +25,17 @@ from typing import Any
 from .errors import InputError, check_finite
 from .model.controls import LOAD_KINDS, Control, control_of
 from .model.material import Material, MooneyRivlin, material_from_dict
-from .model.names import ENERGIES, SWITCHES
+from .model.names import ENERGIES, MAX_NODES, SWITCHES
 from .model.supports import option_owners, support_of
 from .model.thickness import Thickness, UniformThickness, thickness_from_dict
+
+NODES_ALLOWED = f"an integer from 5 to {MAX_NODES} (4 to {MAX_NODES - 1} elements)"
+
+
+def _short(value: Any) -> str:
+    """``repr(value)``, cut to 60 characters for an error line."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 PRESTRETCH_MODES = ("relaxed", "standard")
 # the options of every registered support (key -> support name, declaration): one Case field each
@@ -119,9 +127,9 @@ class Case:
             if isinstance(self.nodes, float) and self.nodes.is_integer():
                 object.__setattr__(self, "nodes", int(self.nodes))
             else:
-                raise InputError(f"nodes must be an integer >= 5 (at least 4 elements), got {self.nodes!r}")
-        if self.nodes < 5:
-            raise InputError(f"nodes must be an integer >= 5 (at least 4 elements), got {self.nodes!r}")
+                raise InputError(f"nodes must be {NODES_ALLOWED}, got {_short(self.nodes)}")
+        if not 5 <= self.nodes <= MAX_NODES:
+            raise InputError(f"nodes must be {NODES_ALLOWED}, got {_short(self.nodes)}")
         self._check_support_options(support)
         if self.fluid_density is not None:
             rho = check_finite("fluid_density", self.fluid_density)

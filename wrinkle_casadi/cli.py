@@ -15,7 +15,7 @@ import sys
 from typing import Any, Sequence
 
 from . import __version__
-from .case import SUPPORT_OPTIONS
+from .case import NODES_ALLOWED, SUPPORT_OPTIONS
 from .config import (
     CASE_KEYS,
     DIMENSION_KEYS,
@@ -30,7 +30,7 @@ from .config import (
 )
 from .errors import ConvergenceError, InputError, WrinkleError
 from .model.controls import CONTROL_NAMES, control_of, default_control
-from .model.names import DEFAULT_MODES, MAX_MODES
+from .model.names import DEFAULT_MODES, MAX_MODES, MAX_NODES
 from .model.material import material_names
 from .model.supports import SUPPORTS
 
@@ -45,16 +45,21 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(message)
 
 
-def _integer(name: str, minimum: int = 5):
-    allowed = "an integer >= 5 (at least 4 elements)" if minimum == 5 else f"an integer >= {minimum}"
+def _integer(name: str, minimum: int = 5, maximum: int | None = None):
+    if name == "nodes":
+        minimum, maximum = 5, MAX_NODES
+        allowed = NODES_ALLOWED
+    else:
+        allowed = f"an integer >= {minimum}" if maximum is None else f"an integer from {minimum} to {maximum}"
 
     def parse(text: str) -> int:
+        shown = text if len(text) <= 40 else text[:37] + "..."
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {shown!r}") from None
+        if value < minimum or (maximum is not None and value > maximum):
+            raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {shown!r}")
         return value
     parse.__name__ = name
     return parse

@@ -8,6 +8,7 @@ SWITCHES = ("exact", "smooth")
 # and the largest n_max accepted
 DEFAULT_MODES = 64
 MAX_MODES = 512
+MAX_NODES = 100_001  # mesh nodes at most (100000 elements): above it the arrays alone outgrow a workstation
 
 # relative tolerance of a tie on the tense boundary (rounding level): ties count as tense
 TIE = 1e-12

@@ -50,8 +50,8 @@ def parse(name: str, question: str, argv: Sequence[str] | None, nodes: int) -> a
     parser.add_argument("--outdir", default=os.path.join("results", name), help="folder for data and figures")
     parser.add_argument("--nodes", type=int, default=nodes, help=f"mesh nodes (default {nodes}; fewer for a quick run)")
     args = parser.parse_args(list(argv) if argv is not None else None)
-    if args.nodes < 5:
-        parser.error(f"--nodes must be an integer >= 5, got {args.nodes}")
+    if not 5 <= args.nodes <= w.MAX_NODES:
+        parser.error(f"--nodes must be an integer from 5 to {w.MAX_NODES}, got {args.nodes}")
     os.makedirs(args.outdir, exist_ok=True)
     return args
 

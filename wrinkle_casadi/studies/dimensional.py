@@ -88,8 +88,8 @@ def parse(argv) -> argparse.Namespace:
     parser.add_argument("--c1-mpa", type=float, default=0.05, help="Mooney-Rivlin C1 [MPa] (default 0.05)")
     parser.add_argument("--c2-mpa", type=float, default=0.005, help="Mooney-Rivlin C2 [MPa] (default 0.005)")
     args = parser.parse_args(list(argv) if argv is not None else None)
-    if args.nodes < 5:
-        parser.error(f"--nodes must be an integer >= 5, got {args.nodes}")
+    if not 5 <= args.nodes <= w.MAX_NODES:
+        parser.error(f"--nodes must be an integer from 5 to {w.MAX_NODES}, got {args.nodes}")
     if not np.isfinite(args.c1_mpa) or args.c1_mpa <= 0:
         parser.error(f"--c1-mpa must be positive, got {args.c1_mpa}")
     if not np.isfinite(args.c2_mpa) or args.c2_mpa < 0:
