@@ -138,6 +138,13 @@ def _format_value(value: Any) -> str:
     return str(value)
 
 
+def _same(value: Any) -> tuple:
+    """What two values share when they are the same case value: ``1`` and ``1.0`` are one number."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return ("number", float(value))
+    return (type(value).__name__, value)
+
+
 def case_id(parameters: dict[str, Any]) -> str:
     """A stable, filesystem-safe id from ``{key: value}``: ``delta=1.2_M=0.5``.
 
@@ -309,7 +316,7 @@ def parse_spec(data: dict[str, Any], source: str = "<dict>", folder: str | None 
                 raise InputError(f"[grid] key {key!r} in {where} is an empty list")
             if not all(_scalar(v) for v in values):
                 raise InputError(f"[grid] key {key!r} in {where} must list single values, got {values!r}")
-            if len({(type(v), v) for v in values}) != len(values):
+            if len({_same(v) for v in values}) != len(values):
                 raise InputError(f"[grid] key {key!r} in {where} has repeated values: {values!r}")
         names = tuple(grid)
         count = math.prod(len(v) for v in grid.values())
@@ -346,6 +353,7 @@ def parse_spec(data: dict[str, Any], source: str = "<dict>", folder: str | None 
                 raise InputError(f"{where}: solver is a key of solve sweeps (paths use arclength continuation)")
     cases: list[SweepCase] = []
     seen: dict[str, int] = {}
+    same: dict[tuple, int] = {}  # the case's values, numbers compared as numbers -> its number
     notes: list[str] = []
     fluid = False
     for number, (own, explicit) in enumerate(entries, 1):
@@ -353,6 +361,11 @@ def parse_spec(data: dict[str, Any], source: str = "<dict>", folder: str | None 
         if ident in seen:
             raise InputError(f"{where}: cases {seen[ident]} and {number} have the same id {ident!r}")
         seen[ident] = number
+        values = tuple(sorted((key, _same(value)) for key, value in own.items()))
+        if values in same:
+            raise InputError(f"{where}: case {number} ({ident!r}) is case {same[values]} again: the same values "
+                             "under another id")
+        same[values] = number
         given = {**base, **own}
         options = _resolve_file(given, folder)
         if kind == "solve":
