@@ -233,3 +233,26 @@ def test_a_huge_mesh_in_a_case_file_is_one_line(tmp_path, capsys):
     assert len(err) == 1 and "from 5 to 100001" in err[0]
     with pytest.raises(w.InputError, match="from 5 to 100001"):
         w.Case(nodes=10**30)
+
+
+@pytest.mark.parametrize("command", ["solve", "path"])
+@pytest.mark.parametrize("flags, words", [
+    (["--out", "{dir}"], "is a folder: give a file name"),
+    (["--out", ""], "--out needs a file name"),
+    (["--out", "result.txt"], "--out writes a .npz file"),
+    (["--plot", "x.xyz"], "--plot format must be one of png"),
+    (["--plot", "{dir}"], "is a folder"),
+])
+def test_output_files_are_checked_before_any_computation(tmp_path, capsys, command, flags, words):
+    load = ["--pressure", "0.2"] if command == "solve" else ["--to", "0.2"]
+    argv = [command, "--nodes", "21", *load, *(f.replace("{dir}", str(tmp_path)) for f in flags)]
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert len(err) == 1 and words in err[0] and captured.out == ""  # nothing was computed or printed
+
+
+def test_two_figures_cannot_share_a_file(tmp_path, capsys):
+    figure = str(tmp_path / "f.png")
+    assert main(["solve", "--nodes", "21", "--pressure", "0.2", "--plot", figure, "--plot-modes", figure]) == 2
+    assert "--plot and --plot-modes name the same file" in capsys.readouterr().err

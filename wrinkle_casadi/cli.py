@@ -231,6 +231,38 @@ def merged_options(args: argparse.Namespace) -> dict[str, Any]:
     return options
 
 
+FIGURE_FORMATS = ("png", "pdf", "svg", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
+
+
+def _check_outputs(**paths: str | None) -> None:
+    """Output files named by flags (``out=..., plot=...``): a name, the right kind, no two alike.
+
+    Checked before any computation: an empty name, a folder, an ``--out`` that is not
+    ``.npz``, a figure format Matplotlib does not write, or two flags naming one file.
+    """
+    seen: dict[str, str] = {}
+    for name, path in paths.items():
+        if path is None:
+            continue
+        flag = "--" + name.replace("_", "-")
+        if not path.strip():
+            raise InputError(f"{flag} needs a file name, got {path!r}")
+        if os.path.isdir(path):
+            raise InputError(f"{flag} {path!r} is a folder: give a file name")
+        suffix = os.path.splitext(path)[1].lower().lstrip(".")
+        if name == "out":
+            if suffix not in ("", "npz"):
+                raise InputError(f"--out writes a .npz file, got {path!r}")
+            path = path if suffix else path + ".npz"
+        elif suffix not in FIGURE_FORMATS:
+            raise InputError(f"{flag} format must be one of {', '.join(FIGURE_FORMATS)} (the file's suffix), "
+                             f"got {path!r}")
+        target = os.path.abspath(path)
+        if target in seen:
+            raise InputError(f"{seen[target]} and {flag} name the same file {path!r}")
+        seen[target] = flag
+
+
 def _check_writable(path: str | None, force: bool, flag: str) -> None:
     if path is None:
         return
@@ -327,6 +359,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if solver not in ("newton", "ipopt"):
         raise InputError(f"solver must be newton or ipopt, got {solver!r}")
     modes = parse_modes(args.modes)
+    _check_outputs(out=args.out, plot=args.plot, plot_modes=args.plot_modes)
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
     _check_writable(args.plot_modes, True, "--plot-modes")
@@ -393,6 +426,7 @@ def cmd_path(args: argparse.Namespace) -> int:
         value = getattr(args, name)
         if value is not None and value <= 0:
             raise InputError(f"--{name.replace('_', '-')} must be positive, got {value!r}")
+    _check_outputs(out=args.out, plot=args.plot)
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
     for note in notes:
