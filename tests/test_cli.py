@@ -256,3 +256,11 @@ def test_two_figures_cannot_share_a_file(tmp_path, capsys):
     figure = str(tmp_path / "f.png")
     assert main(["solve", "--nodes", "21", "--pressure", "0.2", "--plot", figure, "--plot-modes", figure]) == 2
     assert "--plot and --plot-modes name the same file" in capsys.readouterr().err
+
+
+def test_a_key_in_both_spellings_in_a_case_file_is_one_line(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text("fluid-density = 0.2\nfluid_density = 0.3\nfluid-level = 4\nnodes = 21\n")
+    assert main(["solve", "--case", str(case)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "key 'fluid_density' given twice" in err[0]

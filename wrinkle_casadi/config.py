@@ -48,6 +48,17 @@ def normalise_key(key: str) -> str:
     return key.replace("-", "_")
 
 
+def normalise_table(table: dict[str, Any], where: str) -> dict[str, Any]:
+    """``table`` with its keys normalised; a key given in both spellings is an :class:`InputError`."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        name = normalise_key(str(key))
+        if name in out:
+            raise InputError(f"key {name!r} given twice in {where} (as '-' and '_' spellings)")
+        out[name] = value
+    return out
+
+
 def check_keys(options: dict[str, Any], where: str) -> None:
     for key in options:
         if key not in KNOWN_KEYS:
@@ -74,7 +85,7 @@ def read_toml(path: str, what: str) -> dict[str, Any]:
 def read_case_file(path: str) -> dict[str, Any]:
     """Options from a TOML case file (keys normalised, unknown keys rejected)."""
     data = read_toml(path, "case file")
-    options = {normalise_key(k): v for k, v in data.items()}
+    options = normalise_table(data, f"case file {path!r}")
     check_keys(options, f"case file {path!r}")
     for key, value in options.items():
         if isinstance(value, dict) or (isinstance(value, list) and key not in LIST_KEYS):

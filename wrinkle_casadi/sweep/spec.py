@@ -15,7 +15,8 @@ import re
 from dataclasses import dataclass
 from typing import Any, Sequence
 
-from ..config import KNOWN_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key, read_toml
+from ..config import (KNOWN_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key, normalise_table,
+                      read_toml)
 from ..errors import InputError
 from ..model.controls import CONTROL_NAMES as CONTROLS
 from ..model.controls import CONTROLS as CONTROL_REGISTRY
@@ -121,13 +122,7 @@ def _scalar(value: Any) -> bool:
 
 
 def _normalised(table: dict[str, Any], where: str) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in table.items():
-        name = normalise_key(str(key))
-        if name in out:
-            raise InputError(f"key {name!r} given twice in {where} (as '-' and '_' spellings)")
-        out[name] = value
-    return out
+    return normalise_table(table, where)
 
 
 def _format_value(value: Any) -> str:
