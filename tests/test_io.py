@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import gc
 import json
+import re
 import subprocess
 import sys
 
@@ -123,3 +125,75 @@ def test_a_file_with_a_foreign_record_is_refused(fluid_result, tmp_path):
     np.savez(path, **arrays)
     with pytest.raises(w.ResultFileError, match="not a complete wrinkle_casadi result .*WrinkledInterval needs"):
         w.Result.load(path)
+
+
+def damaged_copies(data: bytes):
+    yield "empty", b""
+    yield "1000 bytes", data[:1000]
+    yield "half", data[: len(data) // 2]
+    for at in range(0, len(data), max(1, len(data) // 40)):
+        flipped = bytearray(data)
+        flipped[at] ^= 0xFF
+        yield f"byte {at} flipped", bytes(flipped)
+
+
+@pytest.mark.parametrize("kind", ["result", "branch"])
+def test_a_damaged_file_is_a_result_file_error_and_is_closed(fluid_result, tmp_path, kind):
+    import warnings
+
+    good = tmp_path / "good.npz"
+    if kind == "result":
+        fluid_result.save(str(good))
+        loader = w.Result.load
+    else:
+        w.follow(w.Membrane(w.Case(nodes=21, delta=1.2)), "pressure", to=0.3).save(str(good))
+        loader = w.Branch.load
+    bad = tmp_path / "bad.npz"
+    raised = 0
+    for _, content in damaged_copies(good.read_bytes()):
+        bad.write_bytes(content)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                loader(str(bad))
+            except w.ResultFileError:
+                raised += 1
+            gc.collect()  # an unclosed file of the loader would warn here
+        assert not [c for c in caught if issubclass(c.category, ResourceWarning) and "bad.npz" in str(c.message)]
+    assert raised >= 30  # every damage that reaches the zip structure, the CRCs or the metadata
+
+
+def rewritten(fluid_result, tmp_path, change) -> str:
+    good = tmp_path / "good.npz"
+    fluid_result.save(str(good), overwrite=True)
+    with np.load(good) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays["metadata"]))
+    arrays = change(arrays, meta)
+    bad = str(tmp_path / "bad.npz")
+    np.savez(bad, **arrays)
+    return bad
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda a, m: {**a, "metadata": np.array(json.dumps([1, 2]))}, "metadata is list, not a table"),
+    (lambda a, m: {**a, "metadata": np.array(json.dumps("x"))}, "metadata is str"),
+    (lambda a, m: {**a, "metadata": np.array(json.dumps(None))}, "metadata is NoneType"),
+    (lambda a, m: {**a, "metadata": np.array(json.dumps({k: v for k, v in m.items() if k != "versions"}))},
+     "missing versions"),
+    (lambda a, m: {**a, "metadata": np.array(json.dumps({k: v for k, v in m.items() if k != "case"}))},
+     "missing case"),
+    (lambda a, m: {**a, "metadata": np.array(json.dumps({k: v for k, v in m.items() if k != "load"}))}, "'load'"),
+    (lambda a, m: {**a, "metadata": np.array(json.dumps({**m, "case": {**m["case"], "delta": 0.5}}))},
+     "invalid case: delta (axial pre-stretch) must be >= 1, got 0.5"),
+    (lambda a, m: {**a, "nodes.r": a["nodes.r"][:-3]}, "nodes.r has shape"),
+    (lambda a, m: {**a, "elements.lambda1": a["elements.lambda1"][:-1]}, "elements.lambda1 has shape"),
+])
+def test_a_file_with_wrong_contents_is_refused(fluid_result, tmp_path, change, words):
+    import warnings
+
+    bad = rewritten(fluid_result, tmp_path, change)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "was written by")
+        with pytest.raises(w.ResultFileError, match=re.escape(words)):
+            w.Result.load(bad)

@@ -122,6 +122,27 @@ def test_two_workers_give_the_serial_summary(serial, tmp_path):
     assert multiprocessing.active_children() == []
 
 
+@pytest.mark.parametrize("damage", ["empty", "truncated", "flipped"])
+def test_a_damaged_case_file_is_recomputed(serial, tmp_path, damage):
+    """Truncated or corrupted finished files (BadZipFile, EOFError, a bad CRC) are computed again."""
+    spec, out = serial
+    copy = tmp_path / "damaged"
+    shutil.copytree(out, copy)
+    target = copy / "cases" / f"{IDS[1]}.npz"
+    data = target.read_bytes()
+    if damage == "empty":
+        data = b""
+    elif damage == "truncated":
+        data = data[: len(data) // 2]
+    else:
+        data = bytearray(data)
+        data[len(data) // 3] ^= 0xFF
+    target.write_bytes(bytes(data))
+    report = run_sweep(spec, copy, workers=1)
+    assert report.computed == [IDS[1]] and not report.failed
+    assert_same_summary(str(out / "summary.csv"), report.summary, rel=0)
+
+
 def test_resume_recomputes_only_the_missing_case(serial, tmp_path):
     spec, out = serial
     copy = tmp_path / "resume"

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ResultFileError
-from .files import ArrayAttributes, read_npz, write_npz
+from .files import ArrayAttributes, check_shapes, checked_case, read_npz, write_npz
 from .records import WrinkledInterval
 
 FORMAT = "wrinkle_casadi.branch/1"
@@ -201,6 +201,11 @@ class Branch(ArrayAttributes):
             If another version of the package wrote it.
         """
         meta, arrays = read_npz(path, "branch", FORMAT, required=("load", "unknowns", "r", "z"))
+        count = checked_case(meta, path, "branch")
+        points = arrays["load"].shape[0] if arrays["load"].ndim == 1 else -1
+        check_shapes(arrays, {"load": (None,), "unknowns": (points, None), "r": (points, count), "z": (points, count),
+                              **{k: (points,) for k in ("pressure", "volume_ratio", "negative_eigenvalues")}},
+                     path, "branch")
         try:
             return cls(case=meta["case"], control=meta["control"], termination=meta["termination"],
                        message=meta.get("message", ""), arrays=arrays, wrinkled=meta["wrinkled"],

@@ -93,23 +93,32 @@ def read_npz(path: str, kind: str, file_format: str, required: tuple[str, ...] =
     """
     import json
     import warnings
+    import zipfile
+    import zlib
 
-    try:
-        with np.load(path, allow_pickle=False) as data:
+    try:  # the file is opened here, so that it is closed whatever NumPy or zipfile raise
+        with open(path, "rb") as handle, np.load(handle, allow_pickle=False) as data:
             metadata = json.loads(str(data["metadata"]))
-            arrays = {k: data[k] for k in data.files if k != "metadata"}
+            arrays = {k: data[k] for k in data.files if k != "metadata"}  # reading checks each CRC
     except FileNotFoundError:
         raise ResultFileError(f"{kind} file {path!r} does not exist") from None
-    except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
-        raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi {kind} ({type(exc).__name__})") from None
+    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile, zlib.error, json.JSONDecodeError,
+            UnicodeDecodeError) as exc:
+        raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi {kind}: damaged or another kind of file "
+                              f"({type(exc).__name__})") from None
+    if not isinstance(metadata, dict):
+        raise ResultFileError(f"{path!r} is not a wrinkle_casadi {kind}: its metadata is {type(metadata).__name__}, "
+                              "not a table")
     if metadata.get("format") != file_format:
         raise ResultFileError(f"{path!r} has format {metadata.get('format')!r}, expected {file_format!r}")
     missing = [k for k in required if k not in arrays]
+    if not isinstance(metadata.get("versions"), dict):
+        missing.append("versions")
     if missing:
         raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi {kind} (missing {', '.join(missing)})")
     from .. import __version__
 
-    saved = metadata.get("versions", {}).get("wrinkle_casadi")
+    saved = metadata["versions"].get("wrinkle_casadi")
     if saved != __version__:
         warnings.warn(f"{path!r} was written by wrinkle_casadi {saved}, this is {__version__}", stacklevel=3)
     return metadata, arrays
@@ -123,3 +132,40 @@ class ArrayAttributes:
         if name in arrays:
             return arrays[name]
         raise AttributeError(name)
+
+
+def checked_case(metadata: dict, path: str, kind: str) -> int:
+    """The number of nodes of the file's case, after rebuilding the case through :class:`~wrinkle_casadi.Case`.
+
+    Raises
+    ------
+    ResultFileError
+        If the case is missing or not a valid case.
+    """
+    from ..case import case_from_dict
+    from ..errors import InputError
+
+    data = metadata.get("case")
+    if not isinstance(data, dict):
+        raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi {kind} (missing case)")
+    try:
+        return case_from_dict(data).nodes
+    except (InputError, KeyError, TypeError, ValueError) as exc:
+        raise ResultFileError(f"{path!r} holds an invalid case: {exc}") from None
+
+
+def check_shapes(arrays: dict, expected: dict[str, tuple], path: str, kind: str) -> None:
+    """Each array of ``expected`` (name -> shape, ``None`` for any length) has that shape.
+
+    Raises
+    ------
+    ResultFileError
+        Naming the first array of another shape.
+    """
+    for name, shape in expected.items():
+        array = arrays.get(name)
+        if array is None:
+            continue
+        if array.ndim != len(shape) or any(s is not None and a != s for a, s in zip(array.shape, shape)):
+            raise ResultFileError(f"{path!r} is not a consistent wrinkle_casadi {kind}: {name} has shape "
+                                  f"{array.shape}, expected {tuple('any' if s is None else s for s in shape)}")

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..model.controls import control_of
 from ..errors import ResultFileError
-from .files import read_npz, write_npz
+from .files import check_shapes, checked_case, read_npz, write_npz
 from .records import Stability, WrinkledInterval
 from .stability import AXISYMMETRIC_NOTE
 
@@ -265,6 +265,9 @@ class Result:
             If another version of the package wrote it.
         """
         metadata, arrays = read_npz(path, "result", FORMAT)
+        count = checked_case(metadata, path, "result")
+        check_shapes(arrays, {**{k: (count,) for k in arrays if k.startswith("nodes.")},
+                              **{k: (count - 1,) for k in arrays if k.startswith("elements.")}}, path, "result")
         nodes = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("nodes.")}
         elements = {k.split(".", 1)[1]: v for k, v in arrays.items() if k.startswith("elements.")}
         try:
