@@ -398,6 +398,39 @@ def test_one_sweep_at_a_time_in_a_folder(serial, tmp_path):
         run_sweep(spec, copy, workers=1)
     (copy / ".sweep.lock").write_text("999999999")  # a stale lock is taken over
     assert run_sweep(spec, copy, workers=1).skipped == IDS
+    (copy / ".sweep.lock").write_text("")  # a lock just created, its id not written yet: a sweep starting up
+    with pytest.raises(w.InputError, match="another sweep is starting"):
+        run_sweep(spec, copy, workers=1)
+    old = time.time() - 60
+    os.utime(copy / ".sweep.lock", (old, old))  # an empty lock a minute old is stale
+    assert run_sweep(spec, copy, workers=1).skipped == IDS
+
+
+def _take_lock(folder: str, start, results) -> None:
+    from wrinkle_casadi.sweep.lock import _Lock
+
+    start.wait()
+    try:
+        with _Lock(folder):
+            results.put("held")
+            time.sleep(0.3)  # the other process tries while this one holds the lock
+    except w.InputError:
+        results.put("refused")
+
+
+def test_two_sweeps_starting_together_take_the_lock_once(tmp_path):
+    context = multiprocessing.get_context("fork")
+    for trial in range(6):
+        folder = tmp_path / f"trial{trial}"
+        folder.mkdir()
+        start, results = context.Barrier(2), context.Queue()
+        workers = [context.Process(target=_take_lock, args=(str(folder), start, results)) for _ in range(2)]
+        for process in workers:
+            process.start()
+        for process in workers:
+            process.join(30)
+        assert sorted(results.get(timeout=5) for _ in workers) == ["held", "refused"]
+        assert not (folder / ".sweep.lock").exists() and not list(folder.iterdir())
 
 
 def test_reading_a_sweep_file_needs_no_casadi(serial):
