@@ -264,3 +264,20 @@ def test_a_key_in_both_spellings_in_a_case_file_is_one_line(tmp_path, capsys):
     assert main(["solve", "--case", str(case)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "key 'fluid_density' given twice" in err[0]
+
+
+@pytest.mark.parametrize("flags", [["--alpha", "1e15"], ["--alpha", "1e300"], ["--delta", "1e10"]])
+def test_magnitudes_beyond_double_precision_are_refused_not_converged(capsys, flags):
+    assert main(["solve", "--nodes", "41", "--pressure", "0.5", "--json", *flags]) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert captured.out == "" and len(err) == 1 and "cannot be resolved in double precision" in err[0]
+
+
+def test_the_accepted_residual_is_reported_and_met(capsys, tmp_path):
+    out = run_json(capsys, "--nodes", "41", "--pressure", "0.5", "--modes", "1")
+    assert out["converged"] and out["residual_tolerance"] == 1e-10 and out["residual_norm"] <= 1e-10
+    result = w.solve(w.Case(nodes=41), w.Load("pressure", 0.5), modes=0, options={"tolerance": 1e-8})
+    assert result.residual_tolerance == 1e-8 and result.residual_norm <= 1e-8
+    result.save(str(tmp_path / "r.npz"))
+    assert w.Result.load(str(tmp_path / "r.npz")).residual_tolerance == 1e-8

@@ -280,7 +280,8 @@ def _check_writable(path: str | None, force: bool, flag: str) -> None:
 
 def _text_summary(result: Any) -> str:
     lines = [
-        f"converged      {result.converged} ({result.solver}, residual {result.residual_norm:.2e})",
+        f"converged      {result.converged} ({result.solver}, residual {result.residual_norm:.2e}"
+        + (f" <= {result.residual_tolerance:.1e})" if result.residual_tolerance is not None else ")"),
         f"pressure       {result.pressure:.6g}",
         f"volume ratio   {result.volume_ratio:.6g}  (V = {result.volume:.6g}, Vpre = {result.prestretch_volume:.6g})",
     ]

@@ -35,7 +35,8 @@ from .results.result import Result, stability_summary
 from .results.wrinkles import classify, wrinkled_intervals
 from .solvers.inertia import negative_eigenvalues as count_inertia
 from .solvers.ipopt import ipopt_solve
-from .solvers.newton import step_to
+from .solvers.newton import solve_tolerance, step_to
+from .solvers.options import IpoptOptions, NewtonOptions
 
 log = logging.getLogger(__name__)
 
@@ -229,7 +230,9 @@ class Membrane:
         began = time.perf_counter()
         control, y, target, solver_stats = self.equilibrium(load, solver, options)
         solve_seconds = time.perf_counter() - began
-        result = self.result(control, y, target, solver, solver_stats, load, modes=modes)
+        opts = (NewtonOptions if solver == "newton" else IpoptOptions).of(options)
+        result = self.result(control, y, target, solver, solver_stats, load, modes=modes,
+                             tolerance=solve_tolerance(opts, self.problem))
         result.timing.update(compiled=bool(self.problem.compiled), build_s=self.build_seconds, solve_s=solve_seconds)
         return result
 
@@ -308,8 +311,12 @@ class Membrane:
         return count - control.constraints
 
     def result(self, control: str, y: np.ndarray, parameters: np.ndarray, solver: str = "newton",
-               solver_stats: dict | None = None, load: Load | None = None, modes: int = 0) -> Result:
+               solver_stats: dict | None = None, load: Load | None = None, modes: int = 0,
+               tolerance: float | None = None) -> Result:
         """Assemble the NumPy :class:`Result` of the unknowns ``y``.
+
+        ``tolerance`` is the residual the solve had to reach (``residual_tolerance``);
+        ``converged`` says whether the residual, computed here, is within it.
 
         With ``modes > 0`` the stability is checked against the wave numbers
         ``1 .. modes`` too, and the critical mode (if any) is added to the node fields as
@@ -345,7 +352,7 @@ class Membrane:
         waves = self.modes.check(nodes_v, effective, modes, eigenvalues=True, mode=True) if modes else None
         result = Result(
             case=self.case.to_dict(), loading=(load.to_dict() if load else {"kind": control.name}), solver=solver,
-            converged=True, elements=elements,
+            converged=tolerance is None or residual_norm <= tolerance, residual_tolerance=tolerance, elements=elements,
             nodes={"Z": problem.grid.copy(), "r": r, "z": z, "r_prestretch": self.prestretch.nodes[0::2].copy(),
                    "z_prestretch": self.prestretch.nodes[1::2].copy(),
                    **({f"mode_{k}": waves.mode[k] for k in "abc"} if waves and waves.mode else {})},

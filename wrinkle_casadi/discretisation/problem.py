@@ -27,6 +27,8 @@ whose layout is :attr:`Problem.parameter_layout`.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -549,7 +551,7 @@ class Problem:
         row_sums = np.zeros(self.size)
         np.add.at(row_sums, rows, np.abs(np.array(j.nonzeros())) * np.abs(x[cols]))
         floor = float(np.finfo(float).eps * np.max(row_sums)) if row_sums.size else 0.0
-        return floor if np.isfinite(floor) else 0.0
+        return floor if np.isfinite(floor) else math.inf  # magnitudes beyond double precision
 
     @cached_property
     def radius_indices(self) -> np.ndarray:

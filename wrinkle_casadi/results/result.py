@@ -92,6 +92,7 @@ class Result:
     solver_stats: dict = field(default_factory=dict)
     timing: dict = field(default_factory=dict)
     versions: dict = field(default_factory=dict)
+    residual_tolerance: float | None = None
 
     def __post_init__(self) -> None:
         # records from their dictionaries (a loaded file, a caller's dict)
@@ -163,6 +164,7 @@ class Result:
             "energy": self.energy,
             "axial_force": self.axial_force,
             "residual_norm": self.residual_norm,
+            "residual_tolerance": self.residual_tolerance,
             "end_radii": list(self.end_radii),
             "top_position": self.top_position,
             "max_radius": self.max_radius,
@@ -275,7 +277,8 @@ class Result:
                 "case", "solver", "converged", "pressure", "volume", "prestretch_volume", "fluid_level",
                 "fluid_volume", "energy", "axial_force", "residual_norm", "wrinkled", "stability", "solver_stats",
                 "timing", "versions")}
-            return cls(nodes=nodes, elements=elements, loading=metadata["load"], **kwargs)
+            return cls(nodes=nodes, elements=elements, loading=metadata["load"],
+                       residual_tolerance=metadata.get("residual_tolerance"), **kwargs)
         except (KeyError, ValueError, TypeError) as exc:
             raise ResultFileError(f"{path!r} is not a complete wrinkle_casadi result ({exc})") from None
 

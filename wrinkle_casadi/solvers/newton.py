@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from ..discretisation.problem import Problem
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, InputError
 from .options import NewtonOptions, _Options
 
 log = logging.getLogger(__name__)
@@ -61,6 +61,7 @@ def control_name(control) -> str:
 
 
 FLOOR_FACTOR = 4.0  # the accepted residual stays this far above the estimated rounding floor
+LARGEST_ACCEPTED = 1e-6  # the default tolerance is raised above the rounding floor up to this, never beyond
 
 
 def accepted_residual(tolerance: float, system=None) -> float:
@@ -71,14 +72,24 @@ def accepted_residual(tolerance: float, system=None) -> float:
     at the reference fluid case's start it is ``1e-10`` at ``N = 6400``).  The result is
     ``tolerance`` when ``FLOOR_FACTOR`` times the system's ``residual_floor`` (0 when it has
     none) is below it, and otherwise the smallest ``tolerance * 2^k`` above that, so that
-    few distinct values (and few cached solvers) arise.
+    few distinct values (and few cached solvers) arise.  It is never raised beyond
+    ``LARGEST_ACCEPTED``: a case whose floor needs more has magnitudes (material
+    constants, pre-stretch, support values) that double precision cannot resolve, and is
+    refused with an :class:`~wrinkle_casadi.errors.InputError` rather than called converged.
 
     >>> accepted_residual(1e-10)
     1e-10
     """
-    floor = FLOOR_FACTOR * float(getattr(system, "residual_floor", 0.0) or 0.0)
+    raw = float(getattr(system, "residual_floor", 0.0) or 0.0)
+    floor = FLOOR_FACTOR * raw
+    if not np.isfinite(floor):
+        floor = math.inf
     if not floor > tolerance:
         return tolerance
+    if floor > LARGEST_ACCEPTED:
+        raise InputError(f"this case cannot be resolved in double precision: the rounding floor of its residual "
+                         f"({raw:.1e}) needs an accepted residual above {LARGEST_ACCEPTED:g}; its material "
+                         "constants, pre-stretch or support values are too large")
     return tolerance * 2.0 ** math.ceil(math.log2(floor / tolerance))
 
 
