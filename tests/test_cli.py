@@ -281,3 +281,39 @@ def test_the_accepted_residual_is_reported_and_met(capsys, tmp_path):
     assert result.residual_tolerance == 1e-8 and result.residual_norm <= 1e-8
     result.save(str(tmp_path / "r.npz"))
     assert w.Result.load(str(tmp_path / "r.npz")).residual_tolerance == 1e-8
+
+
+def one_line_error(capsys, argv) -> str:
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert len(err) == 1 and captured.out == ""
+    return err[0]
+
+
+def test_byte_order_marks_are_read_as_text(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_bytes(b"\xef\xbb\xbfnodes = 21\npressure = 0.2\n")
+    assert main(["solve", "--case", str(case), "--json", "--modes", "1"]) == 0
+    assert json.loads(capsys.readouterr().out)["case"]["nodes"] == 21
+    table = tmp_path / "h.csv"
+    table.write_bytes(b"\xef\xbb\xbf0, 1.0\n0.5, 2.0\n1.0, 3.0\n")  # no header: the first row is data
+    assert main(["solve", "--thickness-file", str(table), "--nodes", "21", "--pressure", "0.2", "--json",
+                 "--modes", "1"]) == 0
+    assert json.loads(capsys.readouterr().out)["case"]["thickness"]["values"] == [0.5, 1.0, 1.5]
+
+
+def test_odd_input_that_was_ignored_is_one_line(tmp_path, capsys):
+    table = tmp_path / "h.csv"
+    table.write_bytes(b"0, 1.0\n0.5, \xff2.0\n1.0, 3.0\n")
+    assert "is not UTF-8 text" in one_line_error(capsys, ["solve", "--thickness-file", str(table), "--pressure", "0.2"])
+    assert "add --json" in one_line_error(capsys, ["solve", "--nodes", "21", "--pressure", "0.2", "--profile"])
+    case = tmp_path / "case.toml"
+    case.write_text('solver = "ipopt"\nnodes = 21\n')
+    assert "is for solve" in one_line_error(capsys, ["path", "--case", str(case), "--to", "0.2"])
+    assert "at most 0.1" in one_line_error(capsys, ["solve", "--pressure", "0.2", "--switch", "smooth",
+                                                    "--smooth-width", "10"])
+    with pytest.raises(w.InputError, match="at most 0.1"):
+        w.Case(switching="smooth", smooth_width=1e6)
+    line = one_line_error(capsys, ["solve", "--pressure", "0.2", "--M", "x" * 100000])
+    assert len(line) <= 600 and line.endswith("...")  # a huge value is cut, not echoed whole

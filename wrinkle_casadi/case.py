@@ -30,6 +30,7 @@ from .model.supports import option_owners, support_of
 from .model.thickness import Thickness, UniformThickness, thickness_from_dict
 
 NODES_ALLOWED = f"an integer from 5 to {MAX_NODES} (4 to {MAX_NODES - 1} elements)"
+MAX_SMOOTH_WIDTH = 0.1  # the smooth switch's half-width, in stretch units (the tests use 0.0025 to 0.02)
 
 
 def _short(value: Any) -> str:
@@ -117,8 +118,9 @@ class Case:
         if delta < 1:
             raise InputError(f"delta (axial pre-stretch) must be >= 1, got {self.delta!r}")
         width = check_finite("smooth_width", self.smooth_width)
-        if width <= 0:
-            raise InputError(f"smooth_width must be positive (stretch units), got {self.smooth_width!r}")
+        if not 0 < width <= MAX_SMOOTH_WIDTH:
+            raise InputError(f"smooth_width must be positive and at most {MAX_SMOOTH_WIDTH:g} (a half-width in "
+                             f"stretch units; wider steps change the answer), got {self.smooth_width!r}")
         _choice("energy", self.energy, ENERGIES)
         _choice("switching", self.switching, SWITCHES)
         _choice("prestretch", self.prestretch, PRESTRETCH_MODES)

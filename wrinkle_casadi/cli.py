@@ -38,6 +38,13 @@ PROG = "wrinkle-casadi"
 LOAD_CONTROLS = CONTROL_NAMES
 
 
+MAX_ERROR = 500  # characters of an error line (a long value given by mistake is cut, not echoed whole)
+
+
+def _cut(text: str) -> str:
+    return text if len(text) <= MAX_ERROR else text[: MAX_ERROR - 3] + "..."
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (exit status 2)."""
 
@@ -359,6 +366,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     solver = options.get("solver", "newton")
     if solver not in ("newton", "ipopt"):
         raise InputError(f"solver must be newton or ipopt, got {solver!r}")
+    if args.profile and not args.json:
+        raise InputError("--profile adds the node and element fields to the --json output: add --json")
     modes = parse_modes(args.modes)
     _check_outputs(out=args.out, plot=args.plot, plot_modes=args.plot_modes)
     _check_writable(args.out, args.force, "--out")
@@ -402,6 +411,9 @@ def cmd_path(args: argparse.Namespace) -> int:
     if given and not parametric:
         raise InputError(f"a load path takes --control and --to, not a load ({', '.join(given)}); "
                          "a load is held fixed only with --control delta, M or a material parameter")
+    if options.get("solver") is not None:
+        raise InputError(f"solver = {options['solver']!r} is for solve: a path is traced by arclength continuation "
+                         "(leave solver out of the case file)")
     case, notes = build_case(options)
     modes = 0 if args.modes is None else parse_modes(args.modes)
     if modes and parametric:
@@ -607,7 +619,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except WrinkleError as exc:
         if debug:
             raise
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{PROG}: error: {_cut(' '.join(str(exc).split()))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)

@@ -71,7 +71,10 @@ def read_toml(path: str, what: str) -> dict[str, Any]:
     """The table of a TOML file; any failure is one :class:`InputError` naming ``what`` and ``path``."""
     try:
         with open(path, "rb") as handle:
-            return tomllib.load(handle)
+            raw = handle.read()
+        if raw.startswith(b"\xef\xbb\xbf"):  # a byte-order mark, as some editors write
+            raw = raw[3:]
+        return tomllib.loads(raw.decode("utf-8"))
     except FileNotFoundError:
         raise InputError(f"{what} {path!r} does not exist") from None
     except IsADirectoryError:

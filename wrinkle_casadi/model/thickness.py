@@ -344,10 +344,12 @@ def read_thickness_csv(path: str) -> TabulatedThickness:
     """
     rows: list[tuple[float, float]] = []
     try:
-        with open(path, encoding="utf-8") as handle:
+        with open(path, encoding="utf-8-sig") as handle:  # a byte-order mark is not part of the first row
             lines = handle.read().splitlines()
     except OSError as exc:
         raise InputError(f"thickness file {path!r} cannot be read: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"thickness file {path!r} is not UTF-8 text (byte {exc.start})") from None
     for number, line in enumerate(lines, start=1):
         text = line.split("#", 1)[0].strip()
         if not text:
