@@ -94,6 +94,7 @@ BAD = [
     (["--alpha", "-1", "--pressure", "1"], "alpha must be >= 0"),
     (["--nodes", "4", "--pressure", "1"], "nodes must be an integer from 5 to 100001"),
     (["--nodes", "2.5", "--pressure", "1"], "nodes must be an integer from 5 to 100001"),
+    (["--nodes", "41.5", "--pressure", "1"], "nodes must be an integer from 5 to 100001"),
     (["--aspect", "-1", "--pressure", "1"], "aspect L must be positive"),
     (["--aspect", "nan", "--pressure", "1"], "aspect must be finite"),
     (["--pressure", "inf"], "pressure must be finite"),
@@ -317,3 +318,13 @@ def test_odd_input_that_was_ignored_is_one_line(tmp_path, capsys):
         w.Case(switching="smooth", smooth_width=1e6)
     line = one_line_error(capsys, ["solve", "--pressure", "0.2", "--M", "x" * 100000])
     assert len(line) <= 600 and line.endswith("...")  # a huge value is cut, not echoed whole
+
+
+def test_an_integral_nodes_value_reads_alike_in_a_file_and_on_the_command_line(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text("nodes = 21.0\npressure = 0.2\n")
+    assert main(["solve", "--case", str(case), "--json", "--modes", "1"]) == 0
+    from_file = json.loads(capsys.readouterr().out)
+    assert main(["solve", "--nodes", "21.0", "--pressure", "0.2", "--json", "--modes", "1"]) == 0
+    from_flag = json.loads(capsys.readouterr().out)
+    assert from_file["case"]["nodes"] == from_flag["case"]["nodes"] == 21

@@ -64,7 +64,13 @@ def _integer(name: str, minimum: int = 5, maximum: int | None = None):
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {shown!r}") from None
+            try:  # "41.0", as a case file's nodes = 41.0
+                number = float(text)
+            except ValueError:
+                number = math.nan
+            if not (math.isfinite(number) and number.is_integer()):
+                raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {shown!r}") from None
+            value = int(number)
         if value < minimum or (maximum is not None and value > maximum):
             raise argparse.ArgumentTypeError(f"{name} must be {allowed}, got {shown!r}")
         return value
