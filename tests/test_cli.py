@@ -328,3 +328,10 @@ def test_an_integral_nodes_value_reads_alike_in_a_file_and_on_the_command_line(t
     assert main(["solve", "--nodes", "21.0", "--pressure", "0.2", "--json", "--modes", "1"]) == 0
     from_flag = json.loads(capsys.readouterr().out)
     assert from_file["case"]["nodes"] == from_flag["case"]["nodes"] == 21
+
+
+def test_codegen_needs_a_folder_name(tmp_path, capsys):
+    assert "--out needs a folder name" in one_line_error(capsys, ["codegen", "--nodes", "21", "--out", ""])
+    afile = tmp_path / "x.c"
+    afile.write_text("")
+    assert "is a file" in one_line_error(capsys, ["codegen", "--nodes", "21", "--out", str(afile)])

@@ -494,6 +494,10 @@ def cmd_codegen(args: argparse.Namespace) -> int:
     if given:
         raise InputError(f"codegen takes --control, not a load ({', '.join(given)})")
     case, notes = build_case(options)
+    if not args.out.strip():
+        raise InputError(f"--out needs a folder name, got {args.out!r}")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise InputError(f"--out {args.out!r} is a file: codegen writes a folder of C sources")
     _check_writable(os.path.join(args.out, "manifest.json"), True, "--out")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
