@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import multiprocessing
 import os
 import shutil
@@ -275,6 +276,21 @@ def test_without_dask_the_scheduler_is_a_one_line_error(serial, tmp_path, monkey
     assert main(["sweep", spec, "--outdir", str(tmp_path / "y"), "--scheduler", "tcp://127.0.0.1:1"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "pip install 'wrinkle_casadi[dask]'" in err
+
+
+@pytest.mark.parametrize("address, words", [("notanaddress", "must be a Dask scheduler address like tcp://host:8786"),
+                                            ("localhost:notaport", "must be a Dask scheduler address"),
+                                            ("tcp://127.0.0.1:1", "cannot connect to the Dask scheduler")])
+def test_a_bad_scheduler_address_is_one_line_at_once(serial, tmp_path, capsys, address, words):
+    pytest.importorskip("dask.distributed")
+    spec, _ = serial
+    assert main(["sweep", spec, "--outdir", str(tmp_path / "z"), "--scheduler", address]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0]
+    from wrinkle_casadi.sweep.executors import check_address
+
+    with pytest.raises(w.InputError, match=re.escape(words)):
+        check_address(address)  # before any Dask client is made (a failed one holds the process 30 s at exit)
 
 
 def test_a_failing_case_is_a_row_and_the_others_run(tmp_path, capsys):

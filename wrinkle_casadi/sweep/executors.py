@@ -101,11 +101,35 @@ def _import_dask() -> Any:
     return dask.distributed
 
 
+def check_address(scheduler: str, timeout: float = 5.0) -> None:
+    """A TCP scheduler address that answers, before a Dask client is made.
+
+    A client whose connection fails stays behind and holds the process 30 s at exit, so
+    an address that is not ``host:port`` (with an optional ``tcp://``) or does not accept a
+    connection within ``timeout`` is an :class:`~wrinkle_casadi.errors.InputError` first.
+    Other protocols (``tls://``, ``inproc://``, ``ucx://``) are left to Dask.
+    """
+    import socket
+
+    protocol, _, rest = scheduler.rpartition("://")
+    if protocol not in ("", "tcp"):
+        return
+    host, _, port = rest.rpartition(":")
+    if not host or not port.isdigit():
+        raise InputError(f"--scheduler must be a Dask scheduler address like tcp://host:8786, got {scheduler!r}")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        raise InputError(f"cannot connect to the Dask scheduler {scheduler!r}: {exc.strerror or exc}") from None
+
+
 def _run_dask(tasks: list[dict], scheduler: Any, finish: Callable[[dict], None]) -> None:
     distributed = _import_dask()
     Client, as_completed = distributed.Client, distributed.as_completed
     own = isinstance(scheduler, str)
     if own:
+        check_address(scheduler)
         try:
             client = Client(scheduler, timeout=15, set_as_default=False)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
