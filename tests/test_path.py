@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import time
+
 import numpy as np
 import pytest
 
@@ -293,3 +298,46 @@ def test_limit_points_alternate_and_tiny_extrema_are_flagged():
     loads = branch.arrays["load"]
     k0, k1 = high["between"]
     assert k1 - k0 >= 2 and np.all(loads[k0 + 1 : k1] < high["load"])
+
+
+LONG_PATH = ["path", "--no-compile", "--nodes", "1201", "--aspect", "20", "--delta", "1.2", "--control", "volume",
+             "--to", "1000", "--max-steps", "100000"]
+
+
+@pytest.mark.parametrize("signals", [[signal.SIGTERM], [signal.SIGINT, signal.SIGINT]])
+def test_a_signalled_path_says_so_at_once_and_saves_every_point(tmp_path, signals):
+    """SIGTERM stops a path like Ctrl-C; a second signal while it saves loses nothing."""
+    out = tmp_path / "partial.npz"
+    process = subprocess.Popen([sys.executable, "-c", "import sys; from wrinkle_casadi.cli import main; "
+                                "sys.exit(main(sys.argv[1:]))", *LONG_PATH, "--out", str(out)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(6.0)  # past the build, inside the steps
+    for number in signals:
+        process.send_signal(number)
+        time.sleep(0.05)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "interrupted: keeping the" in stderr and "converged points" in stderr
+    branch = w.Branch.load(str(out))
+    assert branch.termination == "interrupted" and len(branch) >= 2
+    assert "termination    interrupted" in stdout
+
+
+def test_an_interrupt_while_the_points_are_located_keeps_them_all(monkeypatch):
+    """Ctrl-C during the chord searches after the steps: every point kept, turns and events as sampled."""
+    import wrinkle_casadi.path as path_module
+
+    membrane = w.Membrane(w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(1.5), fluid_density=0.2))
+    whole = follow(membrane, "fluid-level", max_volume_ratio=3.0)
+    assert whole.events and all(e["located"] for e in whole.events)
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(path_module, "locate_change", interrupted)
+    told = []
+    branch = follow(membrane, "fluid-level", max_volume_ratio=3.0, on_interrupt=told.append)
+    assert branch.termination == "interrupted" and told == [len(whole)] and len(branch) == len(whole)
+    assert [e["event"] for e in branch.events] == [e["event"] for e in whole.events]
+    assert not any(e["located"] for e in branch.events)
+    np.testing.assert_array_equal(branch.arrays["load"], whole.arrays["load"])

@@ -11,6 +11,7 @@ import json
 import logging
 import math
 import os
+import signal
 import sys
 from typing import Any, Sequence
 
@@ -133,6 +134,11 @@ def _add_material_options(parser: argparse.ArgumentParser) -> None:
                            f"a comma list (write {flag}=-1,... for a list that starts with a minus)")
         else:
             g.add_argument(flag, type=float, help=f"{owner}: {p.meaning}, {p.allowed}{unit}")
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    """SIGTERM as a KeyboardInterrupt: the path in progress ends ``interrupted`` and is saved."""
+    raise KeyboardInterrupt
 
 
 def _add_compile_options(group) -> None:
@@ -464,16 +470,36 @@ def cmd_path(args: argparse.Namespace) -> int:
     progress = _progress_bar(args.max_steps) if sys.stderr.isatty() and not args.json else None
     bounds = dict(max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius, max_steps=args.max_steps,
                   ds=args.ds, progress=progress)
-    if parametric:
-        from .parametric import follow_parameter
 
-        branch = follow_parameter(membrane, control, load, to=to, **bounds)
-    else:
-        branch = follow(membrane, control, to=to, max_volume_step=args.max_volume_step, modes=modes, **bounds)
-    if progress:
-        print(file=sys.stderr)
-    if args.out:
-        branch.save(args.out, overwrite=True)
+    def saving(points: int) -> None:
+        """Interrupted: say so at once, and let no second signal stop the saving."""
+        if progress:
+            print(file=sys.stderr)
+        target = f" to {args.out}" if args.out else ""
+        print(f"{PROG}: interrupted: keeping the {points} converged points{target} (further Ctrl-C or SIGTERM "
+              "is ignored until they are written)", file=sys.stderr, flush=True)
+        for number in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(number, signal.SIG_IGN)
+
+    previous = {number: signal.getsignal(number) for number in (signal.SIGINT, signal.SIGTERM)}
+    signal.signal(signal.SIGTERM, _terminate)  # SIGTERM stops a path as Ctrl-C does
+    try:
+        if parametric:
+            from .parametric import follow_parameter
+
+            branch = follow_parameter(membrane, control, load, to=to, **bounds)
+            if branch.termination == "interrupted":
+                saving(len(branch))
+        else:
+            branch = follow(membrane, control, to=to, max_volume_step=args.max_volume_step, modes=modes,
+                            on_interrupt=saving, **bounds)
+        if progress and branch.termination != "interrupted":
+            print(file=sys.stderr)
+        if args.out:
+            branch.save(args.out, overwrite=True)
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
     if args.plot:
         from .plotting import plot_path
 

@@ -97,7 +97,8 @@ def _turns_on_chord(search_between, first: tuple[dict, np.ndarray], second: tupl
     return turns
 
 
-def alternating(limits: list[tuple[dict, np.ndarray]], search_between, quantities) -> list[dict]:
+def alternating(limits: list[tuple[dict, np.ndarray]], search_between, quantities, locate: bool = True
+                ) -> list[dict]:
     """Limit points in path order, alternating, each with its ``size`` and ``tiny`` flag.
 
     Parameters
@@ -108,6 +109,9 @@ def alternating(limits: list[tuple[dict, np.ndarray]], search_between, quantitie
         ``(u_a, u_b) -> ChordSearch`` on the chord of two states.
     quantities : callable
         ``u -> entry fields`` of a located state.
+    locate : bool
+        Whether to search the chords (``False``: sizes and flags only, for a path that
+        was interrupted).
 
     Returns
     -------
@@ -122,7 +126,7 @@ def alternating(limits: list[tuple[dict, np.ndarray]], search_between, quantitie
     k = 0
     while k + 1 < len(limits):
         first, second = limits[k], limits[k + 1]
-        if first[0]["kind"] != second[0]["kind"]:
+        if first[0]["kind"] != second[0]["kind"] or not locate:
             k += 1
             continue
         kind = first[0]["kind"]
@@ -240,7 +244,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
            max_volume_ratio: float | None = None, max_radius: float | None = None, max_steps: int = 200,
            ds: float = 0.05, ds_max: float = 1.0, options: ContinuationOptions | dict | None = None, progress=None,
            restart: tuple[Branch, int] | None = None, max_volume_step: float | None = None,
-           modes: int = 0) -> Branch:
+           modes: int = 0, on_interrupt=None) -> Branch:
     """Trace the equilibrium path of ``membrane`` under ``control``.
 
     With ``modes > 0`` every point is checked against the wave numbers ``1 .. modes`` (its
@@ -260,7 +264,9 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     at the first of: the load reaching ``to`` (``reached target``; the last point is
     exactly there), a bound (``bound``), ``max_steps`` (``max steps``), a corrector that
     fails below the minimum step (``step too small``, or ``non-finite residual``), Ctrl-C
-    (``interrupted``).  All converged points are kept.
+    (``interrupted``).  All converged points are kept.  An interrupted path calls
+    ``on_interrupt(points)`` at once and reports its turns, bifurcations and events at
+    their sampled points (``located: false``), without the chord searches.
 
     ``timing``: ``setup_s`` builds (or loads from the compiled cache) the functions of
     the steps; ``path_s`` the steps, each point's record included; ``total_s`` all of
@@ -337,73 +343,98 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                            step_cap=step_cap if max_volume_step is not None else None)
     points, collected = followed.points, followed.records
     path_seconds = time.perf_counter() - stepping
-    negatives = [membrane.negative_eigenvalues(control, p.u[:-1], base + p.load * direction) for p in points]
-    loads = np.array([p.load for p in points])
+    # an interrupted path is kept as it is: its turns, bifurcations and events are reported
+    # at their sampled points, without chord searches, so that it is saved at once
+    locate = followed.termination != "interrupted"
+    if not locate and on_interrupt is not None:
+        on_interrupt(len(points))
 
-    def search(k0: int, k1: int) -> ChordSearch:
-        return ChordSearch(problem, control, points[k0], points[k1], base, direction, weights, tolerance)
+    def report(locate: bool) -> tuple:
+        """The stability counts and the located points (``locate=False``: at their sampled points)."""
+        negatives = [membrane.negative_eigenvalues(control, p.u[:-1], base + p.load * direction) for p in points]
+        loads = np.array([p.load for p in points])
 
-    limits, turning = [], set()
-    for k, u, kind in turning_points(problem, control, points, base, direction, weights, tolerance):
-        turning.update((k, k + 1))
-        located = u is not None
-        state = u if located else points[k].u
-        q = point_quantities(membrane, control, state, base, direction)
-        limits.append(({**_summary_of_point(q), "kind": kind, "between": [k - 1, k + 1], "located": located}, state))
-    bifurcations = []
-    for k in range(1, len(points)):
-        if (negatives[k] - negatives[k - 1]) % 2 == 1 and k not in turning:
-            # a step may jump over a fold without a sampled turn: the tangent's load rate
-            # changes sign across a limit point, not across a bifurcation
-            u = locate_limit(search(k - 1, k))
-            if u is not None:
-                q = point_quantities(membrane, control, u, base, direction)
-                kind = "maximum" if u[-1] >= max(loads[k - 1], loads[k]) else "minimum"
-                limits.append(({**_summary_of_point(q), "kind": kind, "between": [k - 1, k], "located": True}, u))
+        def search(k0: int, k1: int) -> ChordSearch:
+            return ChordSearch(problem, control, points[k0], points[k1], base, direction, weights, tolerance)
+
+        limits, turning = [], set()
+        if locate:
+            turns = turning_points(problem, control, points, base, direction, weights, tolerance)
+        else:
+            turns = [(k, None, "maximum" if loads[k] > loads[k - 1] else "minimum") for k in range(1, len(points) - 1)
+                     if (loads[k] - loads[k - 1]) * (loads[k + 1] - loads[k]) < 0]
+        for k, u, kind in turns:
+            turning.update((k, k + 1))
+            located = u is not None
+            state = u if located else points[k].u
+            q = point_quantities(membrane, control, state, base, direction)
+            limits.append(({**_summary_of_point(q), "kind": kind, "between": [k - 1, k + 1], "located": located}, state))
+        bifurcations = []
+        for k in range(1, len(points)):
+            if (negatives[k] - negatives[k - 1]) % 2 == 1 and k not in turning:
+                # a step may jump over a fold without a sampled turn: the tangent's load rate
+                # changes sign across a limit point, not across a bifurcation
+                u = locate_limit(search(k - 1, k)) if locate else None
+                if u is not None:
+                    q = point_quantities(membrane, control, u, base, direction)
+                    kind = "maximum" if u[-1] >= max(loads[k - 1], loads[k]) else "minimum"
+                    limits.append(({**_summary_of_point(q), "kind": kind, "between": [k - 1, k], "located": True}, u))
+                    continue
+                found = (locate_change(search(k - 1, k), lambda u: negative_count(problem, control, u, base, direction) % 2)
+                         if locate else None)
+                entry = {"between": [k - 1, k], "located": found is not None}
+                u = found[1] if found else points[k].u
+                entry.update(_summary_of_point(point_quantities(membrane, control, u, base, direction)))
+                bifurcations.append(entry)
+
+        def search_between(u_a: np.ndarray, u_b: np.ndarray) -> ChordSearch:
+            return ChordSearch(problem, control, PathPoint(u_a, 0.0, 0, 0.0, 0.0), PathPoint(u_b, 0.0, 0, 0.0, 0.0),
+                               base, direction, weights, tolerance)
+
+        limit_points = alternating(limits, search_between,
+                                   lambda u: _summary_of_point(point_quantities(membrane, control, u, base, direction)),
+                                   locate=locate)
+        events = []
+        for k in range(1, len(points)):
+            before, after = _signature(collected[k - 1]["wrinkled"]), _signature(collected[k]["wrinkled"])
+            if before == after:
                 continue
-            found = locate_change(search(k - 1, k), lambda u: negative_count(problem, control, u, base, direction) % 2)
-            entry = {"between": [k - 1, k], "located": found is not None}
+
+            def key(u: np.ndarray) -> tuple[str, ...]:
+                return _signature(point_quantities(membrane, control, u, base, direction)["wrinkled"])
+
+            found = locate_change(search(k - 1, k), key) if locate else None
+            entry = {"event": _event_kind(collected[k - 1]["wrinkled"], collected[k]["wrinkled"]), "between": [k - 1, k], "from": list(before), "to": list(after),
+                     "located": found is not None}
             u = found[1] if found else points[k].u
             entry.update(_summary_of_point(point_quantities(membrane, control, u, base, direction)))
-            bifurcations.append(entry)
+            events.append(entry)
+        waves = []
+        for k in range(1, len(points) if modes else 0):
+            before, after = collected[k - 1]["critical_wave_number"], collected[k]["critical_wave_number"]
+            if bool(before) == bool(after):
+                continue
 
-    def search_between(u_a: np.ndarray, u_b: np.ndarray) -> ChordSearch:
-        return ChordSearch(problem, control, PathPoint(u_a, 0.0, 0, 0.0, 0.0), PathPoint(u_b, 0.0, 0, 0.0, 0.0),
-                           base, direction, weights, tolerance)
+            def unstable(u: np.ndarray) -> bool:
+                return bool(point_quantities(membrane, control, u, base, direction, modes)["critical_wave_number"])
 
-    limit_points = alternating(limits, search_between,
-                               lambda u: _summary_of_point(point_quantities(membrane, control, u, base, direction)))
-    events = []
-    for k in range(1, len(points)):
-        before, after = _signature(collected[k - 1]["wrinkled"]), _signature(collected[k]["wrinkled"])
-        if before == after:
-            continue
+            found = locate_change(search(k - 1, k), unstable) if locate else None
+            at = point_quantities(membrane, control, found[1] if found else points[k].u, base, direction, modes)
+            last = point_quantities(membrane, control, found[0], base, direction, modes) if found else collected[k - 1]
+            kind = "loses" if after else "regains"
+            waves.append({**_summary_of_point(at), "wave_number": int(at["critical_wave_number"] if after
+                                                                      else last["critical_wave_number"]),
+                          "kind": kind, "between": [k - 1, k], "located": found is not None})
+        return negatives, loads, limit_points, bifurcations, events, waves
 
-        def key(u: np.ndarray) -> tuple[str, ...]:
-            return _signature(point_quantities(membrane, control, u, base, direction)["wrinkled"])
-
-        found = locate_change(search(k - 1, k), key)
-        entry = {"event": _event_kind(collected[k - 1]["wrinkled"], collected[k]["wrinkled"]), "between": [k - 1, k], "from": list(before), "to": list(after),
-                 "located": found is not None}
-        u = found[1] if found else points[k].u
-        entry.update(_summary_of_point(point_quantities(membrane, control, u, base, direction)))
-        events.append(entry)
-    waves = []
-    for k in range(1, len(points) if modes else 0):
-        before, after = collected[k - 1]["critical_wave_number"], collected[k]["critical_wave_number"]
-        if bool(before) == bool(after):
-            continue
-
-        def unstable(u: np.ndarray) -> bool:
-            return bool(point_quantities(membrane, control, u, base, direction, modes)["critical_wave_number"])
-
-        found = locate_change(search(k - 1, k), unstable)
-        at = point_quantities(membrane, control, found[1] if found else points[k].u, base, direction, modes)
-        last = point_quantities(membrane, control, found[0], base, direction, modes) if found else collected[k - 1]
-        kind = "loses" if after else "regains"
-        waves.append({**_summary_of_point(at), "wave_number": int(at["critical_wave_number"] if after
-                                                                  else last["critical_wave_number"]),
-                      "kind": kind, "between": [k - 1, k], "located": found is not None})
+    termination, message = followed.termination, followed.message
+    try:
+        negatives, loads, limit_points, bifurcations, events, waves = report(locate)
+    except KeyboardInterrupt:  # during the searches: keep the points, report them as sampled
+        termination, message = "interrupted", "interrupted by the user while the points were located"
+        if on_interrupt is not None:
+            on_interrupt(len(points))
+        negatives, loads, limit_points, bifurcations, events, waves = report(False)
     arrays = {
         "load": loads, "arclength": np.array([p.s for p in points]),
         "iterations": np.array([p.iterations for p in points]), "step": np.array([p.ds for p in points]),
@@ -414,7 +445,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         arrays["critical_wave_number"] = np.array([q["critical_wave_number"] for q in collected], dtype=int)
     for name in ("pressure", "volume_ratio", "fluid_level", "top_position", "max_radius", "r", "z"):
         arrays[name] = np.array([q[name] for q in collected])
-    return Branch(case=membrane.case.to_dict(), control=control.name, termination=followed.termination, message=followed.message,
+    return Branch(case=membrane.case.to_dict(), control=control.name, termination=termination, message=message,
                   arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
                   bifurcation_points=bifurcations, events=events, modes_checked=modes,
                   non_axisymmetric_events=waves,
