@@ -567,3 +567,69 @@ def test_api_takes_a_dictionary(tmp_path):
                         "run": {"kind": "path", "to": 0.5}}, tmp_path / "out")
     assert report.rows[0]["termination"] == "reached target" and report.rows[0]["end_pressure"] == 0.5
     assert not math.isnan(report.rows[0]["end_volume_ratio"])
+
+
+def _children(pid: int) -> set[int]:
+    """The processes whose parent is ``pid`` (Linux /proc)."""
+    found = set()
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as handle:
+                    fields = handle.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.add(int(entry))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as handle:
+            return handle.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+SLOW_SWEEP = """
+[base]
+nodes = 801
+aspect = 20
+delta = 1.2
+[grid]
+alpha = [0.1, 0.12, 0.14, 0.16]
+[run]
+kind = "path"
+control = "volume"
+to = 40.0
+compiled = false
+"""
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="needs /proc")
+@pytest.mark.parametrize("number", [signal.SIGKILL, signal.SIGTERM])
+def test_workers_end_with_their_parent_and_sigterm_stops_like_ctrl_c(tmp_path, number):
+    spec = write(tmp_path, SLOW_SWEEP)
+    out = tmp_path / "out"
+    parent = subprocess.Popen([sys.executable, "-c", "import sys; from wrinkle_casadi.cli import main; "
+                               "sys.exit(main(sys.argv[1:]))", "sweep", spec, "--outdir", str(out), "--workers", "2"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    workers: set[int] = set()
+    for _ in range(200):  # until both workers run
+        workers = _children(parent.pid)
+        if len(workers) >= 2:
+            break
+        time.sleep(0.1)
+    assert len(workers) >= 2
+    time.sleep(1.0)
+    parent.send_signal(number)
+    _, stderr = parent.communicate(timeout=60)
+    for _ in range(100):  # the workers follow (a watchdog polls every second)
+        if not any(_alive(pid) for pid in workers):
+            break
+        time.sleep(0.1)
+    assert not any(_alive(pid) for pid in workers)
+    if number == signal.SIGTERM:
+        assert parent.returncode == 130 and "interrupted; finished cases are saved" in stderr
+        assert (out / "summary.csv").exists() and not (out / ".sweep.lock").exists()

@@ -577,6 +577,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     for note in sweep.notes:
         print(f"note: {note}", file=sys.stderr)
     progress = progress_bar(sys.stderr) if sys.stderr.isatty() else None
+    previous = signal.signal(signal.SIGTERM, _terminate)  # SIGTERM stops a sweep as Ctrl-C does
     try:
         report = run_sweep(sweep, args.outdir, workers=args.workers, scheduler=args.scheduler, progress=progress)
     except KeyboardInterrupt:
@@ -585,6 +586,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         print(f"{PROG}: interrupted; finished cases are saved in {args.outdir} (run again to resume)",
               file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     if progress:
         print(file=sys.stderr)
     where = "on Dask" if report.workers == "dask" else f"{report.workers} worker{'s' * (report.workers != 1)}"

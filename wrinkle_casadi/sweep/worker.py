@@ -88,6 +88,33 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+PARENT_POLL = 1.0  # seconds between a local worker's checks that its parent is alive
+
+
 def _worker_init() -> None:
-    """Local workers ignore Ctrl-C: the parent stops them and keeps what is saved."""
+    """Local workers ignore Ctrl-C (the parent stops them and keeps what is saved) and end with their parent.
+
+    On Linux the kernel sends the worker SIGTERM when the parent dies
+    (``PR_SET_PDEATHSIG``); everywhere, a daemon thread ends the worker when its parent
+    process changes (the parent was killed, even by SIGKILL).
+    """
+    import threading
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = os.getppid()
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(PARENT_POLL)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
