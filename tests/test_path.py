@@ -30,7 +30,7 @@ def pressure_at_volume(tube, ratio):
 
 def test_pressure_path_passes_its_limit_point(pressure_path):
     assert pressure_path.termination == "bound"
-    assert pressure_path.volume_ratio[-1] >= 4.0
+    assert pressure_path.volume_ratio[-1] == pytest.approx(4.0, rel=1e-9)  # ends at the bound, located
     [limit] = pressure_path.limit_points
     assert limit["kind"] == "maximum"
     assert limit["pressure"] >= pressure_path.pressure.max() - 1e-12
@@ -341,3 +341,15 @@ def test_an_interrupt_while_the_points_are_located_keeps_them_all(monkeypatch):
     assert [e["event"] for e in branch.events] == [e["event"] for e in whole.events]
     assert not any(e["located"] for e in branch.events)
     np.testing.assert_array_equal(branch.arrays["load"], whole.arrays["load"])
+
+
+def test_a_bound_ends_the_path_at_the_bound():
+    membrane = w.Membrane(w.Case(nodes=41))
+    by_volume = follow(membrane, "pressure", max_volume_ratio=2.0)
+    assert by_volume.termination == "bound" and by_volume.volume_ratio[-1] == pytest.approx(2.0, rel=1e-9)
+    assert by_volume.volume_ratio[-2] < 2.0
+    by_radius = follow(membrane, "pressure", max_radius=1.5)
+    assert by_radius.termination == "bound" and by_radius.max_radius[-1] == pytest.approx(1.5, rel=1e-9)
+    assert by_radius.max_radius[-2] < 1.5
+    with pytest.raises(w.InputError, match="max_volume_ratio must be above the path's start"):
+        follow(membrane, "pressure", max_volume_ratio=0.5)

@@ -88,7 +88,7 @@ def test_serial_sweep_writes_a_file_and_a_row_per_case(serial):
     for row in rows:
         branch = Branch.load(str(out / "cases" / f"{row['case']}.npz"))
         assert row["termination"] == branch.termination == "bound"
-        assert float(row["end_volume_ratio"]) == branch.volume_ratio[-1] >= 2.0
+        assert float(row["end_volume_ratio"]) == branch.volume_ratio[-1] == pytest.approx(2.0, rel=1e-9)  # at the bound
         assert int(row["steps"]) == len(branch) - 1
         assert branch.case["delta"] == float(row["delta"]) and branch.case["thickness"]["M"] == float(row["M"])
     # the thinner top (M = 0.5) wrinkles in a hoop band at the top, the uniform tube does not

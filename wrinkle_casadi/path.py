@@ -50,6 +50,7 @@ from .solvers.continuation import (
     next_step,
     progress_observer,
     turning_points,
+    weighted_norm,
 )
 from .solvers.ipopt import ipopt_solve
 from .solvers.newton import newton_solve, solve_tolerance
@@ -201,6 +202,39 @@ def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.n
     return record
 
 
+def locate_crossing(search: ChordSearch, value, target: float, tolerance: float = 1e-10, max_iterations: int = 40
+                    ) -> np.ndarray | None:
+    """The state on the chord where ``value(u)`` reaches ``target`` (below it at ``a``, above it at ``b``).
+
+    Illinois iteration on ``value(u(sigma)) - target``; ``None`` if a solve fails.
+    """
+    s_lo, s_hi = 0.0, search.length
+    f_lo = value(search.a.u) - target
+    hi, _ = search.point(s_hi)
+    if hi is None:
+        return None
+    f_hi = value(hi) - target
+    best = hi
+    for _ in range(max_iterations):
+        if abs(f_hi) <= tolerance * (1 + abs(target)) or f_hi == f_lo:
+            break
+        s = s_hi - f_hi * (s_hi - s_lo) / (f_hi - f_lo)
+        u, _ = search.point(s)
+        if u is None:
+            return None
+        f = value(u) - target
+        if f >= 0:
+            s_hi, f_hi, best = s, f, u
+            f_lo *= 0.5
+        else:
+            s_lo, f_lo = s, f
+            f_hi *= 0.5
+        if abs(f) <= tolerance * (1 + abs(target)):
+            best = u
+            break
+    return best
+
+
 def bound_reached(point: dict, max_volume_ratio: float | None, max_radius: float | None) -> str | None:
     """``"bound"`` when a point reaches a bound on the volume ratio or the largest radius."""
     if max_volume_ratio is not None and point["volume_ratio"] >= max_volume_ratio:
@@ -316,6 +350,13 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                                        f"{start_residual:.2e} and Newton could not repair it") from exc
         history = [PathPoint(np.append(y0, load0), 0.0, 0, ds, 0.0)]
     start_load = history[-1].load
+    if restart is None:
+        start_record = point_quantities(membrane, control, history[-1].u, base, direction)
+        for name, limit, flag in (("volume_ratio", max_volume_ratio, "max_volume_ratio"),
+                                  ("max_radius", max_radius, "max_radius")):
+            if limit is not None and start_record[name] >= limit:
+                raise InputError(f"{flag} must be above the path's start, {name} = {start_record[name]:.6g}, "
+                                 f"got {limit:g}")
     if to is not None and to <= start_load:
         raise InputError(f"--to must be above the path's start {start_load:g} for control {control.name}, got {to:g}")
     tolerance = options.tolerance  # None: the default, raised above the rounding floor
@@ -328,7 +369,26 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         return y, norm
 
     def bounds(path: FollowedPath, point: PathPoint, record: dict) -> str | None:
-        return bound_reached(record, max_volume_ratio, max_radius)
+        """A bound crossed: the path ends at the state where the first bound is reached (located)."""
+        reason = bound_reached(record, max_volume_ratio, max_radius)
+        if reason is None:
+            return None
+        previous = path.points[-2]
+        search = ChordSearch(problem, control, previous, point, base, direction, weights, tolerance)
+        crossings = []
+        for name, limit in (("volume_ratio", max_volume_ratio), ("max_radius", max_radius)):
+            if limit is not None and record[name] >= limit and path.records[-2][name] < limit:
+                def value(u: np.ndarray, name: str = name) -> float:
+                    return point_quantities(membrane, control, u, base, direction)[name]
+
+                u = locate_crossing(search, value, limit)
+                if u is not None:
+                    crossings.append((weighted_norm(u - previous.u, weights), u))
+        if crossings:
+            distance, u = min(crossings, key=lambda item: item[0])
+            path.points[-1] = PathPoint(u, previous.s + distance, point.iterations, point.ds, point.residual_norm)
+            path.records[-1] = point_quantities(membrane, control, u, base, direction, modes)
+        return reason
 
     def step_cap(path: FollowedPath, point: PathPoint) -> float | None:
         """The next step's bound that keeps the change of V/Vpre near ``max_volume_step``."""

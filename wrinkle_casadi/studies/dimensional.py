@@ -249,7 +249,7 @@ def main(argv=None) -> dict:
             "negative_eigenvalues": int(vp["negative_eigenvalues"][k]),
             "critical_wave_number": int(vp["critical_wave_number"][k])})
     last = None  # the last state of the volume path, if it is past the level maximum
-    if level_max_mm is not None and path_rows and path_rows[-1]["fill_level_mm"] < level_max_mm - 1.0:
+    if level_max_mm is not None and path_rows and path_rows[-1]["fill_level_mm"] < level_max_mm - 0.5:
         k = len(volume_path) - 1
         last = {"fluid_volume_ml": path_rows[k]["fluid_volume_ml"], "fill_level_mm": path_rows[k]["fill_level_mm"],
                 "profile": {"r_mm": vp["r"][k] * a0, "z_mm": vp["z"][k] * a0,

@@ -27,7 +27,7 @@ against the wave numbers ``n = 1..64`` too (folds; ``docs/theory.md`` section 13
 Numerical choices
 -----------------
 * Bound ``V/Vpre = 25``: at ``delta = 1.5`` the maximum of the ``M = 0.5`` tube lies at
-  ``V/Vpre = 21.9`` (61 nodes) and the uniform tube's minimum at ``delta = 1`` at 14.4; a
+  ``V/Vpre = 21.5`` (61 nodes) and the uniform tube's minimum at ``delta = 1`` at 14.4; a
   bound of 15 would miss the first and put the second at the edge.  Beyond ``V/Vpre ~ 26`` the ``M = 0.5`` paths enter the propagating-bulge
   plateau (``p ~ 1.354``) and show small mesh-dependent wiggles (extra maxima/minima a few
   1e-3 apart in ``p``, several at 41 nodes); below 25 there are none.
