@@ -74,14 +74,17 @@ def test_random_case_files(tmp_path, capsys, entries):
 
 flags = st.sampled_from(["--aspect", "--alpha", "--delta", "--M", "--nodes", "--smooth-width", "--axial-force",
                          "--fluid-density", "--pressure", "--volume-ratio", "--fluid-level", "--fluid-volume-ratio",
-                         "--energy", "--switch", "--end", "--prestretch", "--solver", "--bogus"])
+                         "--energy", "--switch", "--end", "--prestretch", "--solver", "--bogus", "--out", "--plot",
+                         "--max-volume-ratio", "--modes"])
 tokens = st.one_of(st.sampled_from(["0", "-1", "1e400", "nan", "inf", "1.2", "0.5", "abc", "", "21", "exact",
-                                    "relaxed", "axial-force", "ipopt"]), st.floats(-5, 5).map(repr))
+                                    "relaxed", "axial-force", "ipopt", "1000000000000000000", "1e15", "x.xyz",
+                                    "r.txt", ".", "21.0", "x" * 2000]), st.floats(-5, 5).map(repr))
 
 
 @SETTINGS
 @given(pairs=st.lists(st.tuples(flags, tokens), max_size=5), command=st.sampled_from(["solve", "path", "codegen"]))
-def test_random_command_lines(tmp_path, capsys, pairs, command):
+def test_random_command_lines(tmp_path, capsys, monkeypatch, pairs, command):
+    monkeypatch.chdir(tmp_path)  # an --out or --plot drawn here is written there
     argv = [command, "--nodes", "11"]
     for flag, token in pairs:
         argv += [flag, token]
