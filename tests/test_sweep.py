@@ -633,3 +633,42 @@ def test_workers_end_with_their_parent_and_sigterm_stops_like_ctrl_c(tmp_path, n
     if number == signal.SIGTERM:
         assert parent.returncode == 130 and "interrupted; finished cases are saved" in stderr
         assert (out / "summary.csv").exists() and not (out / ".sweep.lock").exists()
+
+
+def _sweep_in_a_child(spec: str, outdir: str, address: str) -> None:
+    run_sweep(spec, outdir, scheduler=address)
+
+
+def test_a_dask_task_stops_when_its_sweep_is_killed(tmp_path, monkeypatch):
+    """The sweep touches a heartbeat file; a task whose heartbeat goes stale stops computing."""
+    distributed = pytest.importorskip("dask.distributed")
+    from wrinkle_casadi.sweep import run as run_module
+
+    monkeypatch.setattr(run_module, "STALE_AFTER", 3.0)
+    monkeypatch.setattr(run_module, "BEAT", 0.5)
+    spec = write(tmp_path, SLOW_SWEEP.replace("alpha = [0.1, 0.12, 0.14, 0.16]", "alpha = [0.1]")
+                 .replace("to = 40.0", "to = 400.0").replace("nodes = 801", "nodes = 2001"))
+    out = tmp_path / "out"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster.scheduler_address) as watcher:
+        child = multiprocessing.get_context("fork").Process(target=_sweep_in_a_child,
+                                                            args=(spec, str(out), cluster.scheduler_address))
+        child.start()
+
+        def computing() -> int:  # the worker's busy threads (the scheduler forgets a dead client's tasks at once)
+            return sum(watcher.run(lambda dask_worker: len(dask_worker.active_threads)).values())
+
+        for _ in range(300):  # until the case is computing on the worker
+            if computing():
+                break
+            time.sleep(0.1)
+        assert computing()
+        os.kill(child.pid, signal.SIGKILL)
+        child.join(10)
+        for _ in range(300):  # the stale heartbeat stops the task
+            if not computing():
+                break
+            time.sleep(0.1)
+        assert not computing()
+        assert not list((out / "cases").glob("*.npz"))  # it stopped before finishing its case

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 from dataclasses import dataclass, field
@@ -60,6 +61,41 @@ class SweepReport:
     def cases(self) -> int:
         """The number of cases of the sweep."""
         return len(self.rows)
+
+
+HEARTBEAT = ".sweep.alive"  # touched by a sweep on Dask, so that its workers know it is alive
+BEAT = 2.0  # seconds between touches
+STALE_AFTER = 30.0  # seconds without a touch after which a Dask task stops
+
+
+@contextlib.contextmanager
+def _heartbeat(path: str):
+    """Touch ``path`` every ``BEAT`` seconds while the block runs (a daemon thread); remove it after."""
+    import threading
+
+    stop = threading.Event()
+
+    def beat() -> None:
+        while True:
+            try:
+                with open(path, "a"):
+                    os.utime(path, None)
+            except OSError:
+                pass
+            if stop.wait(BEAT):
+                return
+
+    thread = threading.Thread(target=beat, name="sweep-heartbeat", daemon=True)
+    thread.start()
+    try:
+        yield path
+    finally:
+        stop.set()
+        thread.join(5)
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
 
 
 def run_sweep(spec: str | os.PathLike | Sweep | dict, outdir: str | os.PathLike, *, workers: int | None = None,
@@ -158,7 +194,10 @@ def run_sweep(spec: str | os.PathLike | Sweep | dict, outdir: str | os.PathLike,
             if not tasks:
                 pass
             elif scheduler is not None:
-                _run_dask(tasks, scheduler, finish)
+                with _heartbeat(os.path.join(files, HEARTBEAT)) as beat:
+                    for task in tasks:  # a case on Dask stops when this sweep's heartbeat does
+                        task.update(heartbeat=beat, stale_after=STALE_AFTER)
+                    _run_dask(tasks, scheduler, finish)
             elif count == 1:
                 _run_serial(tasks, finish)
             else:

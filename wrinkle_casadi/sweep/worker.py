@@ -77,15 +77,57 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
     """
     began = time.perf_counter()
     out: dict[str, Any] = {"id": task["id"], "pid": os.getpid()}
+    stop = _watch_heartbeat(task)
     try:
         obj = _compute(task)
         obj.save(task["file"], overwrite=True)
         out.update(status="done", row=result_columns(obj, task["kind"], [tuple(a) for a in task["at"]]))
+    except ParentGone:
+        out.update(status="failed", reason="the sweep that sent this case stopped (its heartbeat went stale)")
     except Exception as exc:  # noqa: BLE001 - a failed case is a row, never the end of the sweep
         log.debug("case %s failed", task["id"], exc_info=True)
         out.update(status="failed", reason=_one_line(exc))
+    finally:
+        if stop is not None:
+            stop.set()
     out["seconds"] = time.perf_counter() - began
     return out
+
+
+class ParentGone(BaseException):
+    """Raised in a Dask task whose sweep stopped: its heartbeat file went stale."""
+
+
+def _watch_heartbeat(task: dict[str, Any]):
+    """For a task sent by a sweep on Dask: end the computation when the sweep's heartbeat stops.
+
+    The sweep touches ``task["heartbeat"]`` (a file in its output folder, which the
+    workers see) every few seconds.  A daemon thread checks the file's age; past
+    ``task["stale_after"]`` seconds it raises :class:`ParentGone` in the computing
+    thread (at its next Python instruction), so a worker does not compute for a sweep
+    that was killed.  Returns the thread's stop event, or ``None`` without a heartbeat.
+    """
+    path = task.get("heartbeat")
+    if not path:
+        return None
+    import ctypes
+    import threading
+
+    stop, target = threading.Event(), threading.get_ident()
+    stale_after = float(task.get("stale_after", 30.0))
+
+    def watch() -> None:
+        while not stop.wait(min(1.0, stale_after / 4)):
+            try:
+                age = time.time() - os.path.getmtime(path)
+            except OSError:
+                age = float("inf")
+            if age > stale_after and not stop.is_set():
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(target), ctypes.py_object(ParentGone))
+                return
+
+    threading.Thread(target=watch, name="heartbeat-watch", daemon=True).start()
+    return stop
 
 
 PARENT_POLL = 1.0  # seconds between a local worker's checks that its parent is alive
