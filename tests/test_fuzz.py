@@ -1,12 +1,14 @@
-"""Fuzzing the case-file loader and the command line: only clean errors or valid results."""
+"""Fuzzing case files, thickness tables, result files and the command line: clean errors or valid results."""
 
 from __future__ import annotations
 
 import string
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import wrinkle_casadi as w
 from wrinkle_casadi.cli import main
 from wrinkle_casadi.config import KNOWN_KEYS
 
@@ -93,3 +95,43 @@ def test_random_command_lines(tmp_path, capsys, monkeypatch, pairs, command):
     if command == "path":
         argv += ["--max-steps", "3"]
     assert_clean(*run(argv, capsys))
+
+
+@SETTINGS
+@given(rows=st.lists(st.text(alphabet="0123456789.,;-e# \tZLh\ufeff\xff", max_size=20), max_size=8),
+       bom=st.booleans(), latin=st.booleans())
+def test_random_thickness_tables(tmp_path, capsys, rows, bom, latin):
+    """Any table text, with or without a byte-order mark or a byte that is not UTF-8: a case or one line."""
+    text = "\n".join(rows)
+    data = text.encode("latin-1", errors="replace") if latin else text.encode("utf-8")
+    path = tmp_path / "h.csv"
+    path.write_bytes((b"\xef\xbb\xbf" if bom else b"") + data)
+    assert_clean(*run(["solve", "--thickness-file", str(path), "--nodes", "11", "--pressure", "0.1", "--modes", "1"],
+                      capsys))
+
+
+@pytest.fixture(scope="module")
+def saved_result(tmp_path_factory):
+    path = tmp_path_factory.mktemp("saved") / "r.npz"
+    w.solve(w.Case(nodes=11), w.Load("pressure", 0.1), modes=0).save(str(path))
+    return path.read_bytes()
+
+
+@SETTINGS
+@given(cut=st.integers(0, 20000), flips=st.lists(st.tuples(st.integers(0, 20000), st.integers(1, 255)), max_size=4))
+def test_random_damage_to_a_result_file(tmp_path, saved_result, cut, flips):
+    """A truncated or corrupted result file loads or is a ResultFileError, never another exception."""
+    import warnings
+
+    data = bytearray(saved_result[: max(cut, 0)] if cut < len(saved_result) else saved_result)
+    for at, mask in flips:
+        if data:
+            data[at % len(data)] ^= mask
+    path = tmp_path / "bad.npz"
+    path.write_bytes(bytes(data))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            w.Result.load(str(path))
+        except w.ResultFileError:
+            pass
