@@ -647,13 +647,22 @@ class Problem:
             self._derived[key] = _Assembly(self, ctrl).functions()
         return self._derived[key]
 
-    def _compiled(self, control: Control, functions: tuple) -> tuple[ca.Function, ...]:
-        """Residual, band and load derivative compiled; the sparse Jacobian rebuilt around the band."""
+    def compile(self, functions: list[ca.Function]) -> dict[str, ca.Function] | None:
+        """``functions`` compiled and loaded by name, under this problem's rule.
+
+        With ``compiled=True`` a failed build raises
+        :class:`~wrinkle_casadi.discretisation.compiled.CompilerError`; with the default
+        rule (``compiled=None``) it warns once and returns ``None``: the caller keeps the
+        functions interpreted.
+        """
         from .compiled import compiled, try_compiled
 
+        return try_compiled(functions) if self.compile_fallback else compiled(functions)
+
+    def _compiled(self, control: Control, functions: tuple) -> tuple[ca.Function, ...]:
+        """Residual, band and load derivative compiled; the sparse Jacobian rebuilt around the band."""
         residual, _, band, load_derivative = functions
-        wanted = [residual, band, load_derivative, self.energy]
-        loaded = try_compiled(wanted) if self.compile_fallback else compiled(wanted)
+        loaded = self.compile([residual, band, load_derivative, self.energy])
         if loaded is None:  # the build failed: the kernels run interpreted
             return functions
         self._derived.setdefault("compiled energy", loaded[self.energy.name()])

@@ -128,11 +128,7 @@ def build_corrector(problem: Problem | ResidualSystem, control, options: Continu
     j_fun = ca.Function(f"bordered_jacobian_{tag}", [u, data], [j, ca.vertcat(r_y, arc)], ["u", "data"],
                         ["jacobian", "residual"])
     if compiled:
-        from ...discretisation.compiled import compiled as compile_functions
-        from ...discretisation.compiled import try_compiled
-
-        wanted = [g_fun, j_fun]
-        loaded = try_compiled(wanted) if getattr(problem, "compile_fallback", False) else compile_functions(wanted)
+        loaded = problem.compile([g_fun, j_fun])
         if loaded is not None:
             g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
     # without the line search the rootfinder takes one Newton step a call, so that the loop
