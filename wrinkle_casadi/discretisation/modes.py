@@ -260,12 +260,9 @@ class ModeAnalysis:
         self._inertia = None
         library = None
         if problem.compiled:  # with the problem's kernels: compiled C, cached on disk
-            from .compiled import compiled, try_compiled
-
             inertia = inertia_function(self.size)
-            wanted = [self.function, self.columns_function, inertia]
-            library = try_compiled(wanted) if problem.compile_fallback else compiled(wanted)
-        if problem.compiled and library is not None:
+            library = problem.compile([self.function, self.columns_function, inertia])
+        if library is not None:
             evaluated, columns = library[self.function.name()], library[self.columns_function.name()]
             self._inertia = BufferedCall(library[inertia.name()])
             self._start = np.zeros(inertia.nnz_in(0))
@@ -377,20 +374,13 @@ class ModeAnalysis:
         gets the named ``reason`` for every ``n`` and is not stable; no eigenvalue is
         reported for it.
         """
-        flat = self._columns_call(np.asarray(nodes, dtype=float), np.asarray(parameters, dtype=float))[0]
-        view = flat.reshape(self.size + HALF_BAND, 3, HALF_BAND + 1)[: self.size]  # (column, matrix, row)
-        finite = np.isfinite(view)
-        if not finite.all():
-            bad = np.flatnonzero(~finite.all(axis=(1, 2)))
-            columns = bad // 3 + 1  # interior nodes
-            return ModeCheck(n_max, (), reason=f"K_n is not finite at nodes {int(columns.min())}..{int(columns.max())} "
+        flat, bands = self._assembled(nodes, parameters)
+        if flat is None:
+            first, last = bands  # the interior nodes where K_n is not finite
+            return ModeCheck(n_max, (), reason=f"K_n is not finite at nodes {first}..{last} "
                              "(a singular state of the energy): not assembled for any n")
-        a, b, c = (view[:, k, :].T for k in range(3))  # band storage (6, size), views of the columns
-        wave = np.arange(1, n_max + 1, dtype=float)
-        # tau_n: the rounding tolerance times a bound of the largest diagonal entry of K_n
-        largest = [float(np.max(np.abs(m[HALF_BAND]))) for m in (a, b, c)]
-        shifts = TOLERANCE * np.maximum(largest[0] + wave * largest[1] + wave**2 * largest[2], 1e-300)
-        negative = self._negative_pivots(flat, a, b, c, wave, shifts)
+        a, b, c = bands
+        negative = self._negative_pivots(flat, bands, n_max)
         unstable = [n for n in range(1, n_max + 1) if negative[n - 1]]
         lowest = []
         critical_vector = None
@@ -419,26 +409,39 @@ class ModeAnalysis:
         unstable.  Returns 0 when every ``n`` is stable and -1 when ``K_n`` is not finite
         (not assembled: a singular state, never called stable).
         """
-        flat = self._columns_call(np.asarray(nodes, dtype=float), np.asarray(parameters, dtype=float))[0]
-        view = flat.reshape(self.size + HALF_BAND, 3, HALF_BAND + 1)[: self.size]
-        if not np.isfinite(view).all():
+        flat, bands = self._assembled(nodes, parameters)
+        if flat is None:
             return -1
-        a, b, c = (view[:, k, :].T for k in range(3))
-        wave = np.arange(1, n_max + 1, dtype=float)
-        largest = [float(np.max(np.abs(m[HALF_BAND]))) for m in (a, b, c)]
-        shifts = TOLERANCE * np.maximum(largest[0] + wave * largest[1] + wave**2 * largest[2], 1e-300)
-        unstable = np.flatnonzero(self._negative_pivots(flat, a, b, c, wave, shifts, first=True))
+        unstable = np.flatnonzero(self._negative_pivots(flat, bands, n_max, first=True))
         return int(unstable[0]) + 1 if unstable.size else 0
 
-    def _negative_pivots(self, flat: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, wave: np.ndarray,
-                         shifts: np.ndarray, first: bool = False) -> np.ndarray:
-        """Per wave number, whether ``M^-1/2 K_n M^-1/2 + tau_n I`` is not positive definite.
+    def _assembled(self, nodes: np.ndarray, parameters: np.ndarray) -> tuple:
+        """``(columns, (a, b, c))``: the factorisation's input and ``M^-1/2 K_X M^-1/2`` in band storage.
+
+        The bands are views of the columns.  Where they are not finite: ``(None, (first,
+        last))``, the interior nodes of the non-finite columns.
+        """
+        flat = self._columns_call(np.asarray(nodes, dtype=float), np.asarray(parameters, dtype=float))[0]
+        view = flat.reshape(self.size + HALF_BAND, 3, HALF_BAND + 1)[: self.size]  # (column, matrix, row)
+        finite = np.isfinite(view)
+        if not finite.all():
+            columns = np.flatnonzero(~finite.all(axis=(1, 2))) // 3 + 1
+            return None, (int(columns.min()), int(columns.max()))
+        return flat, tuple(view[:, k, :].T for k in range(3))
+
+    def _negative_pivots(self, flat: np.ndarray, bands: tuple, n_max: int, first: bool = False) -> np.ndarray:
+        """Per wave number ``1 .. n_max``, whether ``M^-1/2 K_n M^-1/2 + tau_n I`` is not positive definite.
 
         ``flat`` holds the columns of :meth:`_columns_of` (the compiled factorisation's
-        input), ``a, b, c`` the same matrices in band storage (LAPACK's).  With ``first``
+        input), ``bands`` the same matrices in band storage (LAPACK's).  With ``first``
         the factorisations stop after the first unstable block or wave number (the later
-        entries stay ``False``, unchecked).
+        entries stay ``False``, unchecked).  ``tau_n`` is the rounding tolerance times a
+        bound of the largest diagonal entry of ``K_n``.
         """
+        a, b, c = bands
+        wave = np.arange(1, n_max + 1, dtype=float)
+        largest = [float(np.max(np.abs(m[HALF_BAND]))) for m in bands]
+        shifts = TOLERANCE * np.maximum(largest[0] + wave * largest[1] + wave**2 * largest[2], 1e-300)
         if self._inertia is not None:
             start = self._start
             out = np.zeros(wave.size, dtype=bool)
