@@ -53,11 +53,9 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(message)
 
 
-def _integer(name: str, minimum: int = 5, maximum: int | None = None):
-    if name == "nodes":
-        minimum, maximum = 5, MAX_NODES
-        allowed = NODES_ALLOWED
-    else:
+def _integer(name: str, minimum: int, maximum: int | None = None, allowed: str | None = None):
+    """An argparse type: an integer (``"41.0"`` too) in ``minimum .. maximum``, else ``name must be <allowed>``."""
+    if allowed is None:
         allowed = f"an integer >= {minimum}" if maximum is None else f"an integer from {minimum} to {maximum}"
 
     def parse(text: str) -> int:
@@ -86,7 +84,7 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--delta", type=float, help="axial pre-stretch >= 1 (default 1)")
     g.add_argument("--M", type=float, help="linear thickness h = M + 2(1-M) Z/L, 0 < M < 2 (default 1, uniform)")
     g.add_argument("--thickness-file", metavar="CSV", help="thickness table of 'Z/L, h' rows (rescaled to mean 1)")
-    g.add_argument("--nodes", type=_integer("nodes"), help="number of mesh nodes, N+1 for N >= 4 elements (default 101)")
+    g.add_argument("--nodes", type=_NODES, help="number of mesh nodes, N+1 for N >= 4 elements (default 101)")
     g.add_argument("--energy", choices=("relaxed", "standard"), help="relaxed (tension field) or standard energy")
     g.add_argument("--switch", choices=("exact", "smooth"), help="state switching of the relaxed energy (default exact)")
     g.add_argument("--smooth-width", type=float, help="half-width of the smooth switch, stretch units (default 0.01)")
@@ -151,6 +149,9 @@ def _add_compile_options(group) -> None:
                         help="interpreted kernels (no C compiler used)")
 
 
+_NODES = _integer("nodes", 5, MAX_NODES, NODES_ALLOWED)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Wrinkling of pre-stretched cylindrical membranes (tension field theory).")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
@@ -213,7 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
                            description="Recompute a study of the paper (docs/studies.md): data, figures and numbers.")
     study.add_argument("name", help="study name or 'all' (see --list)", nargs="?")
     study.add_argument("--outdir", default="results/studies", help="output folder (a subfolder per study)")
-    study.add_argument("--nodes", type=_integer("nodes"), help="mesh nodes (fewer for a quick run)")
+    study.add_argument("--nodes", type=_NODES, help="mesh nodes (fewer for a quick run)")
     study.add_argument("--list", action="store_true", help="list the studies and their questions")
     study.add_argument("--debug", action="store_true", help="show tracebacks")
     sweep = sub.add_parser("sweep", help="run a grid or list of cases (a path or a solve each) in parallel",
