@@ -121,10 +121,6 @@ def _scalar(value: Any) -> bool:
     return isinstance(value, (bool, int, float, str))
 
 
-def _normalised(table: dict[str, Any], where: str) -> dict[str, Any]:
-    return normalise_table(table, where)
-
-
 def _format_value(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -169,7 +165,7 @@ def case_id(parameters: dict[str, Any]) -> str:
 
 
 def _check_options_table(table: dict[str, Any], where: str, scalars: bool) -> dict[str, Any]:
-    options = _normalised(table, where)
+    options = normalise_table(table, where)
     check_keys(options, where)
     if scalars:
         for key, value in options.items():
@@ -195,7 +191,7 @@ def _check_run(table: Any, where: str) -> tuple[str, dict[str, Any], tuple[tuple
         raise InputError(f"{where} has no [run] table: add [run] with kind = \"path\" or \"solve\"")
     if not isinstance(table, dict):
         raise InputError(f"[run] in {where} must be a table, got {table!r}")
-    run = _normalised(table, f"[run] of {where}")
+    run = normalise_table(table, f"[run] of {where}")
     kind = run.get("kind")
     if kind is None:
         raise InputError(f"[run] of {where} needs kind = \"path\" or \"solve\"")
