@@ -64,6 +64,7 @@ from .solvers.newton import newton
 from .solvers.options import NewtonOptions
 
 FORMAT = "wrinkle_casadi.fold_curve/1"
+FOLD_CONTROL = "pressure"  # a fold is a limit point of the gas pressure, followed in a second parameter
 ARRAYS = ("value", "pressure", "volume_ratio", "max_radius", "curvature", "kind", "arclength", "iterations",
           "step", "residual_norm", "unknowns", "r", "z")
 KINDS = ("maximum", "minimum")
@@ -78,7 +79,7 @@ class FoldSystem:
     """
 
     def __init__(self, membrane: Membrane):
-        para = ParametricSystem(membrane, Load("pressure", 0.0))  # the pressure entry is 0: p is added below
+        para = ParametricSystem(membrane, Load(FOLD_CONTROL, 0.0))  # the pressure entry is 0: p is added below
         self.membrane, self.parametric = membrane, para
         problem = membrane.problem
         n_y, n_e = para.sizes
@@ -95,7 +96,7 @@ class FoldSystem:
         pressure[problem.parameter_layout["pressure"]] = 1.0
         # the membrane rows at the pressure p; the pre-stretch rows do not depend on it
         equations = ca.Function("fold_equations", [y, p, params], [ca.vertcat(
-            problem.symbolic_functions("pressure")[0](y[:n_y], full + p * ca.DM(pressure)),
+            problem.symbolic_functions(FOLD_CONTROL)[0](y[:n_y], full + p * ca.DM(pressure)),
             para.system.residual_function()(y, q)[n_y:])])
         self.quantities = ca.Function("fold_quantities", [y, params], [full, vpre])
         try:  # scalar expressions: the second derivatives are then cheap to evaluate
@@ -241,10 +242,10 @@ def limit_state(membrane: Membrane, branch: Branch, limit: dict) -> np.ndarray:
     """
     problem = membrane.problem
     points = branch.path_points()
-    base, direction = load_direction(membrane, "pressure")
-    weights = arclength_weights(problem.residual_function("pressure").size1_in(0))
+    base, direction = load_direction(membrane, FOLD_CONTROL)
+    weights = arclength_weights(problem.residual_function(FOLD_CONTROL).size1_in(0))
     k0, k1 = limit["between"]
-    u = locate_limit(ChordSearch(problem, "pressure", points[k0], points[k1], base, direction, weights))
+    u = locate_limit(ChordSearch(problem, FOLD_CONTROL, points[k0], points[k1], base, direction, weights))
     if u is None:
         raise ConvergenceError(f"the {limit['kind']} at p = {limit['pressure']:.6g} could not be located again")
     return u
@@ -294,8 +295,8 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
     began = time.perf_counter()
     fold = FoldSystem(membrane)
     if path is None:
-        path = follow(membrane, "pressure", max_volume_ratio=max_volume_ratio)
-    elif path.control != "pressure" or path.case != membrane.case.to_dict():
+        path = follow(membrane, FOLD_CONTROL, max_volume_ratio=max_volume_ratio)
+    elif path.control != FOLD_CONTROL or path.case != membrane.case.to_dict():
         raise InputError("path must be a pressure path of the same case")
     found = [lp for lp in path.limit_points if lp["kind"] == limit and lp.get("located", True)]
     if not found:

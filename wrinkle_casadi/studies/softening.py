@@ -171,7 +171,8 @@ def trace(key: str, medium: str, nodes: int) -> dict:
                   fluid_density=RHO if fluid else None)
     began = time.perf_counter()
     membrane = w.Membrane(case)
-    control = "fluid-volume" if fluid else "volume"
+    # the control that prescribes the medium's volume (the registry says which one it is)
+    control = next(c.name for c in w.CONTROLS.values() if c.ratio and c.fluid == fluid)
     vpre = membrane.prestretch_volume
     branch = follow(membrane, control, to=TARGETS[key, medium] * vpre, max_steps=800,
                     options={"target_iterations": STEP_TARGET}, modes=w.DEFAULT_MODES)
