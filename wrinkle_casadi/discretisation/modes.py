@@ -358,7 +358,7 @@ class ModeAnalysis:
         return tuple(self.band(values[k * len(PAIRS) : (k + 1) * len(PAIRS)]) for k in range(3))  # type: ignore
 
     def scaled(self, band: np.ndarray) -> np.ndarray:
-        """``M^-1/2 K M^-1/2`` in band storage."""
+        """``M^-1/2 K M^-1/2`` in band storage, in NumPy: the reference that the generated columns are tested against."""
         out = band.copy()
         d = self._scale
         for row in range(HALF_BAND + 1):
