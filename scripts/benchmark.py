@@ -46,8 +46,10 @@ import wrinkle_casadi as w
 from wrinkle_casadi.discretisation.buffered import BufferedCall
 from wrinkle_casadi.discretisation.compiled import build, generate
 from wrinkle_casadi.numpy_model import gas_residual, gas_volume
-from wrinkle_casadi.path import load_direction, load_scale, path_start
-from wrinkle_casadi.solvers.continuation import trace
+from wrinkle_casadi.path import (_signature, element_stretches, follow, load_direction, load_scale, path_start,
+                                 point_quantities, state_switch)
+from wrinkle_casadi.solvers.continuation import (ChordSearch, PathPoint, arclength_weights, extrapolate, locate_change,
+                                                 locate_limit, negative_count, pivot_switch, trace)
 
 
 def median_time(fn, repeats: int) -> float:
@@ -516,6 +518,67 @@ def plain_casadi_path(membrane: w.Membrane, control: str, steps: np.ndarray) -> 
     return {"steps": len(steps), "ms_per_step": 1e3 * seconds / len(steps), "iterations_per_step": iterations / len(steps),
             "load": float(uk[-1])}
 
+def location_costs(nodes: int = 400) -> dict:
+    """Solves each located point of the path command's tube takes, against bisection.
+
+    The path is followed as ``PATH_COMMAND`` follows it; each limit point, bifurcation and
+    event is then located again on the chord of its neighbours with the solves counted:
+    limit points by :func:`locate_limit`; bifurcations and events by :func:`locate_change`
+    with their test functions and with plain bisection (``indicator=None``).  For events
+    also the error of the cheapest estimate without solves, the same bisection on the cubic
+    through the path's points.
+    """
+    membrane = w.Membrane(w.Case(nodes=nodes, aspect=20, delta=1.2), compiled=True)
+    branch = follow(membrane, "pressure", to=3.0, max_radius=4)
+    problem, (base, direction) = membrane.problem, load_direction(membrane, "pressure")
+    loads, arclength = branch.arrays["load"], branch.arrays["arclength"]
+    states = [np.append(y, load) for y, load in zip(branch.arrays["unknowns"], loads)]
+    weights = arclength_weights(states[0].size - 1, load_scale(membrane, "pressure"))
+
+    def counted(k0: int, k1: int) -> tuple[ChordSearch, list]:
+        search = ChordSearch(problem, "pressure", PathPoint(states[k0], 0, 0, 0, 0), PathPoint(states[k1], 0, 0, 0, 0),
+                             base, direction, weights)
+        solves, point = [], search.point
+        search.point = lambda sigma: (solves.append(sigma), point(sigma))[1]
+        return search, solves
+
+    def cubic_change(k: int, key) -> float:
+        """The load where ``key`` changes on the cubic through the points around step ``k``."""
+        window = [j for j in (k - 2, k - 1, k, k + 1) if 0 <= j < len(states)]
+        curve = lambda s: extrapolate([arclength[j] for j in window], [states[j] for j in window], s)  # noqa: E731
+        lo, hi, before = arclength[k - 1], arclength[k], key(states[k - 1])
+        while hi - lo > 1e-10 * (arclength[k] - arclength[k - 1]):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if key(curve(mid)) == before else (lo, mid)
+        return float(curve(hi)[-1])
+
+    rows = []
+    for lp in branch.limit_points:
+        if lp["inserted"]:
+            continue
+        search, solves = counted(*lp["between"])
+        locate_limit(search)
+        rows.append({"what": f"limit point ({lp['kind']})", "load": lp["load"], "solves": len(solves)})
+    parity = lambda u: negative_count(problem, "pressure", u, base, direction) % 2  # noqa: E731
+    signature = lambda u: _signature(point_quantities(membrane, "pressure", u, base, direction)["wrinkled"])  # noqa: E731
+    stretches = lambda u: element_stretches(membrane, "pressure", u, base, direction)  # noqa: E731
+    for what, entries, key, indicator in (
+            ("bifurcation", branch.bifurcation_points, parity, pivot_switch(problem, "pressure", base, direction)),
+            ("band event", branch.events, signature, state_switch(stretches))):
+        for entry in entries:
+            k0, k1 = entry["between"]
+            row = {"what": what if what == "bifurcation" else f"band {entry['event']}"}
+            for name, test in (("solves", indicator), ("bisection_solves", None)):
+                search, solves = counted(k0, k1)
+                found = locate_change(search, key, indicator=test)
+                row[name] = len(solves)
+                row["load" if test is not None else "bisection_load"] = float(found[1][-1])
+            if what == "band event":
+                row["cubic_error"] = abs(cubic_change(k1, key) - row["load"])
+            rows.append(row)
+    return {"N": nodes, "rows": rows}
+
+
 def machine() -> str:
     """One line about this machine: CPU, cores, Python, CasADi and NumPy versions.
 
@@ -646,7 +709,8 @@ def kept_notes(path: str) -> list[str]:
 
 
 def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: dict | None = None,
-                 modes: list[dict] | None = None, commands: dict | None = None) -> None:
+                 modes: list[dict] | None = None, commands: dict | None = None, locations: dict | None = None
+                 ) -> None:
     """Write the Markdown report of the run to ``path`` (atomically), keeping its notes.
 
     Parameters
@@ -665,6 +729,8 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
         The :func:`mode_timings`.
     commands : dict, optional
         The :func:`command_timings`.
+    locations : dict, optional
+        The :func:`location_costs`.
     """
     lines = ["# Performance", "",
              f"Written by `scripts/benchmark.py` on {time.strftime('%Y-%m-%d')}. Machine: {machine()}.",
@@ -731,6 +797,19 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
                   f"tangent solve) takes "
                   f"{commands['plain_step_ms']:.2f} ms a step ({commands['plain_iterations_per_step']:.2f} Newton "
                   "iterations a step).", ""]
+    if locations:
+        lines += [f"## Located points of the path command (N = {locations['N']}): corrector solves on the chord", "",
+                  "| point | load | solves | solves by bisection | load by bisection | cubic estimate's load error |",
+                  "|---|---|---|---|---|---|"]
+        for r in locations["rows"]:
+            bisection = (f"{r['bisection_solves']} | {r['bisection_load']:.10f}" if "bisection_solves" in r else "| ")
+            cubic = f"{r['cubic_error']:.1e}" if "cubic_error" in r else ""
+            lines.append(f"| {r['what']} | {r['load']:.10f} | {r['solves']} | {bisection} | {cubic} |")
+        lines += ["", "Limit points: the bracketed secant on the tangent's load rate; bifurcations: the pivot "
+                  "test function; band events: the switching element's indicator (`docs/theory.md` sections "
+                  "12.7 to 12.9). Both are bracketed to `1e-8 (1 + |load|)` in the load, as bisection is. The "
+                  "cubic estimate bisects the event on the cubic through the path's neighbouring points, "
+                  "without solves.", ""]
     lines += ["Step time is the continuation loop alone (predictor, bordered corrector, step control, a volume "
               "bound); `path s` is the full `follow` with per-point stability, wrinkle bands, limit points and "
               "events. `eval ms` is one residual-and-Jacobian evaluation and `solve ms` one sparse LU solve of "
@@ -775,7 +854,8 @@ def main(argv=None) -> dict:
     base = [baselines(n, args.repeats, fd=n <= 400) for n in args.baseline_sizes]
     modes = [mode_timings(n, args.repeats) for n in args.baseline_sizes]
     commands = None if args.quick else command_timings(args.repeats)
-    write_report(args.out, rows, base, args.repeats, ratios, modes, commands)
+    locations = location_costs(100 if args.quick else 400)
+    write_report(args.out, rows, base, args.repeats, ratios, modes, commands, locations)
     print(open(args.out, encoding="utf-8").read())
     return {"rows": rows, "baselines": base}
 

@@ -10,12 +10,15 @@ import wrinkle_casadi as w
 from wrinkle_casadi.path import follow, ipopt_volume_sequence
 from wrinkle_casadi.solvers.continuation import (
     ChordSearch,
+    PathPoint,
     ResidualSystem,
     arclength_weights,
+    bracketed_root,
     extrapolate,
     locate_change,
     locate_limit,
     negative_count,
+    pivot_switch,
     trace,
 )
 
@@ -63,6 +66,58 @@ def test_pitchfork_is_detected_by_the_determinant_and_located():
     assert before[-1] <= 1.0 <= after[-1] and after[-1] - before[-1] <= 2e-8  # 1e-8 (1 + |load|)
 
 
+def _counted(f):
+    calls = []
+
+    def g(x):
+        calls.append(x)
+        return f(x), x
+    return g, calls
+
+
+@pytest.mark.parametrize("left, right", [(1.0, 1.0), (1.0, 7.0), (5.0, 0.3)])
+def test_bracketed_root_is_superlinear_at_a_kink(left, right):
+    """f = left (x - r) below r, right (x - r) above (a limit point where an element changes state)."""
+    r = 0.3141592653589793
+    f, calls = _counted(lambda x: left * (x - r) if x < r else right * (x - r))
+    lo, hi, last = bracketed_root(f, (0.0, -left * r, 0.0), (1.0, right * (1 - r), 1.0), 1e-12)
+    assert abs(last[0] - r) < 1e-12 and lo[0] <= r <= hi[0]
+    assert len(calls) <= 8  # Illinois alone takes 40 and 42 (to a bracket of 1e-12) at left != right
+
+
+def test_bracketed_root_closes_on_a_jump_and_gives_up_on_a_failure():
+    """A jump at 0.6 (sign change without a zero): the bracket closes on it, the last point is at it."""
+    f, calls = _counted(lambda x: -0.2 if x < 0.6 else 1.0)
+    lo, hi, last = bracketed_root(f, (0.0, -0.2, 0.0), (1.0, 1.0, 1.0), 1e-9)
+    assert lo[0] < 0.6 <= hi[0] and hi[0] - lo[0] <= 1e-9 and abs(last[0] - 0.6) <= 1e-9
+    assert len(calls) <= 60
+    assert bracketed_root(lambda x: None, (0.0, -1.0, 0), (1.0, 1.0, 1), 1e-9) is None
+    assert bracketed_root(lambda x: (x, x), (0.0, 1.0, 0), (1.0, 2.0, 1), 1e-9) is None  # no sign change
+
+
+def test_bifurcation_located_by_the_pivot_agrees_with_bisection():
+    """y0 (y0^2 - (load - 1 - 0.2 y1)) = 0, y1 = load: a pitchfork at load 1.25, in fewer solves than bisection."""
+    toy = system(lambda y, p: ca.vertcat(y[0] ** 3 - (p - 1 - 0.2 * y[1]) * y[0], y[1] - p))
+    raw = trace(toy, "toy", np.array([0.0, 0.0]), 0.0, BASE, DIRECTION, ds=0.3, max_steps=40,
+                monitor=lambda point: "bound" if point.load > 2 else None)
+    negatives = [negative_count(toy, "toy", p.u, BASE, DIRECTION) for p in raw.points]
+    k = next(i for i in range(1, len(negatives)) if negatives[i] != negatives[i - 1])
+    key = lambda u: negative_count(toy, "toy", u, BASE, DIRECTION) % 2  # noqa: E731
+    located = {}
+    for name, indicator in (("bisection", None), ("pivot", pivot_switch(toy, "toy", BASE, DIRECTION))):
+        search = ChordSearch(toy, "toy", raw.points[k - 1], raw.points[k], BASE, DIRECTION, arclength_weights(2))
+        solves = []
+        point = search.point
+        search.point = lambda sigma: (solves.append(sigma), point(sigma))[1]
+        located[name] = (locate_change(search, key, indicator=indicator), len(solves))
+    (b_before, b_after), b_solves = located["bisection"]
+    (p_before, p_after), p_solves = located["pivot"]
+    for before, after in ((b_before, b_after), (p_before, p_after)):
+        assert key(before) == 0 and key(after) == 1 and after[-1] - before[-1] <= 1e-8 * (1 + abs(after[-1]))
+    assert abs(p_after[-1] - b_after[-1]) <= 2e-8 and p_before[-1] - 1e-12 <= 1.25 <= p_after[-1] + 1e-12
+    assert p_solves <= 12 < b_solves
+
+
 def test_nan_in_the_residual_ends_the_path_with_a_reason():
     """A residual that is NaN past load = 1.5 (1e-300 sqrt(1.5 - load)): all points before are kept."""
     toy = system(lambda y, p: ca.vertcat(y[0] - p + 1e-300 * ca.sqrt(1.5 - p), y[1] + p))
@@ -103,6 +158,33 @@ def test_band_events_fire_where_the_band_changes(filled):
     below = filled.solve(w.Load("fluid-level", split["load"] - 1e-4))
     above = filled.solve(w.Load("fluid-level", split["load"] + 1e-4))
     assert len(below.wrinkled) == 1 and len(above.wrinkled) == 2
+
+
+def test_band_events_by_the_indicator_agree_with_bisection(filled):
+    """Each event of the filled tube: the same change bracketed as bisection brackets it, in fewer solves."""
+    from wrinkle_casadi.path import _signature, element_stretches, load_direction, load_scale, point_quantities, state_switch
+
+    branch = follow(filled, "fluid-level", max_volume_ratio=3.0)
+    base, direction = load_direction(filled, "fluid-level")
+    states = [np.append(y, load) for y, load in zip(branch.unknowns, branch.arrays["load"])]
+    weights = arclength_weights(states[0].size - 1, load_scale(filled, "fluid-level"))
+    key = lambda u: _signature(point_quantities(filled, "fluid-level", u, base, direction)["wrinkled"])  # noqa: E731
+    switch = state_switch(lambda u: element_stretches(filled, "fluid-level", u, base, direction))
+    assert len(branch.events) >= 2
+    for event in branch.events:
+        k0, k1 = event["between"]
+        located = {}
+        for name, indicator in (("bisection", None), ("indicator", switch)):
+            search = ChordSearch(filled.problem, "fluid-level", PathPoint(states[k0], 0, 0, 0, 0),
+                                 PathPoint(states[k1], 0, 0, 0, 0), base, direction, weights)
+            solves, point = [], search.point
+            search.point = lambda sigma, point=point, solves=solves: (solves.append(sigma), point(sigma))[1]
+            before, after = locate_change(search, key, indicator=indicator)
+            assert key(before) == key(states[k0]) and key(after) != key(states[k0])
+            assert abs(after[-1] - before[-1]) <= 1e-8 * (1 + abs(after[-1]))
+            located[name] = after[-1], len(solves)
+        assert abs(located["indicator"][0] - located["bisection"][0]) <= 2e-8 * (1 + abs(located["bisection"][0]))
+        assert located["indicator"][1] < located["bisection"][1]
 
 
 def test_restart_reproduces_the_original_path(filled):

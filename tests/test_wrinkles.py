@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wrinkle_casadi.results.wrinkles import HOOP, MERIDIONAL, SLACK, TENSE, classify, wrinkled_intervals
+from wrinkle_casadi.results.wrinkles import HOOP, MERIDIONAL, SLACK, TENSE, classify, state_margin, wrinkled_intervals
 
 GRID = np.linspace(0.0, 10.0, 11)  # 10 elements of length 1, midpoints 0.5, 1.5, ..., 9.5
 C = 1.44**-0.5  # natural width at l1 = 1.44: 1/1.2
@@ -118,3 +118,19 @@ def test_tied_element_is_tense_and_boundary_sits_at_its_midpoint():
     assert classify(l1, l2).tolist() == [TENSE] * 3 + [HOOP] * 7
     # s2 = 0 exactly in element 2 (midpoint 2.5): the interpolated boundary is at 2.5
     approx_intervals(wrinkled_intervals(l1, l2, GRID), [(0.25, 1.0, "hoop")])
+
+
+def test_state_margin_changes_sign_exactly_where_the_classification_changes():
+    """Across each boundary of the table: tense where the margin is >= 0, wrinkled (not slack) where it is > 0."""
+    rng = np.random.default_rng(3)
+    for a, b, positive in ((TENSE, HOOP, TENSE), (TENSE, MERIDIONAL, TENSE), (HOOP, SLACK, HOOP),
+                           (MERIDIONAL, SLACK, MERIDIONAL)):
+        l1, l2 = rng.uniform(0.6, 1.6, 20000), rng.uniform(0.6, 1.6, 20000)
+        if {a, b} == {TENSE, HOOP}:  # close to the tie: l2 = l1^-1/2 (1 + 1e-9 x)
+            l2 = l1**-0.5 * (1 + 1e-9 * rng.uniform(-2, 2, l1.size))
+        state = classify(l1, l2)
+        both = (state == a) | (state == b)
+        margin = state_margin(a, b, l1[both], l2[both])
+        assert both.sum() > 100
+        assert np.array_equal(margin >= 0 if positive == TENSE else margin > 0, state[both] == positive)
+    assert state_margin(TENSE, SLACK, 1.0, 1.0) is None

@@ -238,7 +238,7 @@ def limit_state(membrane: Membrane, branch: Branch, limit: dict) -> np.ndarray:
     """The located state ``(x, p)`` of a limit point of a pressure path (located again).
 
     ``branch.limit_points`` keeps only summaries; the state is found again by the same
-    Illinois iteration on the same chord, so it is the state behind the summary.
+    root finder on the same chord, so it is the state behind the summary.
     """
     problem = membrane.problem
     points = branch.path_points()

@@ -10,17 +10,20 @@ The load of each control: ``pressure`` the gas pressure, ``volume`` the gas volu
 ``V*``, ``fluid-level`` the level, ``fluid-volume`` the fluid volume ``Vf*``.  Along the
 path:
 
-* limit points (the load turns) are located by an Illinois iteration on the load rate of
-  the bordered tangent, on the hyperplane normal to the chord of the two neighbours;
+* limit points (the load turns) are located by a bracketed secant iteration on the load
+  rate of the bordered tangent, on the hyperplane normal to the chord of the two
+  neighbours (``docs/theory.md`` section 12.7);
 * limit points alternate (maximum, minimum, ...): where two of the same kind follow each
   other, the turn between them is located on their chord (:func:`alternating`), and an
   extremum whose ``size`` (its rise or drop to the neighbouring ones) is below
   ``TINY_EXTREMUM`` of the load is flagged ``tiny``: smaller than the discretisation
   error of the load on the meshes used here;
 * bifurcation points (the sign of ``det J_y``, the parity of its negative eigenvalues,
-  changes while the load does not turn) and events of the wrinkled pattern (a band
-  appears, vanishes, splits, merges or changes kind) are located by bisection along the
-  same chord, to ``1e-8`` relative in the load.
+  changes while the load does not turn) are located on the same chord from the zero of a
+  pivot of ``J_y`` (:func:`~wrinkle_casadi.solvers.continuation.pivot_switch`), and
+  events of the wrinkled pattern (a band appears, vanishes, splits, merges or changes
+  kind) from the zero of the switching element's state margin (:func:`state_switch`), to
+  ``1e-8`` relative in the load, with bisection where those fail.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from .membrane import Membrane, versions
 from .model.controls import CONTROL_NAMES as CONTROLS  # noqa: F401  (the path controls' names)
 from .model.controls import Control, control_of
 from .results.branch import Branch
-from .results.wrinkles import wrinkled_intervals
+from .results.wrinkles import TENSE, classify, state_margin, wrinkled_intervals
 from .solvers.continuation import (
     ChordSearch,
     build_corrector,
@@ -45,9 +48,11 @@ from .solvers.continuation import (
     arclength_weights,
     follow_path,
     locate_change,
+    locate_crossing,
     locate_limit,
     negative_count,
     next_step,
+    pivot_switch,
     progress_observer,
     turning_points,
     weighted_norm,
@@ -202,37 +207,55 @@ def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.n
     return record
 
 
-def locate_crossing(search: ChordSearch, value, target: float, tolerance: float = 1e-10, max_iterations: int = 40
-                    ) -> np.ndarray | None:
-    """The state on the chord where ``value(u)`` reaches ``target`` (below it at ``a``, above it at ``b``).
+def element_stretches(membrane: Membrane, control: str, u: np.ndarray, base: np.ndarray,
+                      direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The meridional and hoop stretches of the elements at ``u``."""
+    problem = membrane.problem
+    effective = membrane.effective_parameters(control, u[:-1], base + float(u[-1]) * direction)
+    out = problem.energy_call(control)(u[:-1][: problem.size], effective)
+    return out[6].copy(), out[7].copy()
 
-    Illinois iteration on ``value(u(sigma)) - target``; ``None`` if a solve fails.
+
+def state_switch(stretches):
+    """The indicator of a change of the wrinkled pattern, for :func:`locate_change`.
+
+    ``stretches(u) -> (l1, l2)``.  Given the states on both sides of a bracket, the
+    elements that change state between them are ordered by where the margins that decide
+    their states (:func:`~wrinkle_casadi.results.wrinkles.state_margin`), interpolated
+    linearly, vanish, and switched in that order: the element whose switch changes the sequence of band kinds
+    (the first of a band that appears, the last of one that vanishes) gives the test
+    function, its margin as a function of ``u``, negative on the first side.  ``None``
+    when that element's pair of states has no margin, or it does not change sign.
     """
-    s_lo, s_hi = 0.0, search.length
-    f_lo = value(search.a.u) - target
-    hi, _ = search.point(s_hi)
-    if hi is None:
-        return None
-    f_hi = value(hi) - target
-    best = hi
-    for _ in range(max_iterations):
-        if abs(f_hi) <= tolerance * (1 + abs(target)) or f_hi == f_lo:
-            break
-        s = s_hi - f_hi * (s_hi - s_lo) / (f_hi - f_lo)
-        u, _ = search.point(s)
-        if u is None:
-            return None
-        f = value(u) - target
-        if f >= 0:
-            s_hi, f_hi, best = s, f, u
-            f_lo *= 0.5
+    def kinds(state: np.ndarray) -> tuple[int, ...]:
+        runs = state[np.r_[True, state[1:] != state[:-1]]]
+        return tuple(int(k) for k in runs if k != TENSE)
+
+    def indicator(u_a: np.ndarray, u_b: np.ndarray):
+        (a1, a2), (b1, b2) = stretches(u_a), stretches(u_b)
+        state_a, state_b = classify(a1, a2), classify(b1, b2)
+        order = []
+        for e in np.flatnonzero(state_a != state_b):
+            pair = int(state_a[e]), int(state_b[e])
+            g_a, g_b = state_margin(*pair, a1[e], a2[e]), state_margin(*pair, b1[e], b2[e])
+            crossing = float(g_a / (g_a - g_b)) if g_a is not None and g_a != g_b else 0.5
+            order.append((crossing, int(e), pair, g_a, g_b))
+        state, first = state_a.copy(), kinds(state_a)
+        for _, e, pair, g_a, g_b in sorted(order):
+            state[e] = pair[1]
+            if kinds(state) != first:
+                break
         else:
-            s_lo, f_lo = s, f
-            f_hi *= 0.5
-        if abs(f) <= tolerance * (1 + abs(target)):
-            best = u
-            break
-    return best
+            return None
+        if g_a is None or not np.sign(g_a) * np.sign(g_b) < 0:
+            return None
+        orientation = -float(np.sign(g_a))
+
+        def g(u: np.ndarray) -> float:
+            l1, l2 = stretches(u)
+            return orientation * float(state_margin(*pair, l1[e], l2[e]))
+        return g
+    return indicator
 
 
 def bound_reached(point: dict, max_volume_ratio: float | None, max_radius: float | None) -> str | None:
@@ -440,8 +463,8 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                     kind = "maximum" if u[-1] >= max(loads[k - 1], loads[k]) else "minimum"
                     limits.append(({**_summary_of_point(q), "kind": kind, "between": [k - 1, k], "located": True}, u))
                     continue
-                found = (locate_change(search(k - 1, k), lambda u: negative_count(problem, control, u, base, direction) % 2)
-                         if locate else None)
+                found = (locate_change(search(k - 1, k), lambda u: negative_count(problem, control, u, base, direction) % 2,
+                                       indicator=pivot_switch(problem, control, base, direction)) if locate else None)
                 entry = {"between": [k - 1, k], "located": found is not None}
                 u = found[1] if found else points[k].u
                 entry.update(_summary_of_point(point_quantities(membrane, control, u, base, direction)))
@@ -455,6 +478,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                                    lambda u: _summary_of_point(point_quantities(membrane, control, u, base, direction)),
                                    locate=locate)
         events = []
+        switch = state_switch(lambda u: element_stretches(membrane, control, u, base, direction))
         for k in range(1, len(points)):
             before, after = _signature(collected[k - 1]["wrinkled"]), _signature(collected[k]["wrinkled"])
             if before == after:
@@ -463,7 +487,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
             def key(u: np.ndarray) -> tuple[str, ...]:
                 return _signature(point_quantities(membrane, control, u, base, direction)["wrinkled"])
 
-            found = locate_change(search(k - 1, k), key) if locate else None
+            found = locate_change(search(k - 1, k), key, indicator=switch) if locate else None
             entry = {"event": _event_kind(collected[k - 1]["wrinkled"], collected[k]["wrinkled"]), "between": [k - 1, k], "from": list(before), "to": list(after),
                      "located": found is not None}
             u = found[1] if found else points[k].u

@@ -67,7 +67,30 @@ def classify(l1: np.ndarray, l2: np.ndarray, tie: float = TIE) -> np.ndarray:
     return state
 
 
-def _indicator(a: int, b: int, l1: np.ndarray, l2: np.ndarray) -> np.ndarray | None:
+def state_margin(a: int, b: int, l1: np.ndarray, l2: np.ndarray, tie: float = TIE) -> np.ndarray | None:
+    """The quantity whose sign decides between states ``a`` and ``b`` in :func:`classify`.
+
+    ``l2^2 l1 - (1 - tie)`` between tense and hoop-wrinkled, ``l1^2 l2 - (1 - tie)`` between
+    tense and meridian-wrinkled, ``l1 - 1`` between hoop-wrinkled and slack, ``l2 - 1``
+    between meridian-wrinkled and slack; ``None`` for another pair.  It has the sign of
+    :func:`switch_indicator` away from the tie, and vanishes exactly where the
+    classification changes.
+    """
+    pair = {a, b}
+    if pair == {TENSE, HOOP}:
+        return l2 * l2 * l1 - (1 - tie)
+    if pair == {TENSE, MERIDIONAL}:
+        return l1 * l1 * l2 - (1 - tie)
+    if pair == {HOOP, SLACK}:
+        return l1 - 1
+    if pair == {MERIDIONAL, SLACK}:
+        return l2 - 1
+    return None
+
+
+def switch_indicator(a: int, b: int, l1: np.ndarray, l2: np.ndarray) -> np.ndarray | None:
+    """The indicator of the module's table that changes sign between states ``a`` and ``b``
+    (``None`` for a pair without one), at stretches ``l1, l2``."""
     pair = {a, b}
     if pair == {TENSE, HOOP}:
         return l2 - l1**-0.5
@@ -101,7 +124,7 @@ def boundary_position(k: int, state: np.ndarray, midpoints: np.ndarray,
         ``Z`` of the boundary: where the indicator of the module's table, interpolated
         linearly between the two midpoints, vanishes; midway if it does not change sign.
     """
-    g = _indicator(int(state[k]), int(state[k + 1]), l1[k : k + 2], l2[k : k + 2])
+    g = switch_indicator(int(state[k]), int(state[k + 1]), l1[k : k + 2], l2[k : k + 2])
     za, zb = midpoints[k], midpoints[k + 1]
     if g is not None and g[0] != g[1] and np.sign(g[0]) != np.sign(g[1]):
         return float(za + (zb - za) * g[0] / (g[0] - g[1]))

@@ -38,13 +38,15 @@ from .corrector import (
     ResidualSystem,
     build_corrector,
     first_tangent,
+    pivot_switch,
     negative_count,
     newton_steps,
     solve_on_hyperplane,
     tangent_load_rate,
 )
 from .driver import Continuation, FollowedPath, PathPoint, Trace, follow_path, next_step, progress_observer, trace
-from .locate import SEARCH_MAX_ITER, ChordSearch, locate_change, locate_limit, solve_at, turning_points
+from .locate import (SEARCH_MAX_ITER, ChordSearch, bracketed_root, locate_change, locate_crossing, locate_limit, solve_at,
+                     turning_points)
 from .steps import adapted_step, arclength_weights, extrapolate, weighted_norm
 
 # max_iter 6: a corrector needing more is on a step too long, and halving the step is
@@ -57,5 +59,5 @@ CONTINUATION_DEFAULTS = ContinuationOptions()
 __all__ = ["CONTINUATION_DEFAULTS", "CONTRACTION", "NAN_HALVINGS", "SEARCH_MAX_ITER", "ChordSearch", "Continuation",
            "Corrector", "FollowedPath", "follow_path", "progress_observer", "turning_points",
            "PathPoint", "ResidualSystem", "Trace", "adapted_step", "arclength_weights", "build_corrector",
-           "extrapolate", "first_tangent", "locate_change", "locate_limit", "negative_count", "newton_steps",
-           "next_step", "solve_at", "solve_on_hyperplane", "tangent_load_rate", "trace", "weighted_norm"]
+           "extrapolate", "first_tangent", "locate_change", "locate_crossing", "locate_limit", "bracketed_root", "negative_count", "newton_steps",
+           "next_step", "pivot_switch", "solve_at", "solve_on_hyperplane", "tangent_load_rate", "trace", "weighted_norm"]

@@ -280,3 +280,45 @@ def negative_count(problem: Problem | ResidualSystem, control: str, u: np.ndarra
                    direction: np.ndarray) -> int:
     """Negative eigenvalues of the (symmetric) Jacobian ``J_y`` at ``u``."""
     return count_inertia(problem.jacobian_function(control)(u[:-1], base + u[-1] * direction)[0])
+
+
+PIVOT_CANDIDATES = 9  # indices, spread over the unknowns, whose pivots pivot_switch tries
+
+
+def pivot_switch(problem: Problem | ResidualSystem, control: str, base: np.ndarray, direction: np.ndarray):
+    """A continuous test function of a bifurcation, for ``locate_change`` on the sign of ``det J_y``.
+
+    For an index ``p``, ``g_p = 1 / (J_y^-1)_pp = det J_y / det J_y^(p)`` (``J_y^(p)``:
+    without row and column ``p``), the last pivot of an ``L D L^T`` that eliminates ``p``
+    last.  It vanishes where ``det J_y`` does and is smooth where the state of every
+    element is kept (it has poles where ``det J_y^(p)`` vanishes).  Given the two ends of a
+    bracket, returns ``g_p`` (negative at the first end) for the first of
+    ``PIVOT_CANDIDATES`` indices whose ``g_p`` changes sign between them, or ``None``.
+    """
+    jacobian = problem.jacobian_function(control)
+
+    def pivots(u: np.ndarray, index: np.ndarray) -> np.ndarray:
+        """``g_p`` at ``u``: 0 where ``J_y`` is singular to rounding, NaN where it is not finite."""
+        j = jacobian(u[:-1], base + u[-1] * direction)[0]
+        if not np.all(np.isfinite(np.array(j.nonzeros()))):
+            return np.full(index.size, np.nan)
+        e = np.zeros((j.size1(), index.size))
+        e[index, np.arange(index.size)] = 1.0
+        try:
+            x = np.asarray(ca.solve(j, ca.DM(e), "csparse"))[index, np.arange(index.size)]
+        except RuntimeError:
+            return np.zeros(index.size)
+        with np.errstate(all="ignore"):
+            return np.where(np.isfinite(x), 1.0 / x, 0.0)
+
+    def indicator(u_a: np.ndarray, u_b: np.ndarray):
+        n = u_a.size - 1
+        index = np.unique(np.linspace(0, n - 1, PIVOT_CANDIDATES).astype(int))
+        g_a, g_b = pivots(u_a, index), pivots(u_b, index)
+        changes = np.flatnonzero(np.isfinite(g_a) & np.isfinite(g_b) & (np.sign(g_a) * np.sign(g_b) < 0))
+        if changes.size == 0:
+            return None
+        p = index[changes[:1]]
+        orientation = -float(np.sign(g_a[changes[0]]))
+        return lambda u: orientation * float(pivots(u, p)[0])
+    return indicator

@@ -191,16 +191,17 @@ def follow_path(problem: Continuation, *, to: float | None = None, increasing: b
         reached = to is not None and (point.load - to) * sign >= 0
         if not reached and inside is not None and not inside(point.load):
             return "bound"
-        path.points.append(point)
+        # a point joins the path with its record (an interrupt between the two keeps neither)
         if reached:
             w = (to - previous.load) / (point.load - previous.load)
             guess = (previous.u + w * (point.u - previous.u))[:-1]
             solved = problem.solve_fixed(guess, to) if problem.solve_fixed else None
             if solved is not None:
                 u = np.append(solved[0], to)
-                path.points[-1] = PathPoint(u, previous.s + weighted_norm(u - previous.u, weights), point.iterations,
-                                            point.ds, solved[1])
-            record = problem.record(path.points[-1].u)
+                point = PathPoint(u, previous.s + weighted_norm(u - previous.u, weights), point.iterations,
+                                  point.ds, solved[1])
+            record = problem.record(point.u)
+            path.points.append(point)
             path.records.append(record)
             path.reached = True
             for observer in observers:
@@ -208,6 +209,7 @@ def follow_path(problem: Continuation, *, to: float | None = None, increasing: b
                     observer(path, path.points[-1], record)
             return "reached target"
         record = problem.record(point.u)
+        path.points.append(point)
         path.records.append(record)
         for observer in observers:
             reason = observer(path, point, record) if observer else None
@@ -221,6 +223,7 @@ def follow_path(problem: Continuation, *, to: float | None = None, increasing: b
                 ds_max=ds_max, max_steps=max_steps, increasing=increasing, options=options, monitor=monitor,
                 load_scale=problem.load_scale, history=history, step_cap=cap)
     path.termination, path.message = raw.termination, raw.message
+    del path.points[len(path.records):]  # an interrupt between the two appends
     return path
 
 
