@@ -271,6 +271,10 @@ class Problem:
         return ca.Function("element", symbols, outputs, ["r0", "z0", "r1", "z1", "h", "dZ", "scalars"],
                            ["energy", *self.quantity_names, "lambda1", "lambda2"])
 
+    def nodal_vector(self, x: ca.MX, params: ca.MX) -> ca.MX:
+        """Full node-interleaved ``[r_0, z_0, ..., r_N, z_N]`` from unknowns and parameters (symbolic)."""
+        return self._nodal_vector(x, params)
+
     def _nodal_vector(self, x: ca.MX, params: ca.MX) -> ca.MX:
         """Full node-interleaved ``[r_0, z_0, ..., r_N, z_N]`` from unknowns and parameters."""
         n = self.elements

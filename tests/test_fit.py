@@ -1,0 +1,126 @@
+"""Fits to synthetic data: recovery within the standard errors, the two routes agree, identifiability, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.fit import FitData, fit, synthetic
+
+TRUTH = w.Case(nodes=31, aspect=8, delta=1.2, thickness=w.LinearThickness(0.7), material=w.MooneyRivlin(0.1))
+START = w.Case(nodes=31, aspect=8, delta=1.2, thickness=w.LinearThickness(0.3), material=w.MooneyRivlin(0.5))
+VOLUMES = np.linspace(1.3, 6.0, 12)  # through the pressure maximum: volume control
+
+
+@pytest.fixture(scope="module")
+def noisy():
+    return synthetic(TRUTH, None, VOLUMES, noise=0.002, seed=1)
+
+
+@pytest.fixture(scope="module")
+def fits(noisy):
+    return {method: fit(START, noisy, ["alpha", "M"], bounds={"M": (0.2, 0.99)}, method=method)
+            for method in ("simultaneous", "sequential")}
+
+
+def test_parameters_are_recovered_within_their_standard_errors(fits):
+    found = fits["simultaneous"]
+    assert found.converged
+    errors = found.summary()["standard_errors"]
+    for name, true in (("alpha", 0.1), ("M", 0.7)):
+        assert 0 < errors[name] < 0.05 * true
+        assert abs(found.parameters[name] - true) < 3 * errors[name]
+    # the RMS misfit is the noise put in (12 points, 2 parameters)
+    assert 0.5 * 0.002 < found.summary()["rms"] < 2 * 0.002
+    correlation = np.array(found.summary()["correlation"])
+    assert np.allclose(np.diag(correlation), 1.0) and np.allclose(correlation, correlation.T)
+    assert abs(correlation[0, 1]) < 1
+
+
+def test_simultaneous_and_sequential_routes_agree(fits):
+    a, b = fits["simultaneous"], fits["sequential"]
+    assert a.converged and b.converged
+    for name in ("alpha", "M"):
+        assert a.parameters[name] == pytest.approx(b.parameters[name], rel=1e-6)
+        assert a.summary()["standard_errors"][name] == pytest.approx(b.summary()["standard_errors"][name], rel=1e-4)
+    np.testing.assert_allclose(a.model, b.model, atol=1e-8)
+
+
+def test_noise_free_data_are_reproduced_exactly():
+    data = synthetic(TRUTH, None, VOLUMES[::3])
+    found = fit(START, data, ["alpha", "M", "delta"], initial={"delta": 1.1}, bounds={"M": (0.2, 0.99)})
+    assert found.converged
+    assert found.parameters["alpha"] == pytest.approx(0.1, abs=1e-7)
+    assert found.parameters["M"] == pytest.approx(0.7, abs=1e-7)
+    assert found.parameters["delta"] == pytest.approx(1.2, abs=1e-7)
+    assert found.summary()["rms"] < 1e-8  # the solves of the synthetic data are converged to about that
+
+
+def test_the_sum_of_two_equal_ogden_terms_is_named_as_not_identifiable():
+    """Ogden with alpha_1 = alpha_2: only mu_1 + mu_2 enters the energy."""
+    truth = w.Case(nodes=21, aspect=4, delta=1.1, material=w.Ogden(mu=(1.0, 1.0), alpha=(2.0, 2.0)))
+    data = synthetic(truth, None, [1.5, 2.0, 2.5, 3.0], noise=1e-3)
+    found = fit(truth, data, ["mu_1", "mu_2"], initial={"mu_1": 1.5, "mu_2": 0.8})
+    summary = found.summary()
+    assert found.converged and summary["identifiable"] is False
+    assert summary["standard_errors"] is None and summary["condition_number"] > 1e6
+    combination = summary["unidentified_combination"]
+    # d mu_1 / mu_1 and d mu_2 / mu_2 in the ratio -mu_2 : mu_1 leave mu_1 + mu_2 unchanged
+    ratio = combination["mu_2"] / combination["mu_1"]
+    assert ratio == pytest.approx(-found.parameters["mu_1"] / found.parameters["mu_2"], rel=1e-3)
+    assert found.parameters["mu_1"] + found.parameters["mu_2"] == pytest.approx(2.0, rel=1e-2)
+    assert "not identifiable" in found.uncertainty.verdict()
+
+
+def test_data_file_round_trip(tmp_path, noisy):
+    path = tmp_path / "data.csv"
+    noisy.write(str(path))
+    again = FitData.read(str(path))
+    assert again.kind == "gas"
+    np.testing.assert_array_equal(again.load, noisy.load)
+    np.testing.assert_array_equal(again.measured, noisy.measured)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("volume_ratio,pressure\n1.5,0.3\n", None),
+    ("volume_ratio\n1.5\n2.0\n", "not a known pair"),
+    ("volume_ratio,pressure,temperature\n1.5,0.3,20\n", "unknown column 'temperature'"),
+    ("volume_ratio,pressure\n1.5,abc\n", "line 2: pressure is not a number: 'abc'"),
+    ("volume_ratio,pressure\n1.5,nan\n", "line 2: pressure must be a finite number, got 'nan'"),
+    ("volume_ratio,pressure\n1.5\n", "line 2: expected 2 fields"),
+    ("volume_ratio,pressure,weight\n1.5,0.3,0\n", "weight must be positive, got 0.0 in row 1"),
+    ("volume_ratio,pressure\n1.5,0.3\n1.5,0.4\n", "volume_ratio 1.5 appears twice"),
+    ("1.5,0.3\n", "the first line must name the columns"),
+    ("", "is empty"),
+])
+def test_bad_data_files_are_refused_with_the_value(tmp_path, text, message):
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    if message is None:
+        assert FitData.read(str(path)).points == 1
+        return
+    with pytest.raises(w.InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        FitData.read(str(path))
+
+
+@pytest.mark.parametrize("free, options, message", [
+    (["jm"], {}, "free parameter 'jm' is not a parameter of this case"),
+    (["alpha", "alpha"], {}, "'alpha' is given twice"),
+    (["alpha", "M", "delta"], {}, "2 data points cannot determine 3 free parameters"),
+    (["M"], {"bounds": {"M": (0.0, 1.8)}}, "lower bound of M must be > 0 and < 2, got 0.0"),
+    (["M"], {"initial": {"M": 2.5}}, "initial value of M must be > 0 and < 2, got 2.5"),
+    (["alpha"], {"initial": {"M": 0.5}}, "initial value of 'M', which is not free"),
+    (["c1_mpa"], {}, "c1_mpa is free only with dimensional data"),
+    ([], {}, "give at least one free parameter"),
+])
+def test_bad_parameters_are_refused_with_the_value(free, options, message):
+    data = FitData.from_columns({"volume_ratio": [1.5, 2.0], "pressure": [0.3, 0.35]})
+    with pytest.raises(w.InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        fit(TRUTH, data, free, **options)
+
+
+def test_volumes_at_or_below_the_prestretched_volume_are_refused():
+    data = FitData.from_columns({"volume_ratio": [0.9, 2.0], "pressure": [0.3, 0.35]})
+    with pytest.raises(w.InputError, match="volume_ratio must be above 1 .*, got 0.9"):
+        fit(TRUTH, data, ["alpha"])
