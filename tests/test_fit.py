@@ -124,3 +124,58 @@ def test_volumes_at_or_below_the_prestretched_volume_are_refused():
     data = FitData.from_columns({"volume_ratio": [0.9, 2.0], "pressure": [0.3, 0.35]})
     with pytest.raises(w.InputError, match="volume_ratio must be above 1 .*, got 0.9"):
         fit(TRUTH, data, ["alpha"])
+
+
+def run(argv, capsys):
+    from wrinkle_casadi.cli import main
+
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+CLI_CASE = ["--nodes", "31", "--aspect", "8", "--delta", "1.2", "--M", "0.3"]
+
+
+def test_fit_command_json_has_the_documented_keys(tmp_path, capsys, noisy):
+    data = tmp_path / "data.csv"
+    noisy.write(str(data))
+    out_file, plot = tmp_path / "fit.npz", tmp_path / "fit.png"
+    code, out, _ = run(["fit", str(data), *CLI_CASE, "--free", "alpha,M", "--initial", "alpha=0.5",
+                        "--bounds", "M=0.2:0.99", "--json", "--out", str(out_file), "--plot", str(plot)], capsys)
+    import json
+
+    summary = json.loads(out)
+    assert code == 0 and summary["converged"] is True
+    assert {"converged", "parameters", "standard_errors", "correlation", "rms", "points", "iterations", "timing",
+            "case"} <= set(summary)
+    assert list(summary["parameters"]) == ["alpha", "M"] and summary["points"] == noisy.points
+    assert summary["parameters"]["M"] == pytest.approx(0.7, abs=0.01)
+    assert summary["case"]["thickness"] == {"kind": "linear", "M": summary["parameters"]["M"]}
+    assert out_file.exists() and plot.stat().st_size > 10000
+
+
+def test_a_fit_that_does_not_converge_says_so_and_writes_nothing(tmp_path, capsys, noisy):
+    data = tmp_path / "data.csv"
+    noisy.write(str(data))
+    out_file = tmp_path / "fit.npz"
+    code, out, err = run(["fit", str(data), *CLI_CASE, "--free", "alpha,M", "--bounds", "M=0.2:0.99",
+                          "--max-iter", "2", "--out", str(out_file)], capsys)
+    assert code == 1 and out == ""
+    assert "fit did not converge" in err and "best point found: alpha=" in err and "nothing written" in err
+    assert len(err.strip().splitlines()) == 1 and not out_file.exists()
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--free", "alpha", "--initial", "alpha"], "--initial takes NAME=VALUE[,...], got 'alpha'"),
+    (["--free", "M", "--bounds", "M=0.5"], "--bounds takes NAME=LO:HI[,...], got 'M=0.5'"),
+    (["--free", "alpha,,M"], "--free takes comma-separated names"),
+    (["--free", "Q"], "free parameter 'Q' is not a parameter of this case"),
+    (["--free", "M", "--bounds", "M=0.1:2.5"], "upper bound of M must be > 0 and < 2, got 2.5"),
+    (["--free", "alpha", "--pressure", "1"], "a fit takes its loads from the data file"),
+])
+def test_fit_command_bad_input_is_one_line_exit_2(tmp_path, capsys, noisy, extra, message):
+    data = tmp_path / "data.csv"
+    noisy.write(str(data))
+    code, _, err = run(["fit", str(data), *CLI_CASE, *extra], capsys)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1

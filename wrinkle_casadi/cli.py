@@ -198,6 +198,30 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", metavar="FILE.png", help="write the path and the wrinkled bands along it")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
+    fitting = sub.add_parser("fit", help="fit material constants, M, delta (or C1) to measured data",
+                             description="Fit free parameters of the case to a CSV of measured points "
+                                         "(docs/fit.md): columns volume_ratio, pressure; volume_ml, "
+                                         "pressure_kpa (dimensional); or fluid_volume_ratio, fluid_level; "
+                                         "optionally weight.")
+    fitting.add_argument("data", metavar="DATA.csv", help="the measured points")
+    _add_case_options(fitting)
+    run = fitting.add_argument_group("fit")
+    run.add_argument("--free", metavar="P1,P2,...", required=True,
+                     help="the free parameters: material constants (alpha, jm, mu_1, ...), M, delta, "
+                          "fluid_density, c1_mpa (dimensional data)")
+    run.add_argument("--initial", metavar="P=V,...", help="first values (default: the case's)")
+    run.add_argument("--bounds", metavar="P=LO:HI,...", help="bounds, within each parameter's valid range")
+    run.add_argument("--method", choices=("simultaneous", "sequential"), default="simultaneous",
+                     help="one Ipopt problem in parameters and states (default), or least squares in the "
+                          "parameters with every point solved")
+    run.add_argument("--max-iter", type=_integer("max-iter", 1), default=200,
+                     help="Ipopt iterations, or misfit evaluations of the sequential route (default 200)")
+    run.add_argument("--out", metavar="FILE.npz", help="write the fit (.npz with JSON metadata)")
+    run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    run.add_argument("--plot", metavar="FILE.png", help="write the data, the fitted curve with its bands, and "
+                     "the residuals")
+    run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
+    run.add_argument("--debug", action="store_true", help="show tracebacks")
     codegen = sub.add_parser("codegen", help="export C code of the residual, its Jacobian and the energy",
                              description="Generate C code (CasADi) of one control's residual, banded Jacobian "
                              "and energy, with a manifest and a small check program.")
@@ -515,6 +539,106 @@ def cmd_path(args: argparse.Namespace) -> int:
     return 130 if branch.termination == "interrupted" else 0  # the points so far are saved
 
 
+def _names(text: str, flag: str) -> list[str]:
+    names = [part.strip() for part in text.split(",")]
+    if not all(names):
+        raise InputError(f"{flag} takes comma-separated names, got {text!r}")
+    return names
+
+
+def _assignments(text: str | None, flag: str, bounds: bool = False) -> dict[str, Any]:
+    """``name=value,...`` (``name=lo:hi,...`` for bounds) as a dictionary of floats."""
+    out: dict[str, Any] = {}
+    if text is None:
+        return out
+    form = "NAME=LO:HI" if bounds else "NAME=VALUE"
+    for part in text.split(","):
+        name, equals, value = part.partition("=")
+        name = name.strip()
+        if not equals or not name:
+            raise InputError(f"{flag} takes {form}[,...], got {part.strip()!r}")
+        try:
+            if bounds:
+                lower, colon, upper = value.partition(":")
+                if not colon:
+                    raise ValueError
+                parsed: Any = (float(lower), float(upper))
+            else:
+                parsed = float(value)
+        except ValueError:
+            raise InputError(f"{flag} takes {form}[,...], got {part.strip()!r}") from None
+        if name in out:
+            raise InputError(f"{flag} gives {name} twice")
+        out[name] = parsed
+    return out
+
+
+def cmd_fit(args: argparse.Namespace) -> int:
+    options = merged_options(args)
+    given = [k for k in LOAD_KEYS if options.get(k) is not None]
+    if given:
+        raise InputError(f"a fit takes its loads from the data file, not a load option ({', '.join(given)})")
+    if options.get("solver") is not None:
+        raise InputError(f"solver = {options['solver']!r} is for solve: a fit has --method (leave solver out of "
+                         "the case file)")
+    case, notes = build_case(options)
+    dimensions = build_dimensions(options)
+    free = _names(args.free, "--free")
+    initial = _assignments(args.initial, "--initial")
+    bounds = _assignments(args.bounds, "--bounds", bounds=True)
+    _check_outputs(out=args.out, plot=args.plot)
+    _check_writable(args.out, args.force, "--out")
+    _check_writable(args.plot, True, "--plot")
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
+    from .fit import fit
+
+    found = fit(case, args.data, free, initial=initial, bounds=bounds, dimensions=dimensions, method=args.method,
+                max_iter=args.max_iter)
+    summary = found.summary()
+    if not found.converged:  # the best point, and no file that looks like a result
+        best = ", ".join(f"{name}={value:.6g}" for name, value in found.parameters.items())
+        if args.json:
+            print(json.dumps(summary, indent=1))
+        print(f"{PROG}: fit did not converge ({found.message}, {found.iterations} iterations); best point found: "
+              f"{best}, rms {summary['rms']:.3g}; nothing written", file=sys.stderr)
+        return 1
+    if args.out:
+        found.save(args.out, overwrite=True)
+    if args.plot:
+        from .plotting import plot_fit
+
+        plot_fit(found, found.curve(), args.plot)
+    if args.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        print(_fit_summary(found))
+        for path in (args.out, args.plot):
+            if path:
+                print(f"wrote          {path}")
+    return 0
+
+
+def _fit_summary(found: Any) -> str:
+    summary = found.summary()
+    unit = {"gas": "", "gas-dimensional": " kPa", "fluid": ""}[found.data.kind]
+    lines = [f"fit            converged ({found.method}, {found.iterations} "
+             f"{'Ipopt iterations' if found.method == 'simultaneous' else 'misfit evaluations'}, "
+             f"{summary['timing']['total_s']:.2f} s)"]
+    errors = summary["standard_errors"] or {}
+    for name, value in found.parameters.items():
+        spread = f" +- {errors[name]:.3g}" if name in errors else ""
+        lines.append(f"{name:<14} {value:.6g}{spread}")
+    lines.append(f"{'rms':<14} {summary['rms']:.3g}{unit} ({summary['points']} points, {found.data.columns[1]})")
+    names = list(found.parameters)
+    if summary["correlation"] is not None and len(names) > 1:
+        pairs = [f"{names[i]}-{names[j]} {summary['correlation'][i][j]:+.3f}"
+                 for i in range(len(names)) for j in range(i + 1, len(names))]
+        lines.append(f"{'correlation':<14} {', '.join(pairs)}")
+    lines.append(f"{'verdict':<14} {found.uncertainty.verdict()}")
+    return "\n".join(lines)
+
+
 def cmd_codegen(args: argparse.Namespace) -> int:
     options = merged_options(args)
     given = [k for k in LOAD_KEYS if options.get(k) is not None]
@@ -649,7 +773,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        commands = {"solve": cmd_solve, "path": cmd_path, "codegen": cmd_codegen, "study": cmd_study, "sweep": cmd_sweep}
+        commands = {"solve": cmd_solve, "path": cmd_path, "fit": cmd_fit, "codegen": cmd_codegen, "study": cmd_study,
+                    "sweep": cmd_sweep}
         return commands[args.command](args)
     except ConvergenceError as exc:
         if debug:

@@ -667,3 +667,78 @@ def plot_modes(result: Result, path: str | None = None, title: str | None = None
     heading = title or (f"L = {case['aspect']:g}, {_shape(case)}, $\\delta$ = {case['delta']:g}; "
                         f"{stability_label(result.stability)}")
     return _finish(fig, True, heading, path)
+
+
+def plot_fit(found: Any, branch: Branch, path: str | None = None, title: str | None = None) -> Any:
+    """Draw a fit: the data and the fitted curve, the bands along the curve, and the residuals.
+
+    Parameters
+    ----------
+    found : FitResult
+        The fit (:func:`wrinkle_casadi.fit.fit`).
+    branch : Branch
+        The volume-controlled path at the fitted values (:meth:`FitResult.curve`).
+    path : str, optional
+        A file to write the figure to.
+    title : str, optional
+        The figure's heading; by default the fitted values.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(15, 4.6))
+    curve_ax, band_ax, residual_ax = fig.subplots(1, 3)
+    data = found.data
+    a = branch.arrays
+    if data.dimensional:
+        d = found.dimensions
+        to_ml = found.prestretch_volume * d["radius_mm"] ** 3 / 1000.0
+        to_kpa = d["c1_mpa"] * 1e3 * d["thickness_mm"] / d["radius_mm"]
+        x, y = a["volume_ratio"] * to_ml, a["pressure"] * to_kpa
+        xlabel, ylabel = "volume [ml]", "pressure [kPa]"
+    elif data.fluid:
+        x, y = a["fluid_volume_ratio"] if "fluid_volume_ratio" in a else a["volume_ratio"], a["fluid_level"]
+        xlabel, ylabel = r"fluid volume ratio $V_f/V_{pre}$", r"fluid level $z_w/A_0$"
+    else:
+        x, y = a["volume_ratio"], a["pressure"]
+        xlabel, ylabel = r"volume ratio $V/V_{pre}$", r"pressure $p A_0/(C_1 H_0)$"
+    curve_ax.plot(x, y, "-", color="tab:blue", lw=1.5, label="fitted model")
+    curve_ax.plot(data.load, data.measured, "o", ms=4, mfc="none", color="k", label="data")
+    curve_ax.set_xlabel(xlabel)
+    curve_ax.set_ylabel(ylabel)
+    curve_ax.set_title("data and fitted curve", fontsize=10)
+    curve_ax.grid(alpha=0.3)
+    curve_ax.legend(fontsize=8)
+    plot_band_map(branch, band_ax)
+    if data.dimensional:  # the bands against the data's abscissa
+        for line in band_ax.lines:
+            line.set_xdata(np.asarray(line.get_xdata(), dtype=float) * to_ml)
+        for patch in band_ax.patches:
+            vertices = patch.get_xy()
+            vertices[:, 0] *= to_ml
+            patch.set_xy(vertices)
+        band_ax.set_xlabel(xlabel)
+        band_ax.relim()
+        band_ax.autoscale_view()
+    band_ax.set_xlim(curve_ax.get_xlim())
+    band_ax.set_title("wrinkled bands along the fitted curve", fontsize=10)
+    residual_ax.axhline(0.0, color="0.5", lw=1)
+    residual_ax.plot(data.load, found.residuals, "o", ms=4, color="tab:red")
+    residual_ax.set_xlabel(xlabel)
+    residual_ax.set_ylabel(f"model - data ({ylabel})")
+    residual_ax.set_title(f"residuals (rms {found.summary()['rms']:.3g})", fontsize=10)
+    residual_ax.grid(alpha=0.3)
+    u = found.uncertainty
+    errors = u.standard_errors if u is not None and u.standard_errors is not None else None
+    values = ", ".join(f"{name} = {value:.4g}" + (f" $\\pm$ {errors[k]:.2g}" if errors is not None else "")
+                       for k, (name, value) in enumerate(found.parameters.items()))
+    heading = title or f"fit ({found.method}): {values}; {data.points} points"
+    fig.suptitle(heading, fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=DPI)
+    return fig

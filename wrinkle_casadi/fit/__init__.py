@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ..case import Case, Dimensions
+from ..case import Case, Dimensions, case_from_dict
 from ..errors import InputError
 from ..membrane import Membrane, versions
 from ..results.files import write_npz
@@ -67,6 +67,9 @@ class FitResult:
     timing : dict
         Seconds: ``setup_s`` (build, first path and states), ``solve_s`` (the route),
         ``statistics_s``, ``total_s``.
+    route : dict
+        The route's statistics: Ipopt's attempts and the largest equation residual
+        (simultaneous), Jacobian evaluations and failed solves (sequential).
     """
 
     converged: bool
@@ -82,6 +85,19 @@ class FitResult:
     dimensions: dict | None = None
     timing: dict = field(default_factory=dict)
     states: np.ndarray | None = None
+    prestretch_volume: float | None = None  # Vpre at the fitted values (dimensionless)
+    route: dict = field(default_factory=dict)  # the route's own statistics (attempts, evaluations, ...)
+
+    def curve(self, points: int = 200):
+        """The volume-controlled path at the fitted values, to the largest measured volume (a Branch)."""
+        from ..path import follow
+        membrane = Membrane(case_from_dict(self.case))
+        control = "fluid-volume" if self.data.fluid else "volume"
+        if self.data.dimensional:
+            largest = float(self.data.load[-1]) * 1000.0 / self.dimensions["radius_mm"] ** 3
+        else:
+            largest = float(self.data.load[-1]) * membrane.prestretch_volume
+        return follow(membrane, control, to=largest, max_steps=10 * points)
 
     @property
     def residuals(self) -> np.ndarray:
@@ -104,7 +120,7 @@ class FitResult:
             "condition_number": None if u is None else u.condition_number,
             "unidentified_combination": None if u is None else u.combination,
             "data": {"kind": self.data.kind, "columns": list(self.data.columns), "source": self.data.source},
-            "timing": self.timing, "case": self.case,
+            "route": self.route, "timing": self.timing, "case": self.case,
         }
         if self.dimensions is not None:
             out["dimensions"] = self.dimensions
@@ -228,10 +244,11 @@ def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dic
     fitted_case, fitted_dimensions = mapping.case_at(outcome.theta)
     now = time.perf_counter()
     timing = {"setup_s": setup_s, "solve_s": outcome.seconds, "statistics_s": now - statistics_began,
-              "total_s": now - began, **{k: v for k, v in outcome.stats.items()}}
+              "total_s": now - began}
     return FitResult(outcome.converged, mapping.values(outcome.theta), mapping.values(mapping.initial), found,
                      mapping.data, model, outcome.iterations, method, outcome.message, fitted_case.to_dict(),
-                     None if fitted_dimensions is None else fitted_dimensions.to_dict(), timing, outcome.states)
+                     None if fitted_dimensions is None else fitted_dimensions.to_dict(), timing, outcome.states,
+                     mapping.prestretch_volume(outcome.theta, outcome.q), outcome.stats)
 
 
 def synthetic(case: Case, dimensions: Dimensions | None, loads: list[float], kind: str | None = None,

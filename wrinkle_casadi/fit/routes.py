@@ -32,6 +32,9 @@ from .parameters import ParameterMap
 
 
 MU_INIT = 1e-3  # Ipopt's first barrier parameter: the first point is feasible (equilibria at the first values)
+# Ipopt's problem scaling, in the order tried: its default, then none (each converged from
+# starts where the other did not, docs/fit.md); the second attempt starts again from the first point
+SCALINGS = ("gradient-based", "none")
 
 
 @dataclass
@@ -175,27 +178,34 @@ def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_i
     misfit = (model - ca.DM(data.measured).T) / reduced.scale
     objective = 0.5 * ca.sum2(ca.DM(data.weight).T * misfit**2)
     constraints = ca.vertcat(mapping.prestretch_residual(qs, theta), ca.vec(residuals))
-    solver = ca.nlpsol("fit", "ipopt", {"x": x, "f": objective, "g": constraints},
-                       {"print_time": False, "ipopt.print_level": print_level, "ipopt.max_iter": max_iter,
-                        "ipopt.tol": 1e-10, "ipopt.mu_init": MU_INIT, "ipopt.sb": "yes"})
     lbx = np.full(x.size1(), -np.inf)
     ubx = np.full(x.size1(), np.inf)
     lbx[:k], ubx[:k] = mapping.lower, mapping.upper
     x0 = np.concatenate([mapping.initial, q, states.ravel(order="F")])
-    solution = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
-    stats = solver.stats()
-    xs = np.asarray(solution["x"]).ravel()
-    theta_out, q_out = xs[:k], xs[k:k + nq]
-    states_out = xs[k + nq:].reshape(size, m, order="F")
-    # judged here: the equilibrium equations of every point and the pre-stretch, in NumPy
-    worst = equation_residual(mapping, reduced, theta_out, q_out, states_out)
-    tolerance = 1e-8 * max(1.0, float(np.max(np.abs(states_out))))
-    converged = bool(stats.get("success")) and np.isfinite(worst) and worst <= tolerance
-    message = stats.get("return_status", "")
-    if not converged and bool(stats.get("success")):
-        message = f"{message}, but the largest equation residual is {worst:.2e} > {tolerance:.1e}"
-    return RouteOutcome(converged, theta_out, q_out, states_out, int(stats.get("iter_count", 0)), message,
-                        time.perf_counter() - began, {"constraint_residual": worst, "unknowns": int(x.size1())})
+    iterations, attempts = 0, []
+    for scaling in SCALINGS:
+        solver = ca.nlpsol("fit", "ipopt", {"x": x, "f": objective, "g": constraints},
+                           {"print_time": False, "ipopt.print_level": print_level, "ipopt.max_iter": max_iter,
+                            "ipopt.tol": 1e-10, "ipopt.mu_init": MU_INIT, "ipopt.nlp_scaling_method": scaling,
+                            "ipopt.sb": "yes", "show_eval_warnings": False})
+        solution = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
+        stats = solver.stats()
+        iterations += int(stats.get("iter_count", 0))
+        xs = np.asarray(solution["x"]).ravel()
+        theta_out, q_out = xs[:k], xs[k:k + nq]
+        states_out = xs[k + nq:].reshape(size, m, order="F")
+        # judged here: the equilibrium equations of every point and the pre-stretch, in NumPy
+        worst = equation_residual(mapping, reduced, theta_out, q_out, states_out)
+        tolerance = 1e-8 * max(1.0, float(np.max(np.abs(states_out))))
+        converged = bool(stats.get("success")) and np.isfinite(worst) and worst <= tolerance
+        message = stats.get("return_status", "")
+        if not converged and bool(stats.get("success")):
+            message = f"{message}, but the largest equation residual is {worst:.2e} > {tolerance:.1e}"
+        attempts.append(f"{scaling}: {message}")
+        if converged:
+            break
+    return RouteOutcome(converged, theta_out, q_out, states_out, iterations, message, time.perf_counter() - began,
+                        {"constraint_residual": worst, "unknowns": int(x.size1()), "attempts": attempts})
 
 
 def sequential(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_iter: int = 200) -> RouteOutcome:
