@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import wrinkle_casadi as w
-from wrinkle_casadi.fit import FitData, fit, synthetic
+from wrinkle_casadi.fitting import FitData, fit, synthetic
 
 TRUTH = w.Case(nodes=31, aspect=8, delta=1.2, thickness=w.LinearThickness(0.7), material=w.MooneyRivlin(0.1))
 START = w.Case(nodes=31, aspect=8, delta=1.2, thickness=w.LinearThickness(0.3), material=w.MooneyRivlin(0.5))
@@ -66,9 +66,9 @@ def test_the_sum_of_two_equal_ogden_terms_is_named_as_not_identifiable():
     assert found.converged and summary["identifiable"] is False
     assert summary["standard_errors"] is None and summary["condition_number"] > 1e6
     combination = summary["unidentified_combination"]
-    # d mu_1 / mu_1 and d mu_2 / mu_2 in the ratio -mu_2 : mu_1 leave mu_1 + mu_2 unchanged
+    # relative changes d mu_k / |mu_k| in the ratio -|mu_2| : |mu_1| leave mu_1 + mu_2 unchanged
     ratio = combination["mu_2"] / combination["mu_1"]
-    assert ratio == pytest.approx(-found.parameters["mu_1"] / found.parameters["mu_2"], rel=1e-3)
+    assert ratio == pytest.approx(-abs(found.parameters["mu_1"]) / abs(found.parameters["mu_2"]), rel=1e-3)
     assert found.parameters["mu_1"] + found.parameters["mu_2"] == pytest.approx(2.0, rel=1e-2)
     assert "not identifiable" in found.uncertainty.verdict()
 
@@ -179,3 +179,34 @@ def test_fit_command_bad_input_is_one_line_exit_2(tmp_path, capsys, noisy, extra
     noisy.write(str(data))
     code, _, err = run(["fit", str(data), *CLI_CASE, *extra], capsys)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_dimensional_fit_recovers_the_modulus_in_mpa():
+    dims = w.Dimensions(radius_mm=10, length_mm=80, thickness_mm=0.1, c1_mpa=0.05, c2_mpa=0.005)
+    truth = dims.case(nodes=21, thickness=w.LinearThickness(0.7), delta=1.2)
+    vpre_ml = w.Membrane(truth).prestretch_volume * 10**3 / 1000.0  # A0^3 in ml
+    data = w.synthetic_data(truth, dims, list(vpre_ml * np.linspace(1.3, 6.0, 8)), noise=0.002)
+    assert data.kind == "gas-dimensional" and data.columns == ("volume_ml", "pressure_kpa")
+    first = w.Dimensions(radius_mm=10, length_mm=80, thickness_mm=0.1, c1_mpa=0.08, c2_mpa=0.008)
+    found = w.fit(first.case(nodes=21, thickness=w.LinearThickness(0.5), delta=1.2), data, ["c1_mpa", "M"],
+                  dimensions=first, bounds={"M": (0.2, 0.99)})
+    errors = found.summary()["standard_errors"]
+    assert found.converged and abs(found.parameters["c1_mpa"] - 0.05) < 3 * errors["c1_mpa"]
+    assert found.dimensions["c2_mpa"] / found.dimensions["c1_mpa"] == pytest.approx(0.1)  # C2/C1 kept
+    with pytest.raises(w.InputError, match="needs the dimensional case"):
+        w.fit(truth, data, ["M"])
+
+
+def test_a_fluid_fit_recovers_the_fluid_weight_and_both_routes_agree():
+    truth = w.Case(nodes=21, aspect=8, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
+    data = w.synthetic_data(truth, None, [0.2, 0.4, 0.6, 0.8, 1.0, 1.2], noise=0.01)
+    assert data.kind == "fluid"
+    first = w.Case(nodes=21, aspect=8, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.3,
+                   material=w.MooneyRivlin(0.3))
+    found = {m: w.fit(first, data, ["alpha", "fluid_density"], method=m) for m in ("sequential", "simultaneous")}
+    a, b = found["sequential"], found["simultaneous"]
+    assert a.converged and b.converged
+    errors = a.summary()["standard_errors"]
+    assert abs(a.parameters["fluid_density"] - 0.2) < 3 * errors["fluid_density"]
+    for name in ("alpha", "fluid_density"):
+        assert a.parameters[name] == pytest.approx(b.parameters[name], rel=1e-4, abs=1e-6 * errors[name])

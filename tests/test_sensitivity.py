@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 import wrinkle_casadi as w
-from wrinkle_casadi.fit.parameters import with_values
-from wrinkle_casadi.fit.sensitivity import sensitivities
+from wrinkle_casadi.fitting.parameters import with_values
+from wrinkle_casadi.fitting.sensitivity import sensitivities
 
 CASE = w.Case(nodes=31, aspect=8, delta=1.2, thickness=w.LinearThickness(0.7), material=w.MooneyRivlin(0.1))
 VALUES = {"alpha": 0.1, "M": 0.7, "delta": 1.2}

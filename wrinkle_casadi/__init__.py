@@ -31,6 +31,11 @@ Figures
     :func:`plot_mode_shape` and :func:`plot_mode_surface` of a result checked per wave
     number) (Matplotlib; drawn on the caller's axes or on figures that no ``pyplot``
     state holds, with the backend left alone).
+Fits
+    :func:`fit` (free material constants, ``M``, ``delta`` or ``c1_mpa`` fitted to measured
+    points, :class:`FitData`, with standard errors in a :class:`FitResult`),
+    :func:`synthetic_data` (points computed by the model, with noise), :func:`sensitivities`
+    (exact derivatives of an output with respect to case parameters), :func:`plot_fit`.
 Code, sweeps and studies
     :func:`export_code` (C source of the residual, band and energy), :func:`run_sweep`
     and :func:`load_spec` (parameter sweeps), :func:`load_study` (a study of the paper).
@@ -83,6 +88,8 @@ _LAZY = {
     "plot_modes": "plotting", "plot_wave_eigenvalues": "plotting", "plot_mode_shape": "plotting",
     "plot_mode_surface": "plotting", "plot_critical_wave_number": "plotting",
     "load_study": "studies:load",
+    "fit": "fitting", "FitData": "fitting.data", "FitResult": "fitting", "synthetic_data": "fitting:synthetic",
+    "sensitivities": "fitting.sensitivity", "plot_fit": "plotting",
 }
 
 __all__ = ["Case", "Dimensions", "Load", "case_from_dict", "ConvergenceError", "InputError",

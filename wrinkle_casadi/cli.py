@@ -211,9 +211,10 @@ def build_parser() -> argparse.ArgumentParser:
                           "fluid_density, c1_mpa (dimensional data)")
     run.add_argument("--initial", metavar="P=V,...", help="first values (default: the case's)")
     run.add_argument("--bounds", metavar="P=LO:HI,...", help="bounds, within each parameter's valid range")
-    run.add_argument("--method", choices=("simultaneous", "sequential"), default="simultaneous",
-                     help="one Ipopt problem in parameters and states (default), or least squares in the "
-                          "parameters with every point solved")
+    run.add_argument("--method", choices=("auto", "sequential", "simultaneous"), default="auto",
+                     help="sequential: least squares in the parameters with every point solved; simultaneous: "
+                          "one Ipopt problem in the parameters and all the states; auto (default): sequential, "
+                          "then simultaneous if it does not converge")
     run.add_argument("--max-iter", type=_integer("max-iter", 1), default=200,
                      help="Ipopt iterations, or misfit evaluations of the sequential route (default 200)")
     run.add_argument("--out", metavar="FILE.npz", help="write the fit (.npz with JSON metadata)")
@@ -591,7 +592,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
     _check_writable(args.plot, True, "--plot")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
-    from .fit import fit
+    from .fitting import fit
 
     found = fit(case, args.data, free, initial=initial, bounds=bounds, dimensions=dimensions, method=args.method,
                 max_iter=args.max_iter)

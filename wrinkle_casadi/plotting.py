@@ -675,7 +675,7 @@ def plot_fit(found: Any, branch: Branch, path: str | None = None, title: str | N
     Parameters
     ----------
     found : FitResult
-        The fit (:func:`wrinkle_casadi.fit.fit`).
+        The fit (:func:`wrinkle_casadi.fit`).
     branch : Branch
         The volume-controlled path at the fitted values (:meth:`FitResult.curve`).
     path : str, optional

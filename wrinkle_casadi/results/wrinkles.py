@@ -163,8 +163,23 @@ def wrinkled_intervals(l1: np.ndarray, l2: np.ndarray, grid: np.ndarray) -> list
     midpoints = 0.5 * (grid[1:] + grid[:-1])
     state = classify(l1, l2)
     intervals: list[WrinkledInterval] = []
-    k = 0
     n = state.size
+    for first, last in state_runs(state):
+        start = grid[0] if first == 0 else boundary_position(first - 1, state, midpoints, l1, l2)
+        end = grid[-1] if last == n - 1 else boundary_position(last, state, midpoints, l1, l2)
+        intervals.append(WrinkledInterval(float((start - grid[0]) / length), float((end - grid[0]) / length),
+                                          STATE_NAMES[int(state[first])]))
+    return intervals
+
+
+def state_runs(state: np.ndarray) -> list[tuple[int, int]]:
+    """``(first, last)`` element of each run of elements in the same non-tense state, bottom to top.
+
+    >>> state_runs(np.array([0, 1, 1, 0, 3, 1]))
+    [(1, 2), (4, 4), (5, 5)]
+    """
+    runs: list[tuple[int, int]] = []
+    k, n = 0, len(state)
     while k < n:
         if state[k] == TENSE:
             k += 1
@@ -172,9 +187,6 @@ def wrinkled_intervals(l1: np.ndarray, l2: np.ndarray, grid: np.ndarray) -> list
         first = k
         while k + 1 < n and state[k + 1] == state[first]:
             k += 1
-        start = grid[0] if first == 0 else boundary_position(first - 1, state, midpoints, l1, l2)
-        end = grid[-1] if k == n - 1 else boundary_position(k, state, midpoints, l1, l2)
-        intervals.append(WrinkledInterval(float((start - grid[0]) / length), float((end - grid[0]) / length),
-                                          STATE_NAMES[int(state[first])]))
+        runs.append((first, k))
         k += 1
-    return intervals
+    return runs

@@ -1,11 +1,11 @@
 r"""Uncertainty of fitted parameters from the Gauss-Newton Hessian of the reduced problem.
 
 With ``J`` the Jacobian of the weighted misfits ``r_i = sqrt(w_i) (model_i - data_i)`` in
-the parameters at the optimum (exact, :class:`~wrinkle_casadi.fit.routes.Reduced`), the
+the parameters at the optimum (exact, :class:`~wrinkle_casadi.fitting.routes.Reduced`), the
 residual variance ``s^2 = r.r / (m - k)`` (``m`` points, ``k`` parameters) and the
 covariance ``s^2 (J^T J)^-1``: standard errors are the square roots of its diagonal, the
 correlation its normalisation.  The parameters are *identifiable* when the Jacobian of the
-relative changes, ``J diag(|theta|)``, has a condition number at most
+relative changes ``d theta_j / |theta_j|``, ``J diag(|theta|)``, has a condition number at most
 ``IDENTIFIABLE_CONDITION``; otherwise the right singular vector of the smallest singular
 value is the combination of relative changes the data do not determine, and the standard
 errors are not reported.
@@ -36,7 +36,7 @@ class Uncertainty:
         """One line saying whether the parameters are determined by the data."""
         if self.identifiable:
             return f"identifiable (condition number {self.condition_number:.3g})"
-        terms = " ".join(f"{c:+.3f} d{name}/{name}" for name, c in self.combination.items())
+        terms = " ".join(f"{c:+.3f} d{name}/|{name}|" for name, c in self.combination.items())
         return (f"not identifiable: the data do not determine the combination {terms} of relative changes "
                 f"(condition number {self.condition_number:.3g} > {IDENTIFIABLE_CONDITION:g})")
 

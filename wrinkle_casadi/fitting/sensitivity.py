@@ -1,7 +1,7 @@
 r"""Exact derivatives of a reported output with respect to case parameters (implicit function theorem).
 
 At an equilibrium ``R(y, P(theta, q)) = 0`` with the pre-stretch ``G(q, theta) = 0``
-(:mod:`~wrinkle_casadi.fit.parameters`), ``dq/dtheta = -G_q^-1 G_theta`` and
+(:mod:`~wrinkle_casadi.fitting.parameters`), ``dq/dtheta = -G_q^-1 G_theta`` and
 
     dy/dtheta = -J_y^-1 R_P (P_theta + P_q dq/dtheta)
 
@@ -40,7 +40,7 @@ from ..errors import ConvergenceError, InputError
 from ..membrane import Membrane
 from ..model.controls import control_of
 from ..path import follow
-from ..results.wrinkles import TENSE, classify, switch_indicator
+from ..results.wrinkles import classify, state_runs, switch_indicator
 from ..solvers.continuation import solve_at
 from .parameters import ParameterMap, check_fit_case, free_parameters
 
@@ -138,7 +138,7 @@ def sensitivities(case: Case, load: Load | None, output: str, parameters: list[s
     Parameters
     ----------
     case : Case
-        The membrane (as for :func:`~wrinkle_casadi.fit.fit`).
+        The membrane (as for :func:`~wrinkle_casadi.fitting.fit`).
     load : Load or None
         Where the output is taken: a ``volume-ratio`` load for ``pressure``, a ``pressure``
         load for ``volume_ratio``, a ``fluid-volume-ratio`` load for ``fluid_level``, any
@@ -191,16 +191,7 @@ def _band_boundary(setting: _Setting, y: np.ndarray, v: float, nodes: ca.MX, ban
                            list(_stretches(problem, nodes)))
     l1, l2 = (np.asarray(a).ravel() for a in evaluate(y, setting.theta, setting.q, v))
     state = classify(l1, l2)
-    runs, k, n = [], 0, state.size
-    while k < n:
-        if state[k] == TENSE:
-            k += 1
-            continue
-        first = k
-        while k + 1 < n and state[k + 1] == state[first]:
-            k += 1
-        runs.append((first, k))
-        k += 1
+    runs, n = state_runs(state), state.size
     if band >= len(runs):
         raise InputError(f"band {band} is not there: the state has {len(runs)} wrinkled band(s)")
     first, last = runs[band]

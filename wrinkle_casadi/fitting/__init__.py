@@ -9,9 +9,9 @@ r"""Fit material constants, the thickness law and the pre-stretch to measured da
 
 :func:`fit` builds the case at the first values, follows a volume-controlled path to the
 largest measured volume for the first states, and solves the simultaneous problem
-(:func:`~wrinkle_casadi.fit.routes.simultaneous`) or the sequential one
-(:func:`~wrinkle_casadi.fit.routes.sequential`); the uncertainty comes from the exact
-reduced Jacobian at the optimum (:mod:`~wrinkle_casadi.fit.statistics`).
+(:func:`~wrinkle_casadi.fitting.routes.simultaneous`) or the sequential one
+(:func:`~wrinkle_casadi.fitting.routes.sequential`); the uncertainty comes from the exact
+reduced Jacobian at the optimum (:mod:`~wrinkle_casadi.fitting.statistics`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -32,8 +32,8 @@ from .parameters import ParameterMap, check_fit_case, free_parameters, with_valu
 from .routes import Reduced, initial_states, sequential, simultaneous
 from .statistics import IDENTIFIABLE_CONDITION, Uncertainty, uncertainty
 
-METHODS = ("simultaneous", "sequential")
-FORMAT = "wrinkle_casadi.fit/1"
+METHODS = ("auto", "sequential", "simultaneous")
+FORMAT = "wrinkle_casadi.fitting/1"
 
 __all__ = ["FitData", "FitResult", "IDENTIFIABLE_CONDITION", "METHODS", "fit", "synthetic"]
 
@@ -71,6 +71,8 @@ class FitResult:
         The route's statistics: Ipopt's attempts and the largest equation residual
         (simultaneous), Jacobian evaluations and failed solves (sequential).
     """
+
+    IDENTIFIABLE_CONDITION: ClassVar[float] = IDENTIFIABLE_CONDITION
 
     converged: bool
     parameters: dict[str, float]
@@ -155,7 +157,7 @@ def setup(case: Case, data: FitData | str | dict, free: list[str], initial: dict
     ------
     InputError
         For data, free parameters or bounds the case cannot take (see
-        :func:`~wrinkle_casadi.fit.parameters.free_parameters`), or volumes not above the
+        :func:`~wrinkle_casadi.fitting.parameters.free_parameters`), or volumes not above the
         pre-stretched volume.
     ConvergenceError
         If the first states cannot be found.
@@ -182,7 +184,7 @@ def setup(case: Case, data: FitData | str | dict, free: list[str], initial: dict
             row = int(np.flatnonzero(volumes <= vpre)[0])
             raise InputError(f"volume_ml {float(data.load[row])!r} is not above the pre-stretched volume "
                              f"{vpre * dimensions.radius_mm**3 / 1000.0:.6g} ml at the first values")
-    elif np.any(data.load <= 1.0):
+    elif not data.fluid and np.any(data.load <= 1.0):  # a fluid volume is any part of Vpre and more
         load_name = data.columns[0]
         row = int(np.flatnonzero(data.load <= 1.0)[0])
         raise InputError(f"{load_name} must be above 1 (above the pre-stretched volume), got {float(data.load[row])!r}")
@@ -191,7 +193,7 @@ def setup(case: Case, data: FitData | str | dict, free: list[str], initial: dict
 
 
 def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dict | None = None,
-        bounds: dict | None = None, dimensions: Dimensions | None = None, method: str = "simultaneous",
+        bounds: dict | None = None, dimensions: Dimensions | None = None, method: str = "auto",
         max_iter: int = 200) -> FitResult:
     """Fit the free parameters of ``case`` to ``data``.
 
@@ -201,7 +203,7 @@ def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dic
         The membrane (the relaxed energy with the relaxed pre-stretch and a fixed end); its
         values of the free parameters are the first values unless ``initial`` gives them.
     data : FitData, str or dict
-        The measurements, or a data file, or columns by name (:mod:`~wrinkle_casadi.fit.data`).
+        The measurements, or a data file, or columns by name (:mod:`~wrinkle_casadi.fitting.data`).
     free : list of str
         The free parameters: flat material constants, ``M``, ``delta``, and ``c1_mpa`` for
         dimensional data.
@@ -211,8 +213,13 @@ def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dic
         ``(lower, upper)`` by name, within each parameter's valid range.
     dimensions : Dimensions, optional
         The dimensional case, for ``volume_ml, pressure_kpa`` data.
-    method : {"simultaneous", "sequential"}
-        The route (``docs/fit.md``).
+    method : {"auto", "sequential", "simultaneous"}
+        The route (``docs/fit.md``): ``sequential`` solves every point at each trial of the
+        parameters; ``simultaneous`` is one Ipopt problem in the parameters and all the
+        states; ``auto`` (the default) runs the sequential route and, if it does not
+        converge, the simultaneous one from the same first values (each converged where the
+        other did not). ``FitResult.method`` is the route of the answer, ``route["tried"]``
+        every route run.
     max_iter : int
         Ipopt iterations, or misfit evaluations of the sequential route.
 
@@ -234,8 +241,15 @@ def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dic
     began = time.perf_counter()
     mapping, q, states = setup(case, data, free, initial, bounds, dimensions)
     setup_s = time.perf_counter() - began
-    route = simultaneous if method == "simultaneous" else sequential
-    outcome = route(mapping, states, q, max_iter=max_iter)
+    routes = {"sequential": sequential, "simultaneous": simultaneous}
+    tried = []
+    for name in (("sequential", "simultaneous") if method == "auto" else (method,)):
+        outcome = routes[name](mapping, states, q, max_iter=max_iter)
+        tried.append(f"{name}: {'converged' if outcome.converged else outcome.message}")
+        if outcome.converged:
+            break
+    method = name
+    outcome.stats["tried"] = tried
     statistics_began = time.perf_counter()
     reduced = Reduced(mapping)
     model, rates = reduced.rates(outcome.theta, outcome.q, outcome.states)

@@ -9,8 +9,9 @@ objective is the weighted squared misfit of the control's unknowns to the measur
 Ipopt solves it with the exact Hessian of the Lagrangian, from the states of a continuation
 path at the first values.
 
-*Sequential.*  For given ``theta`` every point is solved (Newton, from the states of the
-last ``theta``), and the weighted misfits are minimised over ``theta`` alone by SciPy's
+*Sequential.*  For given ``theta`` every point is solved: Newton from the states of the
+last ``theta``, moving the parameters there in steps where that fails, and a new
+volume-controlled path at ``theta`` where that fails too; and the weighted misfits are minimised over ``theta`` alone by SciPy's
 bounded trust-region least squares, with the exact Jacobian of the implicit function
 theorem (:class:`Reduced`).
 
@@ -25,7 +26,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, InputError
+from ..membrane import Membrane
 from ..path import follow
 from ..solvers.continuation import solve_at
 from .parameters import ParameterMap
@@ -35,6 +37,7 @@ MU_INIT = 1e-3  # Ipopt's first barrier parameter: the first point is feasible (
 # Ipopt's problem scaling, in the order tried: its default, then none (each converged from
 # starts where the other did not, docs/fit.md); the second attempt starts again from the first point
 SCALINGS = ("gradient-based", "none")
+OPTIMALITY = 1e-8  # first-order optimality (SciPy's gradient measure) that a step-size stop must also meet
 
 
 @dataclass
@@ -102,6 +105,31 @@ class Reduced:
             out[:, i] = y
         return out
 
+    def states_from(self, theta: np.ndarray, start: np.ndarray, states: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(q, states)`` at ``theta``, reached from the solved ``states`` at ``start``.
+
+        Newton from those states; where that fails, the parameters move from ``start`` to
+        ``theta`` in steps (halved on failure, doubled on success, down to 1/64 of the way).
+        ``None`` if the way cannot be followed.
+        """
+        done, step = 0.0, 1.0
+        while done < 1.0:
+            t = min(1.0, done + step)
+            at = start + t * (theta - start)
+            try:
+                q = self.mapping.prestretch(at)
+            except ConvergenceError:
+                q = None
+            found = self.states_at(at, q, states) if q is not None else None
+            if found is None:
+                step *= 0.5
+                if step < 1.0 / 64:
+                    return None
+                continue
+            done, states, step = t, found, min(2 * step, 1.0)
+        return q, states
+
     def model(self, states: np.ndarray, theta: np.ndarray) -> np.ndarray:
         return np.array([float(self.mapping.measured(states[-1, i], theta)) for i in range(states.shape[1])])
 
@@ -123,12 +151,17 @@ class Reduced:
 def initial_states(mapping: ParameterMap, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The unknowns of every data point at ``theta``: a volume-controlled path, then Newton at each volume.
 
+    The path is traced on a membrane of the case at ``theta`` (the mapping's own at its
+    first values).
+
     Raises
     ------
     ConvergenceError
         If the path does not reach the largest volume, or a point does not converge.
     """
-    membrane, control = mapping.membrane, mapping.control
+    control = mapping.control
+    same = np.array_equal(theta, mapping.initial)
+    membrane = mapping.membrane if same else Membrane(mapping.case_at(theta)[0])
     parameters = mapping.point_parameters(theta, q)
     entry = membrane.problem.parameter_layout["volume" if control == "volume" else "fluid_volume"].start
     targets = parameters[entry, :]
@@ -142,7 +175,7 @@ def initial_states(mapping: ParameterMap, theta: np.ndarray, q: np.ndarray) -> n
         k = int(np.clip(np.searchsorted(loads, target), 1, loads.size - 1))
         t = (target - loads[k - 1]) / (loads[k] - loads[k - 1])
         guess = unknowns[k - 1] + t * (unknowns[k] - unknowns[k - 1])
-        y = solve_at(membrane.problem, control, guess, parameters[:, i])
+        y = solve_at(mapping.problem, control, guess, parameters[:, i])
         if y is None:
             raise ConvergenceError(f"the state of data point {i + 1} ({control} {target:.6g}) did not converge")
         states[:, i] = y
@@ -221,14 +254,15 @@ def sequential(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_ite
     def solved(theta: np.ndarray) -> tuple | None:
         key = theta.tobytes()
         if key not in cache:
-            try:
-                qs = mapping.prestretch(theta)
-            except ConvergenceError:
-                return None
-            found = reduced.states_at(theta, qs, last["states"])
-            if found is None:
-                failures.append(theta.copy())
-                return None
+            reached = reduced.states_from(theta, last["theta"], last["states"])
+            if reached is None:  # the states cannot be followed there: a new path at theta
+                try:
+                    qs = mapping.prestretch(theta)
+                    reached = qs, initial_states(mapping, theta, qs)
+                except (ConvergenceError, InputError):
+                    failures.append(theta.copy())
+                    return None
+            qs, found = reached
             cache.clear()
             cache[key] = (qs, found, *reduced.rates(theta, qs, found))
             last.update(theta=theta.copy(), q=qs, states=found)
@@ -249,8 +283,13 @@ def sequential(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_ite
                             method="trf", x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-10,
                             max_nfev=max_iter)
     final = solved(outcome.x)
-    converged = bool(outcome.success) and final is not None
+    # converged: a tolerance on the gradient or the misfit was met, or the steps stopped at a
+    # stationary point (xtol alone also stops a trust region that shrank around failed solves)
+    stationary = outcome.status in (1, 2, 4) or (outcome.status == 3 and outcome.optimality <= OPTIMALITY)
+    converged = bool(outcome.success) and stationary and final is not None
     qs, found = (final[0], final[1]) if final is not None else (last["q"], last["states"])
     message = outcome.message if final is not None else "the states at the last parameters did not converge"
+    if final is not None and not stationary:
+        message = f"{message}, but not at a stationary point (first-order optimality {outcome.optimality:.2e})"
     return RouteOutcome(converged, outcome.x, qs, found, int(outcome.nfev), message, time.perf_counter() - began,
                         {"jacobians": int(outcome.njev or 0), "failed_solves": len(failures)})
