@@ -222,7 +222,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--figure", default=os.path.join("docs", "figures", "fit_example.png"))
     args = parser.parse_args(argv)
     result = run(21 if args.quick else 61, 8 if args.quick else 14)
-    best = result["fits"]["simultaneous"]
+    best = result["fits"]["sequential"]
     os.makedirs(os.path.dirname(args.figure) or ".", exist_ok=True)
     w.plot_fit(best, best.curve(), args.figure)
     text = page(result, args.figure, args.out)

@@ -210,3 +210,10 @@ def test_a_fluid_fit_recovers_the_fluid_weight_and_both_routes_agree():
     assert abs(a.parameters["fluid_density"] - 0.2) < 3 * errors["fluid_density"]
     for name in ("alpha", "fluid_density"):
         assert a.parameters[name] == pytest.approx(b.parameters[name], rel=1e-4, abs=1e-6 * errors[name])
+
+
+def test_a_gent_lock_is_recovered_from_noise_free_data():
+    truth = w.Case(nodes=21, aspect=8, delta=1.2, material=w.Gent(20.0))
+    data = w.synthetic_data(truth, None, list(np.linspace(1.3, 5.0, 6)))
+    found = w.fit(w.Case(nodes=21, aspect=8, delta=1.2, material=w.Gent(40.0)), data, ["jm"])
+    assert found.converged and found.parameters["jm"] == pytest.approx(20.0, rel=1e-6)

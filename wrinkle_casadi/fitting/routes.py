@@ -197,7 +197,7 @@ def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_i
     """One Ipopt problem in ``(theta, q, y_1..y_m)`` with the exact Hessian (see the module docstring)."""
     began = time.perf_counter()
     reduced = Reduced(mapping)
-    problem, data = mapping.problem, mapping.data
+    data = mapping.data
     k, nq, size, m = len(mapping.names), q.size, reduced.size, data.points
     x = ca.MX.sym("x", k + nq + size * m)
     theta, qs = x[:k], x[k:k + nq]
