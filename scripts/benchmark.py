@@ -806,7 +806,7 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
             cubic = f"{r['cubic_error']:.1e}" if "cubic_error" in r else ""
             lines.append(f"| {r['what']} | {r['load']:.10f} | {r['solves']} | {bisection} | {cubic} |")
         lines += ["", "Limit points: the bracketed secant on the tangent's load rate; bifurcations: the pivot "
-                  "test function; band events: the switching element's indicator (`docs/theory.md` sections "
+                  "test function; band events: the switching element's state margin (`docs/theory.md` sections "
                   "12.7 to 12.9). Both are bracketed to `1e-8 (1 + |load|)` in the load, as bisection is. The "
                   "cubic estimate bisects the event on the cubic through the path's neighbouring points, "
                   "without solves.", ""]
