@@ -167,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--profile", action="store_true", help="with --json: add the node and element fields")
+    run.add_argument("--vtk", metavar="FILE.vtu", help="write the revolved deformed surface for ParaView (stretches, "
+                     "stresses, thickness, state, pressure, the critical mode)")
     run.add_argument("--plot-modes", metavar="FILE.png", help="write a figure of the lowest eigenvalue against the "
                      "wave number and the critical mode (a, b, c against Z/L, and in 3D)")
     run.add_argument("--modes", metavar="N_MAX", default=str(DEFAULT_MODES),
@@ -196,6 +198,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", metavar="FILE.npz", help="write the branch (.npz with JSON metadata)")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--plot", metavar="FILE.png", help="write the path and the wrinkled bands along it")
+    run.add_argument("--vtk", metavar="DIR", help="write one .vtu a point and path.pvd into the existing folder DIR "
+                     "(ParaView plays the path as an animation)")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     fitting = sub.add_parser("fit", help="fit material constants, M, delta (or C1) to measured data",
@@ -411,11 +415,17 @@ def cmd_solve(args: argparse.Namespace) -> int:
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
     _check_writable(args.plot_modes, True, "--plot-modes")
+    if args.vtk:
+        from .results.vtk import check_target
+
+        check_target(args.vtk, ".vtu", "--vtk")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     from .membrane import Membrane
 
     result = Membrane(case, compiled=args.compiled).solve(load, solver, modes=modes)
+    if args.vtk:
+        result.to_vtk(args.vtk)
     if args.out:
         result.save(args.out, overwrite=True)
     if args.plot:
@@ -436,7 +446,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         print(_text_summary(result))
         if dimensions is not None:
             print(_dimensional_summary(result.dimensional(dimensions)))
-        for path in (args.out, args.plot, args.plot_modes):
+        for path in (args.out, args.plot, args.plot_modes, args.vtk):
             if path:
                 print(f"wrote          {path}")
     return 0
@@ -480,6 +490,10 @@ def cmd_path(args: argparse.Namespace) -> int:
     _check_outputs(out=args.out, plot=args.plot)
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
+    if args.vtk and not os.path.isdir(args.vtk):
+        raise InputError(f"--vtk: folder {args.vtk!r} does not exist (give an existing folder)")
+    if args.vtk and not os.access(args.vtk, os.W_OK):
+        raise InputError(f"--vtk: folder {args.vtk!r} is not writable")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     from .membrane import Membrane
@@ -530,11 +544,16 @@ def cmd_path(args: argparse.Namespace) -> int:
         from .plotting import plot_path
 
         plot_path(branch, args.plot)
+    collection = None
+    if args.vtk:
+        from .results.vtk import write_path
+
+        collection = write_path(branch, args.vtk)
     if args.json:
         print(json.dumps(branch.summary(), indent=1))
     else:
         print(_path_summary(branch))
-        for path in (args.out, args.plot):
+        for path in (args.out, args.plot, collection):
             if path:
                 print(f"wrote          {path}")
     return 130 if branch.termination == "interrupted" else 0  # the points so far are saved

@@ -213,6 +213,30 @@ class Result:
         }
 
     # ----------------------------------------------------------- files
+    def to_vtk(self, path: str, angles: int = 64) -> str:
+        """Write the revolved deformed surface for ParaView (``.vtu``; :mod:`~wrinkle_casadi.results.vtk`).
+
+        Parameters
+        ----------
+        path : str
+            A ``.vtu`` file in a folder that exists (written atomically).
+        angles : int
+            Points around the circumference (at least 3).
+
+        Returns
+        -------
+        str
+            The path written.
+
+        Raises
+        ------
+        InputError
+            For another suffix, a missing or unwritable folder, or fewer than 3 angles.
+        """
+        from .vtk import write_vtu
+
+        return write_vtu(self, path, angles)
+
     def save(self, path: str, overwrite: bool = True) -> str:
         """Write the result to ``path`` (``.npz`` with a JSON ``metadata`` entry) atomically.
 

@@ -1,0 +1,101 @@
+"""ParaView output: the files read back, the revolved volume converges to V at second order, fields match."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import wrinkle_casadi as w
+from wrinkle_casadi.results.vtk import enclosed_volume, revolved
+
+
+def read(path):
+    """Points, connectivity and the data arrays of a .vtu file, parsed back."""
+    tree = ET.parse(path)
+    arrays = {}
+    for node in tree.iter("DataArray"):
+        kind = int if node.get("type") == "Int32" else float
+        values = np.array([kind(v) for v in node.text.split()])
+        components = int(node.get("NumberOfComponents"))
+        arrays[node.get("Name")] = values.reshape(-1, components) if components > 1 else values
+    return tree.find(".//Piece").attrib, arrays
+
+
+@pytest.fixture(scope="module")
+def filled():
+    return w.Membrane(w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)).solve(
+        w.Load("fluid-level", 8.0), modes=0)
+
+
+def test_the_surface_file_reads_back_with_the_result_fields(filled, tmp_path):
+    path = filled.to_vtk(str(tmp_path / "fill.vtu"), angles=12)
+    piece, arrays = read(path)
+    nodes, elements = filled.nodes["r"].size, filled.elements["lambda1"].size
+    assert int(piece["NumberOfPoints"]) == 12 * nodes and int(piece["NumberOfCells"]) == 12 * elements
+    points = arrays["Points"]
+    np.testing.assert_allclose(points[:nodes, 0], filled.nodes["r"], rtol=0, atol=1e-15)  # angle 0: (r, 0, z)
+    np.testing.assert_allclose(points[:nodes, 2], filled.nodes["z"], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(np.hypot(points[:, 0], points[:, 1]), np.tile(filled.nodes["r"], 12), rtol=1e-14)
+    for name in ("lambda1", "lambda2", "T1", "T2", "sigma1", "sigma2", "thickness", "state"):
+        np.testing.assert_array_equal(arrays[name][:elements], filled.elements[name])
+    assert set(arrays["types"]) == {9} and arrays["offsets"][-1] == 4 * 12 * elements
+    # the hydrostatic pressure: zero above the level, rho (zw - z) below
+    head = 0.2 * np.maximum(8.0 - filled.nodes["z"], 0.0)
+    np.testing.assert_allclose(arrays["pressure"][:nodes], head, rtol=1e-12, atol=1e-14)
+
+
+def test_the_enclosed_volume_of_the_revolved_mesh_converges_to_v_at_second_order(filled):
+    errors = []
+    for angles in (16, 32, 64, 128):
+        points, quads = revolved(filled.nodes["r"], filled.nodes["z"], angles)
+        errors.append(abs(enclosed_volume(points, quads) - filled.volume) / filled.volume)
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(np.abs(orders - 2.0) < 0.05) and errors[-1] < 5e-4
+
+
+def test_the_critical_mode_is_a_vector_field_of_wave_number_n(tmp_path):
+    result = w.Membrane(w.Case(nodes=81, delta=1.5, thickness=w.LinearThickness(0.5))).solve(
+        w.Load("volume-ratio", 1.5), modes=40)
+    n = result.stability["critical_wave_number"]
+    assert n
+    _, arrays = read(result.to_vtk(str(tmp_path / "mode.vtu"), angles=4 * n))
+    mode = arrays["mode"]
+    nodes = result.nodes["r"].size
+    # at angle 0 the mode is (a, 0, c); a quarter wave on (angle pi / (2 n)) its radial part vanishes
+    np.testing.assert_allclose(mode[:nodes, 0], result.nodes["mode_a"], atol=1e-12)
+    np.testing.assert_allclose(mode[:nodes, 2], result.nodes["mode_c"], atol=1e-12)
+    quarter = mode[nodes:2 * nodes]
+    theta = np.pi / (2 * n)
+    radial = quarter[:, 0] * np.cos(theta) + quarter[:, 1] * np.sin(theta)
+    np.testing.assert_allclose(radial, 0.0, atol=1e-12)
+
+
+def test_a_path_is_written_as_frames_and_a_collection(tmp_path, capsys):
+    from wrinkle_casadi.cli import main
+
+    assert main(["path", "--nodes", "21", "--aspect", "4", "--delta", "1.2", "--to", "0.5", "--vtk",
+                 str(tmp_path)]) == 0
+    collection = ET.parse(tmp_path / "path.pvd")
+    frames = [d.get("file") for d in collection.iter("DataSet")]
+    times = [float(d.get("timestep")) for d in collection.iter("DataSet")]
+    assert frames and times == sorted(times) and times[-1] == pytest.approx(0.5)
+    for name in frames:
+        piece, arrays = read(tmp_path / name)
+        assert int(piece["NumberOfPoints"]) == 64 * 21 and set(arrays["state"]) <= {0, 1, 2, 3}
+    assert "path.pvd" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["solve", "--nodes", "21", "--pressure", "0.3", "--vtk", "{tmp}/missing/a.vtu"], "does not exist"),
+    (["solve", "--nodes", "21", "--pressure", "0.3", "--vtk", "{tmp}/a.vtk"], "--vtk writes a .vtu file"),
+    (["path", "--nodes", "21", "--to", "0.3", "--vtk", "{tmp}/missing"], "does not exist"),
+])
+def test_vtk_to_a_missing_folder_or_another_format_is_refused(tmp_path, capsys, argv, message):
+    from wrinkle_casadi.cli import main
+
+    assert main([a.replace("{tmp}", str(tmp_path)) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []  # nothing written
