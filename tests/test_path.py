@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import signal
 import subprocess
 import sys
@@ -353,3 +354,23 @@ def test_a_bound_ends_the_path_at_the_bound():
     assert by_radius.max_radius[-2] < 1.5
     with pytest.raises(w.InputError, match="max_volume_ratio must be above the path's start"):
         follow(membrane, "pressure", max_volume_ratio=0.5)
+
+
+def test_a_dimensional_path_reports_its_points_in_kpa_and_ml(capsys):
+    from wrinkle_casadi.cli import main
+
+    dims = ["--radius-mm", "10", "--length-mm", "80", "--thickness-mm", "0.1", "--c1-mpa", "0.05", "--c2-mpa", "0.005"]
+    argv = ["path", *dims, "--delta", "1.2", "--nodes", "21", "--control", "pressure", "--max-volume-ratio", "5"]
+    assert main([*argv, "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    scale = w.Dimensions(radius_mm=10, length_mm=80, thickness_mm=0.1, c1_mpa=0.05, c2_mpa=0.005)
+    points, units = summary["points"], summary["dimensional"]["points"]
+    assert len(units) == len(points) and summary["dimensions"]["c1_mpa"] == 0.05
+    for point, unit in zip(points, units):
+        assert unit["pressure_kpa"] == pytest.approx(point["pressure"] * scale.pressure_scale_kpa, rel=1e-12)
+        assert unit["volume_ml"] == pytest.approx(point["volume_ratio"] * summary["prestretch_volume"]
+                                                  * scale.volume_scale_ml, rel=1e-12)
+    [limit] = summary["dimensional"]["limit_points"]
+    assert limit["pressure_kpa"] == pytest.approx(summary["limit_points"][0]["pressure"] * 0.5, rel=1e-12)
+    assert main(argv) == 0
+    assert "kPa" in capsys.readouterr().out

@@ -99,3 +99,30 @@ def test_vtk_to_a_missing_folder_or_another_format_is_refused(tmp_path, capsys, 
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_the_csv_table_round_trips_the_node_and_element_fields(filled, tmp_path, monkeypatch):
+    import csv
+    import sys
+
+    path = filled.to_csv(str(tmp_path / "fill.csv"))
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    nodes = [r for r in rows if r["kind"] == "node"]
+    elements = [r for r in rows if r["kind"] == "element"]
+    assert len(nodes) == filled.nodes["r"].size and len(elements) == filled.elements["lambda1"].size
+    np.testing.assert_array_equal([float(r["r"]) for r in nodes], filled.nodes["r"])
+    np.testing.assert_array_equal([float(r["sigma2"]) for r in elements], filled.elements["sigma2"])
+    np.testing.assert_array_equal([int(r["state"]) for r in elements], filled.elements["state"])
+    assert nodes[0]["lambda1"] == "" and elements[0]["r"] == ""
+    monkeypatch.setitem(sys.modules, "pandas", None)  # pandas is optional: a one-line error without it
+    with pytest.raises(w.InputError, match="to_dataframe needs pandas"):
+        filled.to_dataframe()
+
+
+def test_the_dataframe_holds_the_element_fields(filled):
+    pytest.importorskip("pandas")
+    frame = filled.to_dataframe()
+    np.testing.assert_array_equal(frame["lambda2"].to_numpy(), filled.elements["lambda2"])
+    with pytest.raises(w.InputError, match="kind must be elements or nodes"):
+        filled.to_dataframe("faces")

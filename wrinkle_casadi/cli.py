@@ -167,6 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--profile", action="store_true", help="with --json: add the node and element fields")
+    run.add_argument("--csv", metavar="FILE.csv", help="write the node and element fields as one CSV table")
     run.add_argument("--vtk", metavar="FILE.vtu", help="write the revolved deformed surface for ParaView (stretches, "
                      "stresses, thickness, state, pressure, the critical mode)")
     run.add_argument("--plot-modes", metavar="FILE.png", help="write a figure of the lowest eigenvalue against the "
@@ -419,6 +420,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
         from .results.vtk import check_target
 
         check_target(args.vtk, ".vtu", "--vtk")
+    if args.csv:
+        from .results.vtk import check_target
+
+        check_target(args.csv, ".csv", "--csv")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     from .membrane import Membrane
@@ -426,6 +431,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     result = Membrane(case, compiled=args.compiled).solve(load, solver, modes=modes)
     if args.vtk:
         result.to_vtk(args.vtk)
+    if args.csv:
+        result.to_csv(args.csv)
     if args.out:
         result.save(args.out, overwrite=True)
     if args.plot:
@@ -446,7 +453,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         print(_text_summary(result))
         if dimensions is not None:
             print(_dimensional_summary(result.dimensional(dimensions)))
-        for path in (args.out, args.plot, args.plot_modes, args.vtk):
+        for path in (args.out, args.plot, args.plot_modes, args.vtk, args.csv):
             if path:
                 print(f"wrote          {path}")
     return 0
@@ -549,10 +556,22 @@ def cmd_path(args: argparse.Namespace) -> int:
         from .results.vtk import write_path
 
         collection = write_path(branch, args.vtk)
+    dimensions = build_dimensions(options)
     if args.json:
-        print(json.dumps(branch.summary(), indent=1))
+        summary = branch.summary()
+        if dimensions is not None:
+            summary["dimensional"] = branch.dimensional(dimensions)
+            summary["dimensions"] = dimensions.to_dict()
+        print(json.dumps(summary, indent=1))
     else:
         print(_path_summary(branch))
+        if dimensions is not None:
+            d = branch.dimensional(dimensions)
+            end = d["points"][-1]
+            print(f"end (units)    {end['pressure_kpa']:.6g} kPa, {end['volume_ml']:.6g} ml, largest radius "
+                  f"{end['max_radius_mm']:.6g} mm")
+            for lp in d["limit_points"]:
+                print(f"limit (units)  {lp['kind']}: {lp['pressure_kpa']:.6g} kPa at {lp['volume_ml']:.6g} ml")
         for path in (args.out, args.plot, collection):
             if path:
                 print(f"wrote          {path}")

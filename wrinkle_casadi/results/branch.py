@@ -151,6 +151,30 @@ class Branch(ArrayAttributes):
                 "versions": self.versions, "fixed_load": self.fixed_load, "modes_checked": self.modes_checked,
                 "non_axisymmetric_events": self.non_axisymmetric_events}
 
+    def dimensional(self, dimensions: Any) -> dict[str, Any]:
+        """The path in units (kPa, ml, mm) of a :class:`~wrinkle_casadi.case.Dimensions`.
+
+        Returns
+        -------
+        dict
+            ``points``: per point ``pressure_kpa``, ``volume_ml``, ``fluid_level_mm``,
+            ``top_position_mm``, ``max_radius_mm``; ``limit_points``: per limit point
+            ``pressure_kpa``, ``volume_ml`` and ``fluid_level_mm``.
+        """
+        a, a0 = self.arrays, dimensions.radius_mm
+        kpa, ml = dimensions.pressure_scale_kpa, dimensions.volume_scale_ml
+        vpre = self.prestretch_volume
+
+        def level(value: Any) -> float | None:
+            return None if value is None or not np.isfinite(value) else float(value) * a0
+
+        points = [{"pressure_kpa": float(a["pressure"][k]) * kpa, "volume_ml": float(a["volume_ratio"][k]) * vpre * ml,
+                   "fluid_level_mm": level(a["fluid_level"][k]), "top_position_mm": float(a["top_position"][k]) * a0,
+                   "max_radius_mm": float(a["max_radius"][k]) * a0} for k in range(len(self))]
+        limits = [{"kind": lp["kind"], "pressure_kpa": lp["pressure"] * kpa, "volume_ml": lp["volume_ratio"] * vpre * ml,
+                   "fluid_level_mm": level(lp["fluid_level"])} for lp in self.limit_points]
+        return {"points": points, "limit_points": limits}
+
     def save(self, path: str, overwrite: bool = True) -> str:
         """Write the path to ``path`` (``.npz`` with a JSON ``metadata`` entry) atomically.
 

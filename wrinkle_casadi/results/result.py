@@ -212,6 +212,63 @@ class Result:
                             for w in self.wrinkled],
         }
 
+    # ----------------------------------------------------------- tables
+    def table(self) -> tuple[list[str], list[list[Any]]]:
+        """The node and element fields as one table: ``(columns, rows)``, nodes first.
+
+        Each row has ``kind`` (``node`` or ``element``), ``index`` and ``Z`` (the node, or
+        the element's midpoint), then every node field and every element field, empty
+        (``None``) where the row's kind has no such field.
+        """
+        node_names = [k for k in self.nodes if k != "Z"]
+        element_names = [k for k in self.elements if k != "Z"]
+        columns = ["kind", "index", "Z", *node_names, *element_names]
+        rows: list[list[Any]] = []
+        for kind, fields, names in (("node", self.nodes, node_names), ("element", self.elements, element_names)):
+            for i in range(len(fields["Z"])):
+                row: dict[str, Any] = {"kind": kind, "index": i, "Z": float(fields["Z"][i])}
+                row.update({name: fields[name][i].item() for name in names})
+                rows.append([row.get(c) for c in columns])
+        return columns, rows
+
+    def to_csv(self, path: str) -> str:
+        """Write :meth:`table` as CSV (empty cells where a row has no such field), atomically."""
+        import csv
+        import os
+        import tempfile
+
+        columns, rows = self.table()
+        folder = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w", newline="", encoding="utf-8") as handle:
+                writer = csv.writer(handle)
+                writer.writerow(columns)
+                writer.writerows([["" if v is None else v for v in row] for row in rows])
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        return path
+
+    def to_dataframe(self, kind: str = "elements") -> Any:
+        """The element (or node) fields as a pandas ``DataFrame`` (pandas is optional).
+
+        Raises
+        ------
+        InputError
+            For another ``kind``, or when pandas is not installed.
+        """
+        from ..errors import InputError
+
+        if kind not in ("elements", "nodes"):
+            raise InputError(f"kind must be elements or nodes, got {kind!r}")
+        try:
+            import pandas
+        except ImportError:
+            raise InputError("to_dataframe needs pandas (pip install pandas); to_csv needs nothing") from None
+        return pandas.DataFrame({k: np.asarray(v) for k, v in (self.elements if kind == "elements" else self.nodes).items()})
+
     # ----------------------------------------------------------- files
     def to_vtk(self, path: str, angles: int = 64) -> str:
         """Write the revolved deformed surface for ParaView (``.vtu``; :mod:`~wrinkle_casadi.results.vtk`).
