@@ -126,3 +126,24 @@ def test_the_dataframe_holds_the_element_fields(filled):
     np.testing.assert_array_equal(frame["lambda2"].to_numpy(), filled.elements["lambda2"])
     with pytest.raises(w.InputError, match="kind must be elements or nodes"):
         filled.to_dataframe("faces")
+
+
+def test_the_3d_view_colours_each_strip_by_its_state(filled, tmp_path, capsys):
+    from matplotlib.colors import to_rgba
+
+    from wrinkle_casadi.cli import main
+    from wrinkle_casadi.plotting import KIND_COLOURS, plot_surface
+
+    ax = plot_surface(filled, angles=9)
+    [surface] = ax.collections
+    colours = surface.get_facecolors()[:, :3]
+    hoop = np.array(to_rgba(KIND_COLOURS["hoop"])[:3])
+    assert (filled.elements["state"] == 1).any()
+    # some faces are of the hoop band's colour (shaded), and the legend names the states present
+    assert [t.get_text().split(" ")[0] for t in ax.get_legend().get_texts()] == ["tense", "hoop-wrinkled"]
+    assert np.any(np.all(np.abs(colours - hoop * colours.max(axis=1, keepdims=True) / hoop.max()) < 0.2, axis=1))
+    figure = tmp_path / "surface.png"
+    assert main(["solve", "--nodes", "21", "--pressure", "0.3", "--plot3d", str(figure)]) == 0
+    assert figure.stat().st_size > 10000
+    assert main(["solve", "--nodes", "21", "--pressure", "0.3", "--plot3d", str(tmp_path / "s.xyz")]) == 2
+    assert "--plot3d format must be one of" in capsys.readouterr().err

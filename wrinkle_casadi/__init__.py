@@ -29,7 +29,8 @@ Figures
     :func:`plot_path` (:func:`plot_load_path` and :func:`plot_band_map` of a path),
     :func:`path_figure`, :func:`plot_modes` (:func:`plot_wave_eigenvalues`,
     :func:`plot_mode_shape` and :func:`plot_mode_surface` of a result checked per wave
-    number) (Matplotlib; drawn on the caller's axes or on figures that no ``pyplot``
+    number), :func:`plot_surface` and :func:`plot_surface3d` (the deformed membrane in 3D,
+    coloured by state) (Matplotlib; drawn on the caller's axes or on figures that no ``pyplot``
     state holds, with the backend left alone).
 Fits
     :func:`fit` (free material constants, ``M``, ``delta`` or ``c1_mpa`` fitted to measured
@@ -89,7 +90,8 @@ _LAZY = {
     "plot_mode_surface": "plotting", "plot_critical_wave_number": "plotting",
     "load_study": "studies:load",
     "fit": "fitting", "FitData": "fitting.data", "FitResult": "fitting", "synthetic_data": "fitting:synthetic",
-    "sensitivities": "fitting.sensitivity", "plot_fit": "plotting",
+    "sensitivities": "fitting.sensitivity", "plot_fit": "plotting", "plot_surface": "plotting",
+    "plot_surface3d": "plotting",
 }
 
 __all__ = ["Case", "Dimensions", "Load", "case_from_dict", "ConvergenceError", "InputError",

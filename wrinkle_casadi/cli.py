@@ -168,6 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
     run.add_argument("--profile", action="store_true", help="with --json: add the node and element fields")
     run.add_argument("--csv", metavar="FILE.csv", help="write the node and element fields as one CSV table")
+    run.add_argument("--plot3d", metavar="FILE.png", help="write a 3D view of the deformed membrane coloured by state")
     run.add_argument("--vtk", metavar="FILE.vtu", help="write the revolved deformed surface for ParaView (stretches, "
                      "stresses, thickness, state, pressure, the critical mode)")
     run.add_argument("--plot-modes", metavar="FILE.png", help="write a figure of the lowest eigenvalue against the "
@@ -412,10 +413,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if args.profile and not args.json:
         raise InputError("--profile adds the node and element fields to the --json output: add --json")
     modes = parse_modes(args.modes)
-    _check_outputs(out=args.out, plot=args.plot, plot_modes=args.plot_modes)
+    _check_outputs(out=args.out, plot=args.plot, plot_modes=args.plot_modes, plot3d=args.plot3d)
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
     _check_writable(args.plot_modes, True, "--plot-modes")
+    _check_writable(args.plot3d, True, "--plot3d")
     if args.vtk:
         from .results.vtk import check_target
 
@@ -443,6 +445,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
         from .plotting import plot_modes
 
         plot_modes(result, args.plot_modes)
+    if args.plot3d:
+        from .plotting import plot_surface3d
+
+        plot_surface3d(result, args.plot3d)
     if args.json:
         summary = result.summary(profile=args.profile)
         if dimensions is not None:
@@ -453,7 +459,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         print(_text_summary(result))
         if dimensions is not None:
             print(_dimensional_summary(result.dimensional(dimensions)))
-        for path in (args.out, args.plot, args.plot_modes, args.vtk, args.csv):
+        for path in (args.out, args.plot, args.plot_modes, args.plot3d, args.vtk, args.csv):
             if path:
                 print(f"wrote          {path}")
     return 0

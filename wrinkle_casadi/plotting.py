@@ -742,3 +742,61 @@ def plot_fit(found: Any, branch: Branch, path: str | None = None, title: str | N
     if path is not None:
         fig.savefig(path, dpi=DPI)
     return fig
+
+
+TENSE_COLOUR = "#d9d9d9"
+STATE_KINDS = ("tense", "hoop", "meridional", "slack")  # by the state code of Result.elements["state"]
+
+
+def plot_surface(result: Result, ax: Any = None, angles: int = 73) -> Any:
+    """Draw the deformed membrane in 3D, each element's strip coloured by its state.
+
+    Tense elements are light grey; wrinkled and slack ones take the band colours of
+    :func:`plot_band_map`.  The view keeps the true proportions.
+
+    Parameters
+    ----------
+    result : Result
+        The equilibrium.
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        Three-dimensional axes to draw on; a figure of its own if not given.
+    angles : int
+        Points around the circumference.
+
+    Returns
+    -------
+    mpl_toolkits.mplot3d.Axes3D
+        The axes drawn on.
+    """
+    from matplotlib.colors import to_rgba
+    from matplotlib.patches import Patch
+
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        ax = Figure(figsize=(5.5, 6.5)).add_subplot(projection="3d")
+    r, z = result.nodes["r"], result.nodes["z"]
+    t = np.linspace(0.0, 2 * np.pi, angles)
+    x, y = r[:, None] * np.cos(t)[None, :], r[:, None] * np.sin(t)[None, :]
+    height = np.repeat(z[:, None], angles, axis=1)
+    state = np.asarray(result.elements["state"], dtype=int)
+    palette = [to_rgba(TENSE_COLOUR)] + [to_rgba(KIND_COLOURS[k]) for k in STATE_KINDS[1:]]
+    faces = np.array([palette[s] for s in np.append(state, state[-1])])  # face k below node k + 1
+    ax.plot_surface(x, y, height, facecolors=np.repeat(faces[:, None, :], angles, axis=1), rstride=1, cstride=1,
+                    linewidth=0, antialiased=False, shade=True)
+    ax.set_box_aspect((np.ptp(x), np.ptp(y), np.ptp(height)))
+    present = sorted(set(state.tolist()))
+    ax.legend(handles=[Patch(color=palette[s], label="tense" if s == 0 else KIND_LABELS[STATE_KINDS[s]])
+                       for s in present], fontsize=8, loc="upper left")
+    ax.set_title("deformed membrane, coloured by state", fontsize=10)
+    ax.set_axis_off()
+    return ax
+
+
+def plot_surface3d(result: Result, path: str | None = None, title: str | None = None) -> Any:
+    """:func:`plot_surface` on a figure of its own, with the load as heading, written to ``path``."""
+    ax = plot_surface(result)
+    load = result.loading or {}
+    given = f"{load['kind']} {load['value']:g}: " if "kind" in load else ""
+    heading = title or f"{given}p = {result.pressure:.4g}, V/Vpre = {result.volume_ratio:.4g}"
+    return _finish(ax.figure, True, heading, path)
