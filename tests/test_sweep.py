@@ -47,6 +47,18 @@ max_steps = 60
 at_volume_ratio = [1.25, 1.5]
 at_fluid_level = [4.0]
 """
+# 2 x 2 grid of solves, one key of text
+SOLVE_GRID = """
+[base]
+aspect = 6
+nodes = 21
+delta = 1.2
+[grid]
+pressure = [0.2, 0.4]
+solver = ["newton", "ipopt"]
+[run]
+kind = "solve"
+"""
 IDS = ["delta=1.2_M=0.5", "delta=1.2_M=1.0", "delta=1.5_M=0.5", "delta=1.5_M=1.0"]
 
 
@@ -323,17 +335,7 @@ max_volume_ratio = 1.5
 
 
 def test_solve_sweep_matches_single_solves(tmp_path):
-    spec = write(tmp_path, """
-[base]
-aspect = 6
-nodes = 21
-delta = 1.2
-[grid]
-pressure = [0.2, 0.4]
-solver = ["newton", "ipopt"]
-[run]
-kind = "solve"
-""")
+    spec = write(tmp_path, SOLVE_GRID)
     report = run_sweep(spec, tmp_path / "out", workers=1)
     rows = {r["case"]: r for r in read_summary(report.summary)}
     assert list(rows) == ["pressure=0.2_solver=newton", "pressure=0.2_solver=ipopt", "pressure=0.4_solver=newton",
@@ -672,3 +674,61 @@ def test_a_dask_task_stops_when_its_sweep_is_killed(tmp_path, monkeypatch):
             time.sleep(0.1)
         assert not computing()
         assert not list((out / "cases").glob("*.npz"))  # it stopped before finishing its case
+
+
+def test_the_dataset_is_the_summary_over_the_grid(serial):
+    from wrinkle_casadi.sweep import load
+
+    _, out = serial
+    data = load(out)
+    rows = {r["case"]: r for r in read_summary(str(out / "summary.csv"))}
+    assert data.sizes == {"delta": 2, "M": 2}
+    assert data["delta"].values.tolist() == [1.2, 1.5] and data["M"].values.tolist() == [0.5, 1.0]
+    for i, delta in enumerate((1.2, 1.5)):
+        for j, m in enumerate((0.5, 1.0)):
+            row = rows[f"delta={delta}_M={m}"]
+            assert data["case"].values[i, j] == row["case"] and data["termination"].values[i, j] == row["termination"]
+            assert data["steps"].values[i, j] == float(row["steps"])
+            extent = data["band_extent@volume_ratio=1.5"].values[i, j]
+            assert extent == float(row["band_extent@volume_ratio=1.5"])
+            start = row["band_start@volume_ratio=1.5"]
+            value = data["band_start@volume_ratio=1.5"].values[i, j]
+            assert (np.isnan(value) and start == "") or value == float(start)
+
+
+def test_a_list_of_cases_is_a_dataset_along_case_and_text_grids_keep_their_values(tmp_path):
+    from wrinkle_casadi.sweep import load
+
+    spec = write(tmp_path, SOLVE_GRID)
+    run_sweep(spec, tmp_path / "grid", workers=1)
+    data = load(tmp_path / "grid")
+    assert data.sizes == {"pressure": 2, "solver": 2} and list(data["solver"].values) == ["newton", "ipopt"]
+    listed = write(tmp_path, """
+[base]
+aspect = 6
+nodes = 21
+[[cases]]
+delta = 1.2
+pressure = 0.2
+[[cases]]
+delta = 1.5
+pressure = 0.3
+[run]
+kind = "solve"
+""", name="cases.toml")
+    run_sweep(listed, tmp_path / "cases", workers=1)
+    along = load(tmp_path / "cases")
+    assert along.sizes == {"case": 2} and along["delta"].values.tolist() == [1.2, 1.5]
+    with pytest.raises(w.InputError, match="has no sweep.nc"):
+        load(tmp_path)
+
+
+def test_without_xarray_the_sweep_writes_its_summary_alone(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "xarray", None)
+    spec = write(tmp_path, "[base]\nnodes = 21\n[grid]\npressure = [0.2]\n[run]\nkind = \"solve\"\n")
+    report = run_sweep(spec, tmp_path / "out", workers=1)
+    assert os.path.exists(report.summary) and not os.path.exists(tmp_path / "out" / "sweep.nc")
+    from wrinkle_casadi.sweep import load
+
+    with pytest.raises(w.InputError, match="needs xarray"):
+        load(tmp_path / "out")

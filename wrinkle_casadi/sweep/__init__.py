@@ -22,7 +22,8 @@ from the case's options, since CasADi objects cannot be pickled), in-process wit
 (``cases/<id>.npz``: a ``Branch`` for paths, a ``Result`` for solves) is written
 atomically by its worker as soon as it is done; a case is finished when its file exists,
 loads and holds the same case (and control or load).  A summary table
-(``summary.csv``, written atomically) has one row per case.
+(``summary.csv``, written atomically) has one row per case, and ``sweep.nc`` the same as
+an xarray ``Dataset`` over the grid (:func:`load`; written when xarray is installed).
 
 Reading the spec and the summary needs no CasADi: the computing modules are imported by
 the worker, inside :func:`run_case`.
@@ -30,6 +31,7 @@ the worker, inside :func:`run_case`.
 The modules: :mod:`~wrinkle_casadi.sweep.spec` (the sweep file, its cases and ids),
 :mod:`~wrinkle_casadi.sweep.rows` (the summary columns of a finished case),
 :mod:`~wrinkle_casadi.sweep.store` (case files, finished cases, ``summary.csv``),
+:mod:`~wrinkle_casadi.sweep.dataset` (``sweep.nc``),
 :mod:`~wrinkle_casadi.sweep.lock` (``.sweep.lock`` and ``sweep.json``),
 :mod:`~wrinkle_casadi.sweep.worker` (one case, in a worker),
 :mod:`~wrinkle_casadi.sweep.executors` (in-process, local process pool, Dask),
@@ -49,6 +51,7 @@ wrinkle_casadi.errors.InputError: sweep <dict>: give [grid] or [[cases]], not bo
 
 from __future__ import annotations
 
+from .dataset import DATASET, load, to_dataset
 from .executors import THREAD_VARIABLES, default_workers
 from .lock import LOCK, STATE
 from .progress import Progress, progress_bar
@@ -79,7 +82,7 @@ from .store import CASES, SUMMARY, case_file, finished_row, read_summary, write_
 from .worker import run_case
 
 __all__ = [
-    "AT_KEYS", "CASES", "CONTROLS", "ID_CHARACTERS", "KINDS", "LOCK", "MAX_CASES", "MAX_ID_LENGTH", "PATH_DEFAULTS",
+    "DATASET", "load", "to_dataset", "AT_KEYS", "CASES", "CONTROLS", "ID_CHARACTERS", "KINDS", "LOCK", "MAX_CASES", "MAX_ID_LENGTH", "PATH_DEFAULTS",
     "PATH_FINGERPRINT", "PATH_RUN_KEYS", "RUN_KEYS", "SECTIONS", "SOLVE_DEFAULTS", "SOLVE_RUN_KEYS", "SOLVERS",
     "STATE", "SUMMARY", "THREAD_VARIABLES", "Progress", "Sweep", "SweepCase", "SweepReport", "at_load", "case_file",
     "case_id", "default_workers", "finished_row", "load_spec", "locate", "parse_spec", "progress_bar",

@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import time
 from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import InputError
+from .dataset import DATASET, write_dataset
 from .executors import _import_dask, _run_dask, _run_pool, _run_serial, default_workers
 from .lock import _check_state, _Lock
 from .progress import Progress
 from .rows import summary_columns
 from .spec import Sweep, load_spec, parse_spec
 from .store import SUMMARY, _clean_temporaries, _prepare, case_file, finished_row, write_summary
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -205,12 +209,22 @@ def run_sweep(spec: str | os.PathLike | Sweep | dict, outdir: str | os.PathLike,
         except KeyboardInterrupt:
             report.rows = _ordered_rows(sweep, rows)
             write_summary(summary, columns, report.rows)
+            _write_dataset(outdir, sweep, columns, report.rows)
             _clean_temporaries(outdir)
             raise
         report.rows = _ordered_rows(sweep, rows)
         write_summary(summary, columns, report.rows)
+        _write_dataset(outdir, sweep, columns, report.rows)
     report.wall_seconds = time.perf_counter() - began
     return report
+
+
+def _write_dataset(outdir: str, sweep: Sweep, columns: list[str], rows: list[dict[str, Any]]) -> None:
+    """``sweep.nc`` beside ``summary.csv`` (:mod:`~wrinkle_casadi.sweep.dataset`; skipped without xarray)."""
+    written = write_dataset(os.path.join(outdir, DATASET), sweep.parameter_names, columns, rows,
+                            {"source": str(sweep.source), "kind": sweep.kind})
+    if written is None:
+        log.info("xarray is not installed: %s not written (summary.csv holds the same table)", DATASET)
 
 
 def _ordered_rows(sweep: Sweep, rows: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:

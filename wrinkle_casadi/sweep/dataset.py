@@ -1,0 +1,109 @@
+"""The summary of a sweep as an xarray ``Dataset`` over its grid, written as NetCDF (``sweep.nc``).
+
+A ``[grid]`` sweep has one dimension per swept key, its coordinates the key's values in
+the order of the file; a ``[[cases]]`` sweep has one dimension ``case`` (the case ids),
+with the swept keys as variables along it.  Every column of ``summary.csv`` after the
+swept keys is a variable: numbers as floats (NaN where the summary is empty), booleans
+as 0/1 floats with NaN for missing, text (the termination, band kinds) as strings.  The
+file is NetCDF 3 written by SciPy (a dependency already), so no NetCDF library is
+needed; xarray itself is optional: without it the sweep writes ``summary.csv`` alone.
+
+>>> import numpy as np
+>>> rows = [{"case": "a", "delta": 1.2, "p": 0.5}, {"case": "b", "delta": 1.5, "p": None}]
+>>> grid_of(["delta"], rows)
+{'delta': [1.2, 1.5]}
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..errors import InputError
+
+DATASET = "sweep.nc"
+
+
+def grid_of(names: Sequence[str], rows: Sequence[dict[str, Any]]) -> dict[str, list] | None:
+    """The grid of the swept keys (ordered distinct values) when the rows are its full product, else ``None``."""
+    values: dict[str, list] = {}
+    for name in names:
+        seen: list = []
+        for row in rows:
+            if row.get(name) not in seen:
+                seen.append(row.get(name))
+        values[name] = seen
+    if not names or any(None in v for v in values.values()):
+        return None
+    if math.prod(len(v) for v in values.values()) != len(rows):
+        return None
+    combos = {tuple(row[n] for n in names) for row in rows}
+    return values if len(combos) == len(rows) else None
+
+
+def _column(values: list[Any]) -> np.ndarray:
+    """A summary column as floats (``None`` -> NaN, booleans -> 0/1) or, if any entry is text, as strings."""
+    if any(isinstance(v, str) for v in values):
+        return np.array(["" if v is None else str(v) for v in values], dtype=object)
+    return np.array([np.nan if v is None else float(v) for v in values], dtype=float)
+
+
+def to_dataset(names: Sequence[str], columns: Sequence[str], rows: Sequence[dict[str, Any]], attrs: dict) -> Any:
+    """The rows of a sweep as an ``xarray.Dataset`` (see the module docstring)."""
+    import xarray as xr
+
+    variables = [c for c in columns if c not in ("case", *names)]
+    grid = grid_of(names, rows)
+    if grid is None:
+        data = {c: (("case",), _column([row.get(c) for row in rows])) for c in [*names, *variables]}
+        return xr.Dataset(data, coords={"case": [row["case"] for row in rows]}, attrs=attrs)
+    shape = tuple(len(grid[n]) for n in names)
+    index = {tuple(row[n] for n in names): row for row in rows}
+    order = [index[tuple(grid[n][i] for n, i in zip(names, position))] for position in np.ndindex(*shape)]
+    data = {c: (tuple(names), _column([row.get(c) for row in order]).reshape(shape)) for c in ["case", *variables]}
+    coords = {n: np.asarray(grid[n], dtype=object if any(isinstance(v, str) for v in grid[n]) else float)
+              for n in names}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def write_dataset(path: str, names: Sequence[str], columns: Sequence[str], rows: Sequence[dict[str, Any]],
+                  attrs: dict) -> str | None:
+    """Write ``sweep.nc`` atomically; ``None`` (nothing written) when xarray is not installed."""
+    try:
+        import xarray  # noqa: F401
+    except ImportError:
+        return None
+    dataset = to_dataset(names, columns, rows, attrs)
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp", prefix=".sweep-")
+    os.close(fd)
+    try:
+        dataset.to_netcdf(tmp, engine="scipy")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def load(outdir: str | os.PathLike) -> Any:
+    """The ``xarray.Dataset`` of a finished sweep folder (its ``sweep.nc``), read into memory.
+
+    Raises
+    ------
+    InputError
+        If the folder has no ``sweep.nc`` or xarray is not installed.
+    """
+    path = os.path.join(os.fspath(outdir), DATASET)
+    try:
+        import xarray as xr
+    except ImportError:
+        raise InputError("reading a sweep's dataset needs xarray (pip install xarray)") from None
+    if not os.path.isfile(path):
+        raise InputError(f"{os.fspath(outdir)!r} has no {DATASET}: run the sweep there (with xarray installed)")
+    with xr.open_dataset(path, engine="scipy") as dataset:
+        return dataset.load()
