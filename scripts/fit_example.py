@@ -119,7 +119,7 @@ def page(result: dict, figure: str, out: str) -> str:
         "",
         "*Uncertainty*: with that Jacobian `J` of the weighted misfits at the optimum, `s^2 = r.r/(m - k)` and the",
         "covariance `s^2 (J^T J)^-1`: standard errors, correlation, RMS. The parameters are identifiable when",
-        f"`J diag(|theta|)` has a condition number at most `{w.FitResult.IDENTIFIABLE_CONDITION:g}`; otherwise the fit",
+        f"`J diag(max(|theta|, 1e-3))` has a condition number at most `{w.FitResult.IDENTIFIABLE_CONDITION:g}`; otherwise the fit",
         "names the combination of relative changes the data do not determine (its smallest right singular vector)",
         "and reports no standard errors (`tests/test_fit.py`: two Ogden terms of equal exponent, whose moduli enter",
         "only as their sum).",

@@ -93,6 +93,8 @@ def test_bracketed_root_closes_on_a_jump_and_gives_up_on_a_failure():
     assert len(calls) <= 60
     assert bracketed_root(lambda x: None, (0.0, -1.0, 0), (1.0, 1.0, 1), 1e-9) is None
     assert bracketed_root(lambda x: (x, x), (0.0, 1.0, 0), (1.0, 2.0, 1), 1e-9) is None  # no sign change
+    on_root = (0.0, 0.0, "lo")
+    assert bracketed_root(lambda x: None, on_root, (1.0, 0.5, "hi"), 1e-9) == (on_root, on_root, on_root)
 
 
 def test_bifurcation_located_by_the_pivot_agrees_with_bisection():

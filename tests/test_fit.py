@@ -93,6 +93,8 @@ def test_data_file_round_trip(tmp_path, noisy):
     ("volume_ratio,pressure\n1.5,0.3\n1.5,0.4\n", "volume_ratio 1.5 appears twice"),
     ("1.5,0.3\n", "the first line must name the columns"),
     ("", "is empty"),
+    ("volume_ratio,pressure,pressure\n1.5,0.3,0.4\n", "column 'pressure' appears twice"),
+    ('"volume_ratio","pressure"\n1.5,0.3\n', None),  # quoted headers, as spreadsheets write them
 ])
 def test_bad_data_files_are_refused_with_the_value(tmp_path, text, message):
     path = tmp_path / "bad.csv"
@@ -112,6 +114,7 @@ def test_bad_data_files_are_refused_with_the_value(tmp_path, text, message):
     (["M"], {"initial": {"M": 2.5}}, "initial value of M must be > 0 and < 2, got 2.5"),
     (["alpha"], {"initial": {"M": 0.5}}, "initial value of 'M', which is not free"),
     (["c1_mpa"], {}, "c1_mpa is free only with dimensional data"),
+    (["alpha"], {"bounds": {"alpha": (0.01, float("inf"))}}, "upper bound of alpha must be a finite number, got inf"),
     ([], {}, "give at least one free parameter"),
 ])
 def test_bad_parameters_are_refused_with_the_value(free, options, message):
@@ -217,3 +220,37 @@ def test_a_gent_lock_is_recovered_from_noise_free_data():
     data = w.synthetic_data(truth, None, list(np.linspace(1.3, 5.0, 6)))
     found = w.fit(w.Case(nodes=21, aspect=8, delta=1.2, material=w.Gent(40.0)), data, ["jm"])
     assert found.converged and found.parameters["jm"] == pytest.approx(20.0, rel=1e-6)
+
+
+def test_review_regressions_of_the_fit_parameters_and_statistics():
+    """Fitted moduli in MPa follow the fitted alpha; a parameter fitted at 0 keeps its column; fluid weight needs fluid data."""
+    from wrinkle_casadi.fitting.parameters import with_values
+    from wrinkle_casadi.fitting.statistics import uncertainty
+
+    dims = w.Dimensions(radius_mm=10, length_mm=80, thickness_mm=0.1, c1_mpa=0.1, c2_mpa=0.05)
+    case, fitted = with_values(dims.case(nodes=21), dims, {"alpha": 0.1, "c1_mpa": 0.2})
+    assert case.material.alpha == 0.1 and fitted.c1_mpa == 0.2 and fitted.c2_mpa == pytest.approx(0.02)
+    assert fitted.case_material().alpha == pytest.approx(0.1)
+    jacobian = np.array([[1.0, 0.5], [0.3, 2.0], [0.7, 0.1]])
+    at_zero = uncertainty(["alpha", "M"], np.array([5.9e-23, 0.7]), np.array([1e-3, -1e-3, 5e-4]), jacobian,
+                          np.ones(3))
+    assert at_zero.identifiable and at_zero.standard_errors is not None
+    gas = FitData.from_columns({"volume_ratio": [1.5, 2.0, 3.0], "pressure": [0.3, 0.35, 0.36]})
+    fluid_case = w.Case(nodes=21, fluid_density=0.2)
+    with pytest.raises(w.InputError, match="fluid_density is free only with fluid data"):
+        fit(fluid_case, gas, ["alpha", "fluid_density"])
+    with pytest.raises(w.InputError, match="gas-dimensional data need the dimensions"):
+        w.synthetic_data(TRUTH, None, [1.5, 2.0], kind="gas-dimensional")
+    with pytest.raises(w.InputError, match="volume_ratio must be above 1"):
+        w.synthetic_data(TRUTH, None, [0.9, 2.0])
+
+
+def test_an_ogden_exponent_keeps_its_sign():
+    from wrinkle_casadi.fitting.parameters import free_parameters
+
+    case = w.Case(nodes=21, material=w.Ogden(mu=(1.0, 0.5), alpha=(2.0, -2.0)))
+    data = FitData.from_columns({"volume_ratio": [1.5, 2.0], "pressure": [0.3, 0.35]})
+    [positive, negative] = free_parameters(case, None, data, ["alpha_1", "alpha_2"])
+    assert positive.lower > 0 and negative.upper < 0
+    with pytest.raises(w.InputError, match="bounds of alpha_1 must not contain 0"):
+        free_parameters(case, None, data, ["alpha_1"], bounds={"alpha_1": (-1.0, 3.0)})

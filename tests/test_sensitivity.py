@@ -64,3 +64,12 @@ def test_bad_requests_are_refused(args, message):
     output, load = args
     with pytest.raises(w.InputError, match=message):
         sensitivities(CASE, load, output, ["alpha"])
+
+
+def test_a_case_with_a_fluid_weight_under_gas_volume_control():
+    """The volume control holds the fluid weight at 0: the map and the membrane agree, and it is not a parameter."""
+    case = w.Case(nodes=21, aspect=8, delta=1.2, fluid_density=0.5)
+    exact = sensitivities(case, w.Load("volume-ratio", 2.0), "pressure", ["alpha"])
+    assert exact.value == pytest.approx(w.Membrane(case).solve(w.Load("volume-ratio", 2.0), modes=0).pressure, rel=1e-12)
+    with pytest.raises(w.InputError, match="fluid_density does not enter a volume-ratio load"):
+        sensitivities(case, w.Load("volume-ratio", 2.0), "pressure", ["fluid_density"])

@@ -732,3 +732,22 @@ def test_without_xarray_the_sweep_writes_its_summary_alone(tmp_path, monkeypatch
 
     with pytest.raises(w.InputError, match="needs xarray"):
         load(tmp_path / "out")
+
+
+def test_a_sweep_over_a_load_keeps_its_grid_in_the_dataset(tmp_path):
+    """The computed volume_ratio column of a solve does not replace the swept values."""
+    from wrinkle_casadi.sweep import load
+
+    spec = write(tmp_path, """
+[base]
+nodes = 21
+[grid]
+delta = [1.2, 1.5]
+volume_ratio = [1.3, 1.7]
+[run]
+kind = "solve"
+""")
+    run_sweep(spec, tmp_path / "out", workers=1)
+    data = load(tmp_path / "out")
+    assert data.sizes == {"delta": 2, "volume_ratio": 2}
+    assert data["volume_ratio"].values.tolist() == [1.3, 1.7]

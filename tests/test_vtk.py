@@ -80,10 +80,14 @@ def test_a_path_is_written_as_frames_and_a_collection(tmp_path, capsys):
     collection = ET.parse(tmp_path / "path.pvd")
     frames = [d.get("file") for d in collection.iter("DataSet")]
     times = [float(d.get("timestep")) for d in collection.iter("DataSet")]
-    assert frames and times == sorted(times) and times[-1] == pytest.approx(0.5)
+    assert frames and times == list(range(len(frames)))  # the point index: it increases past a limit point
+    loads = []
     for name in frames:
         piece, arrays = read(tmp_path / name)
         assert int(piece["NumberOfPoints"]) == 64 * 21 and set(arrays["state"]) <= {0, 1, 2, 3}
+        assert np.ptp(arrays["load"]) == 0
+        loads.append(arrays["load"][0])
+    assert loads[0] == 0.0 and loads[-1] == pytest.approx(0.5)
     assert "path.pvd" in capsys.readouterr().out
 
 

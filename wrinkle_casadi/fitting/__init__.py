@@ -275,8 +275,14 @@ def synthetic(case: Case, dimensions: Dimensions | None, loads: list[float], kin
     kind = kind or ("gas-dimensional" if dimensions is not None else "fluid" if case.fluid_density else "gas")
     if kind not in KINDS:
         raise InputError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    if (kind == "gas-dimensional") != (dimensions is not None):
+        raise InputError("synthetic gas-dimensional data need the dimensions, and only they do: "
+                         f"kind {kind!r} with dimensions {'given' if dimensions is not None else 'missing'}")
     load_name, measured_name = KINDS[kind]
     stand_in = FitData.from_columns({load_name: list(loads), measured_name: np.zeros(len(loads))})
+    if kind == "gas" and np.any(stand_in.load <= 1.0):
+        raise InputError(f"{load_name} must be above 1 (above the pre-stretched volume), got "
+                         f"{float(stand_in.load[0])!r}")
     check_fit_case(case)
     membrane = Membrane(case)
     mapping = ParameterMap(membrane, dimensions, stand_in, free_parameters(case, dimensions, stand_in,

@@ -147,12 +147,13 @@ class FitData:
             text = line.split("#", 1)[0].strip()
             if not text:
                 continue
-            parts = [p.strip() for p in text.replace(";", ",").split(",")]
+            parts = [p.strip().strip('"').strip("'").strip() for p in text.replace(";", ",").split(",")]
             if header is None:
                 try:
                     [float(p) for p in parts]
                 except ValueError:
                     header = [p.lower() for p in parts]
+                    _kind_of(tuple(header), f"data file {path!r}")  # repeated or unknown names, before any row
                     continue
                 raise InputError(f"data file {path!r} line {number}: the first line must name the columns "
                                  f"({', '.join(KNOWN_COLUMNS)}), got numbers {line.strip()!r}")

@@ -60,6 +60,11 @@ def valid_range(case: Case, name: str) -> tuple[float, float, bool, bool]:
     return (p.minimum, math.inf, p.strict, False)
 
 
+def nonzero(case: Case, name: str) -> bool:
+    """Whether a free parameter's value must not be zero (an Ogden exponent)."""
+    return name not in VALID and case.material.declaration(name).nonzero
+
+
 def _range_words(bounds: tuple[float, float, bool, bool]) -> str:
     lower, upper, open_lower, open_upper = bounds
     words = []
@@ -134,6 +139,9 @@ def free_parameters(case: Case, dimensions: Dimensions | None, data: FitData, na
     if "M" in names and not isinstance(case.thickness, (LinearThickness, UniformThickness)):
         raise InputError("M is free only with the linear thickness law (or the uniform one, M = 1), "
                          f"not with a {type(case.thickness).__name__}")
+    if "fluid_density" in names and data is not None and not data.fluid:
+        raise InputError("fluid_density is free only with fluid data (columns fluid_volume_ratio, fluid_level): "
+                         "gas under volume control carries no fluid")
     if "c1_mpa" in names and (data is None or not data.dimensional):
         raise InputError("c1_mpa is free only with dimensional data (columns volume_ml, pressure_kpa)")
     if data is not None and data.points < len(names):
@@ -148,15 +156,29 @@ def free_parameters(case: Case, dimensions: Dimensions | None, data: FitData, na
         lower, upper = (float(b) for b in bounds.get(name, (valid[0], valid[1])))
         if name in bounds:
             for bound, label in ((lower, "lower"), (upper, "upper")):
-                if not (math.isfinite(bound) and _inside(bound, valid)):
+                if not math.isfinite(bound):
+                    raise InputError(f"{label} bound of {name} must be a finite number, got {bound!r} "
+                                     "(leave the bound out for no bound)")
+                if not _inside(bound, valid):
                     raise InputError(f"{label} bound of {name} must be {_range_words(valid)}, got {bound!r}")
         if not lower < upper:
             raise InputError(f"bounds of {name} must have lower < upper, got {lower!r}:{upper!r}")
         if name in bounds and not lower <= value <= upper:
             raise InputError(f"initial value of {name} {value!r} is outside its bounds {lower!r}:{upper!r}")
+        if nonzero(case, name):  # a value that must not be 0: the bounds keep the first value's sign
+            if value == 0:
+                raise InputError(f"initial value of {name} must be nonzero, got {value!r}")
+            if lower < 0 < upper:
+                if name in bounds:
+                    raise InputError(f"bounds of {name} must not contain 0 (it must be nonzero), got "
+                                     f"{lower!r}:{upper!r}")
+                lower, upper = (0.0, upper) if value > 0 else (lower, 0.0)
+                valid = (lower, upper, True, True)
         # a valid range that excludes its end is kept off it by a relative margin
-        lo = lower if not (lower == valid[0] and valid[2]) else lower + 1e-9 * max(1.0, abs(lower))
-        hi = upper if not (upper == valid[1] and valid[3]) else upper - 1e-9 * max(1.0, abs(upper))
+        open_lower = lower == valid[0] and valid[2] and math.isfinite(lower)
+        open_upper = upper == valid[1] and valid[3] and math.isfinite(upper)
+        lo = lower + 1e-9 * max(1.0, abs(lower)) if open_lower else lower
+        hi = upper - 1e-9 * max(1.0, abs(upper)) if open_upper else upper
         out.append(Free(name, value, lo, hi))
     return out
 
@@ -174,11 +196,27 @@ def with_values(case: Case, dimensions: Dimensions | None, values: dict[str, flo
         elif name == "fluid_density":
             fields["fluid_density"] = float(value)
         elif name == "c1_mpa":
-            dimensions = dataclasses.replace(dimensions, c1_mpa=float(value),
-                                             c2_mpa=dimensions.c2_mpa * float(value) / dimensions.c1_mpa)
+            dimensions = dataclasses.replace(dimensions, c1_mpa=float(value))
         else:
             material = material.with_value(name, float(value))
+    if dimensions is not None:  # the dimensional data of the same material: its moduli in MPa
+        dimensions = in_mpa(dimensions, material)
+        if dimensions.fluid_density is not None:
+            fields["fluid_density"] = dimensions.fluid_density
     return dataclasses.replace(case, material=material, **fields), dimensions
+
+
+def in_mpa(dimensions: Dimensions, material: Any) -> Dimensions:
+    """``dimensions`` whose material (``c2_mpa``, or the moduli in MPa) is ``material`` at its ``c1_mpa``."""
+    c1 = dimensions.c1_mpa
+    if dimensions.material is None:
+        return dataclasses.replace(dimensions, c2_mpa=float(material.alpha) * c1)
+    table = material.to_dict()
+    for p in material.parameters:
+        if p.modulus:
+            value = table[p.name]
+            table[p.name] = [v * c1 for v in value] if p.sequence else value * c1
+    return dataclasses.replace(dimensions, material=table)
 
 
 def check_fit_case(case: Case) -> None:

@@ -15,7 +15,8 @@ volume-controlled path at ``theta`` where that fails too; and the weighted misfi
 bounded trust-region least squares, with the exact Jacobian of the implicit function
 theorem (:class:`Reduced`).
 
-Both end in the same reduced quantities at the optimum (:func:`reduced_statistics`).
+Both end in the same reduced quantities at the optimum: the misfits and their Jacobian
+(:class:`Reduced`), from which :func:`~wrinkle_casadi.fitting.statistics.uncertainty` follows.
 """
 
 from __future__ import annotations
@@ -119,7 +120,7 @@ class Reduced:
             at = start + t * (theta - start)
             try:
                 q = self.mapping.prestretch(at)
-            except ConvergenceError:
+            except (ConvergenceError, InputError):  # no pre-stretch, or no valid material there
                 q = None
             found = self.states_at(at, q, states) if q is not None else None
             if found is None:

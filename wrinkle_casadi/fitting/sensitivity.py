@@ -125,6 +125,9 @@ class _Setting:
 
     def solved(self, load: Load) -> np.ndarray:
         _, y, parameters, _ = self.membrane.equilibrium(load)
+        parameters = np.array(parameters, dtype=float)
+        for name, value in control_of(self.control).held:  # entries the control holds (the map holds them too)
+            parameters[self.problem.parameter_layout[name]] = value
         mapped = np.asarray(self.mapping.parameters(self.theta, self.q, load.value)).ravel()
         if not np.allclose(mapped, parameters, rtol=1e-12, atol=1e-12):
             raise AssertionError("the parameter map does not reproduce the membrane's parameters")
@@ -170,6 +173,8 @@ def sensitivities(case: Case, load: Load | None, output: str, parameters: list[s
     if needs is not None and load.kind != needs:
         raise InputError(f"{output} is taken at a {needs} load, got a {load.kind} load")
     control = control_of(load.kind).name
+    if "fluid_density" in parameters and not control_of(control).fluid:
+        raise InputError(f"fluid_density does not enter a {load.kind} load (no fluid): leave it out")
     setting = _Setting(case, parameters, control)
     y = setting.solved(load)
     m = setting.mapping

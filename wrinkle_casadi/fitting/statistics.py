@@ -5,8 +5,9 @@ the parameters at the optimum (exact, :class:`~wrinkle_casadi.fitting.routes.Red
 residual variance ``s^2 = r.r / (m - k)`` (``m`` points, ``k`` parameters) and the
 covariance ``s^2 (J^T J)^-1``: standard errors are the square roots of its diagonal, the
 correlation its normalisation.  The parameters are *identifiable* when the Jacobian of the
-relative changes ``d theta_j / |theta_j|``, ``J diag(|theta|)``, has a condition number at most
-``IDENTIFIABLE_CONDITION``; otherwise the right singular vector of the smallest singular
+relative changes ``d theta_j / s_j``, ``J diag(s)``, has a condition number at most
+``IDENTIFIABLE_CONDITION``, with the scale ``s_j = max(|theta_j|, SCALE_FLOOR)`` (so that a
+parameter fitted at 0 keeps its column); otherwise the right singular vector of the smallest singular
 value is the combination of relative changes the data do not determine, and the standard
 errors are not reported.
 """
@@ -17,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-IDENTIFIABLE_CONDITION = 1e6  # largest condition number of J diag(|theta|) that is reported as identifiable
+IDENTIFIABLE_CONDITION = 1e6  # largest condition number of J diag(scale) that is reported as identifiable
+SCALE_FLOOR = 1e-3  # smallest scale of a parameter's changes (below it, changes are absolute)
 
 
 @dataclass(frozen=True)
@@ -36,7 +38,7 @@ class Uncertainty:
         """One line saying whether the parameters are determined by the data."""
         if self.identifiable:
             return f"identifiable (condition number {self.condition_number:.3g})"
-        terms = " ".join(f"{c:+.3f} d{name}/|{name}|" for name, c in self.combination.items())
+        terms = " ".join(f"{c:+.3f} d{name}/s_{name}" for name, c in self.combination.items())
         return (f"not identifiable: the data do not determine the combination {terms} of relative changes "
                 f"(condition number {self.condition_number:.3g} > {IDENTIFIABLE_CONDITION:g})")
 
@@ -63,7 +65,7 @@ def uncertainty(names: list[str], theta: np.ndarray, misfit: np.ndarray, jacobia
     r = root * misfit
     j = root[:, None] * jacobian
     rms = float(np.sqrt(np.sum(weight * misfit**2) / np.sum(weight)))
-    scale = np.where(np.abs(theta) > 0, np.abs(theta), 1.0)
+    scale = np.maximum(np.abs(theta), SCALE_FLOOR)
     singular = np.linalg.svd(j * scale, compute_uv=False)
     condition = float(singular[0] / singular[-1]) if singular[-1] > 0 else float("inf")
     identifiable = bool(np.isfinite(condition) and condition <= IDENTIFIABLE_CONDITION)

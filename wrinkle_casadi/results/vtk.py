@@ -178,7 +178,12 @@ def branch_frame(branch: Any, k: int, angles: int) -> tuple[np.ndarray, np.ndarr
 
 
 def write_path(branch: Any, folder: str, angles: int = ANGLES) -> str:
-    """Write one ``.vtu`` a point of a path into ``folder`` and ``path.pvd``, its collection (the load as time)."""
+    """Write one ``.vtu`` a point of a path into ``folder`` and ``path.pvd``, its collection.
+
+    The collection's time is the point's index along the path (the load turns back at a
+    limit point, and ParaView orders frames by time); each frame holds its load as the
+    point field ``load``.
+    """
     if not os.path.isdir(folder):
         raise InputError(f"--vtk: folder {folder!r} does not exist")
     if not os.access(folder, os.W_OK):
@@ -186,6 +191,8 @@ def write_path(branch: Any, folder: str, angles: int = ANGLES) -> str:
     frames = []
     for k in range(len(branch.arrays["load"])):
         name = os.path.join(folder, f"point_{k:04d}.vtu")
-        _atomic_write(name, vtu_text(*branch_frame(branch, k, angles)))
-        frames.append((float(branch.arrays["load"][k]), name))
+        points, quads, point_data, cell_data = branch_frame(branch, k, angles)
+        point_data["load"] = np.full(points.shape[0], float(branch.arrays["load"][k]))
+        _atomic_write(name, vtu_text(points, quads, point_data, cell_data))
+        frames.append((float(k), name))
     return write_pvd(frames, os.path.join(folder, "path.pvd"))

@@ -1,8 +1,11 @@
 """The summary of a sweep as an xarray ``Dataset`` over its grid, written as NetCDF (``sweep.nc``).
 
-A ``[grid]`` sweep has one dimension per swept key, its coordinates the key's values in
-the order of the file; a ``[[cases]]`` sweep has one dimension ``case`` (the case ids),
-with the swept keys as variables along it.  Every column of ``summary.csv`` after the
+When the cases are the full product of the swept keys' values (a ``[grid]`` sweep, or
+``[[cases]]`` that happen to form one), the dataset has one dimension per key, its
+coordinates the key's values in the order of the file; otherwise one dimension ``case``
+(the case ids), with the swept keys as variables along it.  The values of the swept keys
+are those of the sweep file (a summary column of the same name, such as the computed
+``volume_ratio`` of a sweep over it, is not a variable).  Every column of ``summary.csv`` after the
 swept keys is a variable: numbers as floats (NaN where the summary is empty), booleans
 as 0/1 floats with NaN for missing, text (the termination, band kinds) as strings.  The
 file is NetCDF 3 written by SciPy (a dependency already), so no NetCDF library is
@@ -52,10 +55,17 @@ def _column(values: list[Any]) -> np.ndarray:
     return np.array([np.nan if v is None else float(v) for v in values], dtype=float)
 
 
-def to_dataset(names: Sequence[str], columns: Sequence[str], rows: Sequence[dict[str, Any]], attrs: dict) -> Any:
-    """The rows of a sweep as an ``xarray.Dataset`` (see the module docstring)."""
+def to_dataset(names: Sequence[str], columns: Sequence[str], rows: Sequence[dict[str, Any]], attrs: dict,
+               parameters: Sequence[dict[str, Any]] | None = None) -> Any:
+    """The rows of a sweep as an ``xarray.Dataset`` (see the module docstring).
+
+    ``parameters`` are the swept values of each row's case (by default the rows' own):
+    they decide the grid, whatever a result column of the same name holds.
+    """
     import xarray as xr
 
+    if parameters is not None:
+        rows = [{**row, **{n: p.get(n) for n in names}} for row, p in zip(rows, parameters)]
     variables = [c for c in columns if c not in ("case", *names)]
     grid = grid_of(names, rows)
     if grid is None:
@@ -71,13 +81,13 @@ def to_dataset(names: Sequence[str], columns: Sequence[str], rows: Sequence[dict
 
 
 def write_dataset(path: str, names: Sequence[str], columns: Sequence[str], rows: Sequence[dict[str, Any]],
-                  attrs: dict) -> str | None:
+                  attrs: dict, parameters: Sequence[dict[str, Any]] | None = None) -> str | None:
     """Write ``sweep.nc`` atomically; ``None`` (nothing written) when xarray is not installed."""
     try:
         import xarray  # noqa: F401
     except ImportError:
         return None
-    dataset = to_dataset(names, columns, rows, attrs)
+    dataset = to_dataset(names, columns, rows, attrs, parameters)
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp", prefix=".sweep-")
     os.close(fd)

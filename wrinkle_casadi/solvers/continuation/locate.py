@@ -60,7 +60,12 @@ def bracketed_root(f, lo: tuple, hi: tuple, x_tolerance: float, f_tolerance: flo
     Returns the final bracket ``(lo, hi)`` and the last point evaluated (the nearest to the
     root: where ``f`` jumps at the root, the point of smallest ``|f|`` may be far from it).
     """
-    if not (np.isfinite(lo[1]) and np.isfinite(hi[1])) or np.sign(lo[1]) == np.sign(hi[1]):
+    if not (np.isfinite(lo[1]) and np.isfinite(hi[1])):
+        return None
+    for end in (lo, hi):  # an end on the root
+        if end[1] == 0:
+            return end, end, end
+    if np.sign(lo[1]) == np.sign(hi[1]):
         return None
     sides = {np.sign(lo[1]): [lo], np.sign(hi[1]): [hi]}
     weight_lo = weight_hi = 1.0  # Illinois halvings of the retained end
