@@ -335,3 +335,34 @@ def test_codegen_needs_a_folder_name(tmp_path, capsys):
     afile = tmp_path / "x.c"
     afile.write_text("")
     assert "is a file" in one_line_error(capsys, ["codegen", "--nodes", "21", "--out", str(afile)])
+
+
+def test_verbosity_flags_set_the_level_of_the_package_messages(capsys):
+    import logging
+
+    from wrinkle_casadi.cli import main
+
+    argv = ["solve", "--nodes", "21", "--pressure", "0.3", "--modes", "1"]
+    try:
+        for flags, level in (([], logging.WARNING), (["-v"], logging.INFO), (["-vv"], logging.DEBUG),
+                             (["-q"], logging.ERROR)):
+            assert main([*flags, *argv]) == 0 and logging.getLogger().level == level
+            assert main([*argv, *flags]) == 0 and logging.getLogger().level == level  # after the command too
+        capsys.readouterr()
+        assert main(["-v", *argv, "-q"]) == 2
+        assert "give -v (more messages) or -q (fewer), not both" in capsys.readouterr().err
+    finally:
+        logging.getLogger().setLevel(logging.WARNING)
+
+
+def test_quiet_hides_the_one_warning_of_interpreted_kernels(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "CC": "false", "WRINKLE_CASADI_CACHE": str(tmp_path)}  # a compiler that always fails
+    run = [sys.executable, "-m", "wrinkle_casadi.cli", "solve", "--nodes", "21", "--pressure", "0.3"]
+    loud = subprocess.run(run, capture_output=True, text=True, env=env)
+    quiet = subprocess.run([*run, "-q"], capture_output=True, text=True, env=env)
+    assert loud.returncode == quiet.returncode == 0
+    assert loud.stderr.count("interpreted kernels (slower)") == 1 and quiet.stderr == ""

@@ -152,10 +152,39 @@ def _add_compile_options(group) -> None:
 _NODES = _integer("nodes", 5, MAX_NODES, NODES_ALLOWED)
 
 
+def _verbosity() -> argparse.ArgumentParser:
+    """``-v``/``-q``, accepted before the command and after it (unset unless given)."""
+    common = argparse.ArgumentParser(add_help=False)
+    group = common.add_argument_group("messages")
+    group.add_argument("-v", "--verbose", action="count", default=argparse.SUPPRESS,
+                       help="more messages on standard error: -v the package's notes (INFO), -vv its steps (DEBUG)")
+    group.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                       help="only errors on standard error (no warnings, such as kernels running interpreted)")
+    return common
+
+
+def log_level(args: argparse.Namespace) -> int:
+    """The level of the package's messages: WARNING, INFO (-v), DEBUG (-vv or --debug), ERROR (-q)."""
+    verbose, quiet = getattr(args, "verbose", 0), getattr(args, "quiet", False)
+    if verbose and quiet:
+        raise InputError("give -v (more messages) or -q (fewer), not both")
+    if getattr(args, "debug", False) or verbose >= 2:
+        return logging.DEBUG
+    return logging.INFO if verbose else logging.ERROR if quiet else logging.WARNING
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog=PROG, description="Wrinkling of pre-stretched cylindrical membranes (tension field theory).")
+    common = _verbosity()
+    parser = _Parser(prog=PROG, description="Wrinkling of pre-stretched cylindrical membranes (tension field theory).",
+                     parents=[common])
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    original = sub.add_parser
+
+    def add_parser(name: str, **kwargs: Any) -> argparse.ArgumentParser:  # every command takes -v and -q too
+        return original(name, parents=[common], **kwargs)
+
+    sub.add_parser = add_parser  # type: ignore[method-assign]
     solve = sub.add_parser("solve", help="one equilibrium by Newton or Ipopt",
                            description="Compute one equilibrium of the membrane under one load.")
     _add_case_options(solve)
@@ -815,6 +844,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        logging.getLogger().setLevel(log_level(args))
         if args.command is None:
             parser.print_help()
             return 2

@@ -174,8 +174,9 @@ def default_compiled() -> tuple[bool, str | None]:
 
 
 def warn_interpreted(why: str) -> None:
-    """Say once per process, on one line, why kernels run interpreted."""
-    if why not in _warned:
+    """Say once per process, on one line, why kernels run interpreted (the first reason; each kernel's
+    build may fail on a file of its own)."""
+    if not _warned:
         _warned.add(why)
         log.warning("interpreted kernels (slower): %s", why)
 
