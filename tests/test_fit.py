@@ -254,3 +254,12 @@ def test_an_ogden_exponent_keeps_its_sign():
     assert positive.lower > 0 and negative.upper < 0
     with pytest.raises(w.InputError, match="bounds of alpha_1 must not contain 0"):
         free_parameters(case, None, data, ["alpha_1"], bounds={"alpha_1": (-1.0, 3.0)})
+
+
+@pytest.mark.parametrize("fields", [{"end": "axial-force"}, {"end": "spring", "spring_stiffness": 5.0},
+                                    {"energy": "standard"}, {"prestretch": "standard"}])
+def test_cases_whose_prestretch_is_not_the_cylinder_are_refused(fields):
+    data = FitData.from_columns({"volume_ratio": [1.5, 2.0], "pressure": [0.3, 0.35]})
+    with pytest.raises(w.InputError, match="fit needs the relaxed energy with the relaxed pre-stretch"):
+        fit(w.Case(nodes=21, **fields), data, ["alpha"])
+    assert data.control == "volume"

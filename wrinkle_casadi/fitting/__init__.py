@@ -94,7 +94,7 @@ class FitResult:
         """The volume-controlled path at the fitted values, to the largest measured volume (a Branch)."""
         from ..path import follow
         membrane = Membrane(case_from_dict(self.case))
-        control = "fluid-volume" if self.data.fluid else "volume"
+        control = self.data.control
         if self.data.dimensional:
             largest = float(self.data.load[-1]) * 1000.0 / self.dimensions["radius_mm"] ** 3
         else:

@@ -36,6 +36,8 @@ KINDS = {
     "gas-dimensional": ("volume_ml", "pressure_kpa"),
     "fluid": ("fluid_volume_ratio", "fluid_level"),
 }
+# kind -> the control its points are taken under (the measured value is its unknown)
+CONTROL_OF_KIND = {"gas": "volume", "gas-dimensional": "volume", "fluid": "fluid-volume"}
 WEIGHT = "weight"
 KNOWN_COLUMNS = tuple(sorted({c for pair in KINDS.values() for c in pair} | {WEIGHT}))
 
@@ -187,6 +189,12 @@ class FitData:
     @property
     def dimensional(self) -> bool:
         return self.kind == "gas-dimensional"
+
+    @property
+    def control(self) -> str:
+        """The control every point is taken under: its load column is the control's load, its
+        measured column the control's unknown (the gas pressure, the fluid level)."""
+        return CONTROL_OF_KIND[self.kind]
 
     @property
     def columns(self) -> tuple[str, str]:

@@ -33,6 +33,7 @@ from ..errors import InputError
 from ..membrane import Membrane
 from ..model.controls import control_of
 from ..model.material import uniaxial_energy
+from ..model.supports import support_of
 from ..model.thickness import LinearThickness, UniformThickness
 from .data import FitData
 
@@ -220,11 +221,17 @@ def in_mpa(dimensions: Dimensions, material: Any) -> Dimensions:
 
 
 def check_fit_case(case: Case) -> None:
-    """The cases whose pre-stretched state the fit writes symbolically: a uniform-tension cylinder on fixed disks."""
-    if case.prestretch != "relaxed" or case.energy != "relaxed" or case.end != "fixed":
-        raise InputError(f"fit needs the relaxed energy with the relaxed pre-stretch and a fixed end (the "
-                         f"uniform-tension cylinder); got energy {case.energy}, prestretch {case.prestretch}, "
-                         f"end {case.end}")
+    """The cases whose pre-stretched state the fit writes symbolically: a uniform-tension cylinder on fixed disks.
+
+    The support must hold the top disk at ``delta L`` (``top_free`` false) and have no
+    options of its own, so that the parameter vector holds no value of the pre-stretched
+    state besides the disks' radius and the top's position.
+    """
+    support = support_of(case.end)
+    if case.prestretch != "relaxed" or case.energy != "relaxed" or support.top_free or support.options:
+        raise InputError(f"fit needs the relaxed energy with the relaxed pre-stretch and a top held at delta L "
+                         f"(end fixed: the uniform-tension cylinder); got energy {case.energy}, prestretch "
+                         f"{case.prestretch}, end {case.end}")
 
 
 class ParameterMap:
@@ -248,7 +255,7 @@ class ParameterMap:
         self.membrane, self.dimensions, self.data, self.free = membrane, dimensions, data, free
         self.names = [f.name for f in free]
         problem, case = membrane.problem, membrane.case
-        self.control = control or ("fluid-volume" if data is not None and data.fluid else "volume")
+        self.control = control or (data.control if data is not None else "volume")
         in_ml = data is not None and data.dimensional
         self.problem = problem
         self.theta = ca.MX.sym("theta", len(free))

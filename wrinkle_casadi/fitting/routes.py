@@ -29,6 +29,7 @@ import numpy as np
 
 from ..errors import ConvergenceError, InputError
 from ..membrane import Membrane
+from ..model.controls import control_of
 from ..path import follow
 from ..solvers.continuation import solve_at
 from .parameters import ParameterMap
@@ -164,7 +165,7 @@ def initial_states(mapping: ParameterMap, theta: np.ndarray, q: np.ndarray) -> n
     same = np.array_equal(theta, mapping.initial)
     membrane = mapping.membrane if same else Membrane(mapping.case_at(theta)[0])
     parameters = mapping.point_parameters(theta, q)
-    entry = membrane.problem.parameter_layout["volume" if control == "volume" else "fluid_volume"].start
+    entry = mapping.problem.parameter_layout[control_of(control).parameter].start
     targets = parameters[entry, :]
     branch = follow(membrane, control, to=float(targets[-1]), max_steps=2000)
     loads, unknowns = branch.arrays["load"], branch.unknowns
