@@ -242,16 +242,16 @@ def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dic
     mapping, q, states = setup(case, data, free, initial, bounds, dimensions)
     setup_s = time.perf_counter() - began
     routes = {"sequential": sequential, "simultaneous": simultaneous}
+    reduced = Reduced(mapping)  # built once: the routes and the statistics share it
     tried = []
     for name in (("sequential", "simultaneous") if method == "auto" else (method,)):
-        outcome = routes[name](mapping, states, q, max_iter=max_iter)
+        outcome = routes[name](mapping, states, q, max_iter=max_iter, reduced=reduced)
         tried.append(f"{name}: {'converged' if outcome.converged else outcome.message}")
         if outcome.converged:
             break
     method = name
     outcome.stats["tried"] = tried
     statistics_began = time.perf_counter()
-    reduced = Reduced(mapping)
     model, rates = reduced.rates(outcome.theta, outcome.q, outcome.states)
     found = uncertainty(mapping.names, outcome.theta, model - mapping.data.measured, rates,
                         mapping.data.weight) if outcome.converged else None
@@ -289,6 +289,6 @@ def synthetic(case: Case, dimensions: Dimensions | None, loads: list[float], kin
                                                                            ["delta"]))
     q = mapping.prestretch(mapping.initial)
     states = initial_states(mapping, mapping.initial, q)
-    model = Reduced(mapping).model(states, mapping.initial)
+    model = mapping.model(states, mapping.initial)
     noisy = model + noise * np.random.default_rng(seed).standard_normal(model.size)
     return FitData.from_columns({load_name: stand_in.load, measured_name: noisy}, source="synthetic")

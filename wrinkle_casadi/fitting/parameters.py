@@ -372,3 +372,7 @@ class ParameterMap:
         """The parameter vectors at ``loads`` (default: the data points), one column each."""
         loads = self.data.load if loads is None else np.atleast_1d(np.asarray(loads, dtype=float))
         return np.asarray(self.parameters.map(loads.size)(theta, q, loads[None, :]))
+
+    def model(self, states: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """The model's measured value at each point: the control's unknown of each column of ``states``."""
+        return np.array([float(self.measured(states[-1, i], theta)) for i in range(states.shape[1])])

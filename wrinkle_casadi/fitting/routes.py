@@ -132,9 +132,6 @@ class Reduced:
             done, states, step = t, found, min(2 * step, 1.0)
         return q, states
 
-    def model(self, states: np.ndarray, theta: np.ndarray) -> np.ndarray:
-        return np.array([float(self.mapping.measured(states[-1, i], theta)) for i in range(states.shape[1])])
-
     def rates(self, theta: np.ndarray, q: np.ndarray, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The model values and ``d model_i / d theta`` (one row a point) at solved states."""
         dq = np.asarray(self.prestretch_rates(q, theta))
@@ -195,10 +192,13 @@ def equation_residual(mapping: ParameterMap, reduced: Reduced, theta: np.ndarray
 
 
 def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_iter: int = 200,
-                 print_level: int = 0) -> RouteOutcome:
-    """One Ipopt problem in ``(theta, q, y_1..y_m)`` with the exact Hessian (see the module docstring)."""
+                 print_level: int = 0, reduced: Reduced | None = None) -> RouteOutcome:
+    """One Ipopt problem in ``(theta, q, y_1..y_m)`` with the exact Hessian (see the module docstring).
+
+    ``reduced``: the mapping's :class:`Reduced`, when the caller has it already.
+    """
     began = time.perf_counter()
-    reduced = Reduced(mapping)
+    reduced = reduced or Reduced(mapping)
     data = mapping.data
     k, nq, size, m = len(mapping.names), q.size, reduced.size, data.points
     x = ca.MX.sym("x", k + nq + size * m)
@@ -243,12 +243,16 @@ def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_i
                         {"constraint_residual": worst, "unknowns": int(x.size1()), "attempts": attempts})
 
 
-def sequential(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_iter: int = 200) -> RouteOutcome:
-    """SciPy's bounded least squares in ``theta`` alone, every point solved at each ``theta``."""
+def sequential(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_iter: int = 200,
+               reduced: Reduced | None = None) -> RouteOutcome:
+    """SciPy's bounded least squares in ``theta`` alone, every point solved at each ``theta``.
+
+    ``reduced``: the mapping's :class:`Reduced`, when the caller has it already.
+    """
     from scipy.optimize import least_squares
 
     began = time.perf_counter()
-    reduced = Reduced(mapping)
+    reduced = reduced or Reduced(mapping)
     last = {"theta": mapping.initial.copy(), "q": q, "states": states}
     cache: dict[bytes, tuple] = {}
     failures = []
