@@ -151,3 +151,15 @@ def test_the_3d_view_colours_each_strip_by_its_state(filled, tmp_path, capsys):
     assert figure.stat().st_size > 10000
     assert main(["solve", "--nodes", "21", "--pressure", "0.3", "--plot3d", str(tmp_path / "s.xyz")]) == 2
     assert "--plot3d format must be one of" in capsys.readouterr().err
+
+
+def test_written_tables_and_surfaces_have_the_permissions_of_an_ordinary_file(filled, tmp_path):
+    import os
+
+    umask = os.umask(0o022)
+    try:
+        for path in (filled.to_csv(str(tmp_path / "a.csv")), filled.to_vtk(str(tmp_path / "a.vtu"), angles=4)):
+            assert os.stat(path).st_mode & 0o777 == 0o644  # as open() gives under this umask, not private
+        assert not [p for p in os.listdir(tmp_path) if p.endswith(".tmp")]
+    finally:
+        os.umask(umask)

@@ -1,7 +1,9 @@
-"""Atomic ``.npz`` writing and checked reading, shared by results, branches and fold curves (NumPy only)."""
+"""Atomic writing (``.npz`` and any file) and checked reading, shared by results, branches,
+fold curves, ParaView and sweep files (NumPy only)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 
@@ -40,14 +42,32 @@ def write_npz(path: str, arrays: dict, overwrite: bool = True) -> str:
         path = path + ".npz"
     if os.path.exists(path) and not overwrite:
         raise ResultFileError(f"{path!r} exists; pass overwrite=True (CLI: --force) to replace it")
+    with atomic_file(path) as tmp:
+        with open(tmp, "wb") as handle:
+            np.savez(handle, **arrays)
+    return path
+
+
+@contextlib.contextmanager
+def atomic_file(path: str, prefix: str = ""):
+    """A temporary file beside ``path`` to write; renamed to ``path`` when the block ends.
+
+    The file appears complete or not at all, with the permissions a plain ``open`` would
+    give it (the umask applies); an exception in the block removes it.
+
+    Raises
+    ------
+    ResultFileError
+        If the folder cannot be written.
+    """
     folder = os.path.dirname(os.path.abspath(path))
     try:
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".npz.tmp")
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=os.path.splitext(path)[1] + ".tmp")
     except OSError as exc:
         raise ResultFileError(f"cannot write to folder {folder!r}: {exc.strerror}") from None
+    os.close(fd)
     try:
-        with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **arrays)
+        yield tmp
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # as a plain open() would (mkstemp makes the file private)
@@ -56,6 +76,13 @@ def write_npz(path: str, arrays: dict, overwrite: bool = True) -> str:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def write_text(path: str, text: str, prefix: str = "") -> str:
+    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_file`, its temporary file named ``prefix...``)."""
+    with atomic_file(path, prefix) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
     return path
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..model.controls import control_of
 from ..errors import ResultFileError
-from .files import check_shapes, checked_case, read_npz, write_npz
+from .files import check_shapes, checked_case, read_npz, write_npz, write_text
 from .records import Stability, WrinkledInterval
 from .stability import AXISYMMETRIC_NOTE
 
@@ -234,22 +234,14 @@ class Result:
     def to_csv(self, path: str) -> str:
         """Write :meth:`table` as CSV (empty cells where a row has no such field), atomically."""
         import csv
-        import os
-        import tempfile
+        import io
 
         columns, rows = self.table()
-        folder = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", newline="", encoding="utf-8") as handle:
-                writer = csv.writer(handle)
-                writer.writerow(columns)
-                writer.writerows([["" if v is None else v for v in row] for row in rows])
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        return path
+        text = io.StringIO()
+        writer = csv.writer(text)
+        writer.writerow(columns)
+        writer.writerows([["" if v is None else v for v in row] for row in rows])
+        return write_text(path, text.getvalue())
 
     def to_dataframe(self, kind: str = "elements") -> Any:
         """The element (or node) fields as a pandas ``DataFrame`` (pandas is optional).

@@ -23,12 +23,12 @@ hoop-wrinkled, 2 meridian-wrinkled, 3 slack).
 from __future__ import annotations
 
 import os
-import tempfile
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
+from .files import write_text
 
 CELL_FIELDS = ("lambda1", "lambda2", "T1", "T2", "sigma1", "sigma2", "thickness", "state")
 ANGLES = 64  # points around the circumference by default
@@ -69,18 +69,6 @@ def _array(name: str, values: np.ndarray, components: int = 1) -> str:
     text = " ".join(str(int(v)) if kind == "Int32" else repr(float(v)) for v in np.ravel(values))
     return (f'<DataArray type="{kind}" Name="{name}" NumberOfComponents="{components}" format="ascii">'
             f"{text}</DataArray>")
-
-
-def _atomic_write(path: str, text: str) -> None:
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def check_target(path: str, suffix: str, flag: str) -> None:
@@ -138,7 +126,7 @@ def write_vtu(result: Any, path: str, angles: int = ANGLES) -> str:
     check_target(path, ".vtu", "--vtk")
     if not (isinstance(angles, int) and angles >= 3):
         raise InputError(f"angles must be an integer of at least 3, got {angles!r}")
-    _atomic_write(path, vtu_text(*surface_fields(result, angles)))
+    write_text(path, vtu_text(*surface_fields(result, angles)))
     return path
 
 
@@ -147,7 +135,7 @@ def write_pvd(frames: list[tuple[float, str]], path: str) -> str:
     folder = os.path.dirname(os.path.abspath(path))
     items = "".join(f'<DataSet timestep="{t!r}" group="" part="0" file="{os.path.relpath(f, folder)}"/>'
                     for t, f in frames)
-    _atomic_write(path, '<?xml version="1.0"?>\n<VTKFile type="Collection" version="1.0">'
+    write_text(path, '<?xml version="1.0"?>\n<VTKFile type="Collection" version="1.0">'
                         f"<Collection>{items}</Collection></VTKFile>\n")
     return path
 
@@ -193,6 +181,6 @@ def write_path(branch: Any, folder: str, angles: int = ANGLES) -> str:
         name = os.path.join(folder, f"point_{k:04d}.vtu")
         points, quads, point_data, cell_data = branch_frame(branch, k, angles)
         point_data["load"] = np.full(points.shape[0], float(branch.arrays["load"][k]))
-        _atomic_write(name, vtu_text(points, quads, point_data, cell_data))
+        write_text(name, vtu_text(points, quads, point_data, cell_data))
         frames.append((float(k), name))
     return write_pvd(frames, os.path.join(folder, "path.pvd"))

@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from typing import Any, Sequence
 
 import numpy as np
 
 from ..errors import InputError
+from ..results.files import atomic_file
 
 DATASET = "sweep.nc"
 
@@ -88,15 +88,8 @@ def write_dataset(path: str, names: Sequence[str], columns: Sequence[str], rows:
     except ImportError:
         return None
     dataset = to_dataset(names, columns, rows, attrs, parameters)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp", prefix=".sweep-")
-    os.close(fd)
-    try:
+    with atomic_file(path, prefix=".sweep-") as tmp:
         dataset.to_netcdf(tmp, engine="scipy")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
 
 

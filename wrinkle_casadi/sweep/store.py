@@ -8,7 +8,6 @@ import json
 import logging
 import math
 import os
-import tempfile
 from typing import Any, Sequence
 
 import numpy as np
@@ -16,6 +15,7 @@ import numpy as np
 from ..config import build_case, build_load
 from ..errors import InputError, ResultFileError
 from ..results.branch import Branch
+from ..results.files import write_text
 from ..results.result import Result
 from .rows import result_columns
 from .spec import Sweep, SweepCase, _control
@@ -84,19 +84,8 @@ def read_summary(path: str) -> list[dict[str, str]]:
 
 
 def _write_atomic(path: str, text: str) -> None:
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp", prefix=".summary-")
-    try:
-        with os.fdopen(fd, "w", newline="") as handle:
-            handle.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # a table to share: the permissions of an ordinary file
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """A table to share, written atomically with the permissions of an ordinary file."""
+    write_text(path, text, prefix=".summary-")
 
 
 def case_file(outdir: str, case: SweepCase) -> str:
