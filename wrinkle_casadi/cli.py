@@ -173,6 +173,16 @@ def log_level(args: argparse.Namespace) -> int:
     return logging.INFO if verbose else logging.ERROR if quiet else logging.WARNING
 
 
+JSON_HELP = "print one JSON object instead of the text summary"
+
+
+def _add_outputs(group: Any, what: str, figure: str) -> None:
+    """``--out`` (the .npz of ``what``), ``--force`` and ``--plot`` (``figure``) of a command."""
+    group.add_argument("--out", metavar="FILE.npz", help=f"write the {what} (.npz with JSON metadata)")
+    group.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    group.add_argument("--plot", metavar="FILE.png", help=f"write {figure}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     common = _verbosity()
     parser = _Parser(prog=PROG, description="Wrinkling of pre-stretched cylindrical membranes (tension field theory).",
@@ -191,10 +201,8 @@ def build_parser() -> argparse.ArgumentParser:
     run = solve.add_argument_group("run")
     run.add_argument("--solver", choices=("newton", "ipopt"), help="Newton load stepping (default) or Ipopt minimisation")
     _add_compile_options(run)
-    run.add_argument("--out", metavar="FILE.npz", help="write the result (.npz with JSON metadata)")
-    run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
-    run.add_argument("--plot", metavar="FILE.png", help="write a figure of the deformed meridian and the stretches")
-    run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
+    _add_outputs(run, "result", "a figure of the deformed meridian and the stretches")
+    run.add_argument("--json", action="store_true", help=JSON_HELP)
     run.add_argument("--profile", action="store_true", help="with --json: add the node and element fields")
     run.add_argument("--csv", metavar="FILE.csv", help="write the node and element fields as one CSV table")
     run.add_argument("--plot3d", metavar="FILE.png", help="write a 3D view of the deformed membrane coloured by state")
@@ -226,12 +234,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--modes", metavar="N_MAX", help=f"check every point against the wave numbers 1..N_MAX and "
                      f"locate where stability is lost or regained (a load path; off by default; at most {MAX_MODES})")
     _add_compile_options(run)
-    run.add_argument("--out", metavar="FILE.npz", help="write the branch (.npz with JSON metadata)")
-    run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
-    run.add_argument("--plot", metavar="FILE.png", help="write the path and the wrinkled bands along it")
+    _add_outputs(run, "branch", "the path and the wrinkled bands along it")
     run.add_argument("--vtk", metavar="DIR", help="write one .vtu a point and path.pvd into the existing folder DIR "
                      "(ParaView plays the path as an animation)")
-    run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
+    run.add_argument("--json", action="store_true", help=JSON_HELP)
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     fitting = sub.add_parser("fit", help="fit material constants, M, delta (or C1) to measured data",
                              description="Fit free parameters of the case to a CSV of measured points "
@@ -252,11 +258,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "then simultaneous if it does not converge")
     run.add_argument("--max-iter", type=_integer("max-iter", 1), default=200,
                      help="Ipopt iterations, or misfit evaluations of the sequential route (default 200)")
-    run.add_argument("--out", metavar="FILE.npz", help="write the fit (.npz with JSON metadata)")
-    run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
-    run.add_argument("--plot", metavar="FILE.png", help="write the data, the fitted curve with its bands, and "
-                     "the residuals")
-    run.add_argument("--json", action="store_true", help="print one JSON object instead of the text summary")
+    _add_outputs(run, "fit", "the data, the fitted curve with its bands, and the residuals")
+    run.add_argument("--json", action="store_true", help=JSON_HELP)
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     codegen = sub.add_parser("codegen", help="export C code of the residual, its Jacobian and the energy",
                              description="Generate C code (CasADi) of one control's residual, banded Jacobian "

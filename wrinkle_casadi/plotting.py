@@ -83,6 +83,15 @@ def _axes(ax: Any, **figure: Any) -> Any:
     return Figure(**figure).subplots()
 
 
+def _axes3d(ax: Any, figsize: tuple[float, float]) -> Any:
+    """``ax``, or the three-dimensional axes of a figure of its own."""
+    if ax is not None:
+        return ax
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize).add_subplot(projection="3d")
+
+
 def _pair(axes: Sequence[Any] | None, figsize: tuple[float, float], **grid: Any) -> tuple[Any, Any, bool]:
     """``(left, right, own)``: the two axes given, or those of a figure of its own (``own``)."""
     if axes is not None:
@@ -610,10 +619,7 @@ def plot_mode_surface(result: Result, ax: Any = None, amplitude: float = 0.15, a
     """
     if "mode_a" not in result.nodes:
         raise ValueError("the result holds no critical mode (solve with modes > 0; every checked n may be stable)")
-    if ax is None:
-        from matplotlib.figure import Figure
-
-        ax = Figure(figsize=(5.5, 6.0)).add_subplot(projection="3d")
+    ax = _axes3d(ax, (5.5, 6.0))
     n = result.stability["critical_wave_number"]
     r, z = result.nodes["r"], result.nodes["z"]
     a, b, c = (result.nodes[f"mode_{k}"] for k in "abc")
@@ -771,10 +777,7 @@ def plot_surface(result: Result, ax: Any = None, angles: int = 73) -> Any:
     from matplotlib.colors import to_rgba
     from matplotlib.patches import Patch
 
-    if ax is None:
-        from matplotlib.figure import Figure
-
-        ax = Figure(figsize=(5.5, 6.5)).add_subplot(projection="3d")
+    ax = _axes3d(ax, (5.5, 6.5))
     r, z = result.nodes["r"], result.nodes["z"]
     t = np.linspace(0.0, 2 * np.pi, angles)
     x, y = r[:, None] * np.cos(t)[None, :], r[:, None] * np.sin(t)[None, :]
