@@ -8,10 +8,11 @@ r"""Fit material constants, the thickness law and the pre-stretch to measured da
 (True, 0.1)
 
 :func:`fit` builds the case at the first values, follows a volume-controlled path to the
-largest measured volume for the first states, and solves the simultaneous problem
-(:func:`~wrinkle_casadi.fitting.routes.simultaneous`) or the sequential one
-(:func:`~wrinkle_casadi.fitting.routes.sequential`); the uncertainty comes from the exact
-reduced Jacobian at the optimum (:mod:`~wrinkle_casadi.fitting.statistics`).
+largest measured volume for the first states, and solves the sequential problem
+(:func:`~wrinkle_casadi.fitting.routes.sequential`), the simultaneous one
+(:func:`~wrinkle_casadi.fitting.routes.simultaneous`), or by default the first and, if it
+does not converge, the second; the uncertainty comes from the exact reduced Jacobian at the
+optimum (:mod:`~wrinkle_casadi.fitting.statistics`).
 """
 
 from __future__ import annotations
