@@ -67,6 +67,16 @@ def classify(l1: np.ndarray, l2: np.ndarray, tie: float = TIE) -> np.ndarray:
     return state
 
 
+# each transition of the table: (the interpolation indicator, the classification margin);
+# both are positive on the side of the first state named (tense, or the wrinkled one)
+_TRANSITIONS = {
+    frozenset({TENSE, HOOP}): (lambda l1, l2: l2 - l1**-0.5, lambda l1, l2, tie: l2 * l2 * l1 - (1 - tie)),
+    frozenset({TENSE, MERIDIONAL}): (lambda l1, l2: l1 - l2**-0.5, lambda l1, l2, tie: l1 * l1 * l2 - (1 - tie)),
+    frozenset({HOOP, SLACK}): (lambda l1, l2: l1 - 1, lambda l1, l2, tie: l1 - 1),
+    frozenset({MERIDIONAL, SLACK}): (lambda l1, l2: l2 - 1, lambda l1, l2, tie: l2 - 1),
+}
+
+
 def state_margin(a: int, b: int, l1: np.ndarray, l2: np.ndarray, tie: float = TIE) -> np.ndarray | None:
     """The quantity whose sign decides between states ``a`` and ``b`` in :func:`classify`.
 
@@ -76,31 +86,15 @@ def state_margin(a: int, b: int, l1: np.ndarray, l2: np.ndarray, tie: float = TI
     :func:`switch_indicator` away from the tie, and vanishes exactly where the
     classification changes.
     """
-    pair = {a, b}
-    if pair == {TENSE, HOOP}:
-        return l2 * l2 * l1 - (1 - tie)
-    if pair == {TENSE, MERIDIONAL}:
-        return l1 * l1 * l2 - (1 - tie)
-    if pair == {HOOP, SLACK}:
-        return l1 - 1
-    if pair == {MERIDIONAL, SLACK}:
-        return l2 - 1
-    return None
+    pair = _TRANSITIONS.get(frozenset({a, b}))
+    return None if pair is None else pair[1](l1, l2, tie)
 
 
 def switch_indicator(a: int, b: int, l1: np.ndarray, l2: np.ndarray) -> np.ndarray | None:
     """The indicator of the module's table that changes sign between states ``a`` and ``b``
     (``None`` for a pair without one), at stretches ``l1, l2``."""
-    pair = {a, b}
-    if pair == {TENSE, HOOP}:
-        return l2 - l1**-0.5
-    if pair == {TENSE, MERIDIONAL}:
-        return l1 - l2**-0.5
-    if pair == {HOOP, SLACK}:
-        return l1 - 1
-    if pair == {MERIDIONAL, SLACK}:
-        return l2 - 1
-    return None
+    pair = _TRANSITIONS.get(frozenset({a, b}))
+    return None if pair is None else pair[0](l1, l2)
 
 
 def boundary_position(k: int, state: np.ndarray, midpoints: np.ndarray,
