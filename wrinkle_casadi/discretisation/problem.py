@@ -494,6 +494,25 @@ class Problem:
         self.symbolic_functions(control)
         return self._derived[("tangent system", control_of(control).name)]
 
+    def band_tangent_function(self, control: str | Control) -> ca.Function:
+        """``(y, parameters, direction) -> (band, border, corner, residual, derivative)`` from one kernel pass.
+
+        The tangent system of :meth:`tangent_system_function` with the Jacobian in the
+        band storage of :meth:`band_function`, symbolic (not compiled).
+
+        Parameters
+        ----------
+        control : str or Control
+            The control.
+
+        Returns
+        -------
+        casadi.Function
+            Built on first use.
+        """
+        self.symbolic_functions(control)
+        return self._derived[("band tangent system", control_of(control).name)]
+
     def export_energy_function(self, control: str | Control) -> ca.Function:
         """``energy(y, parameters) -> (potential, quantities...)`` from the kernels (for code generation).
 
@@ -1002,6 +1021,10 @@ class _Assembly:
                               [jacobian, full["residual"], derivative],
                               ["y", "parameters", "direction"], ["jacobian", "residual", "derivative"])
         problem._derived[("tangent system", control.name)] = tangent
+        problem._derived[("band tangent system", control.name)] = ca.Function(
+            f"band_tangent_system_{name}", [y, params, direction],
+            [full["band"], ca.densify(full["border"]), ca.densify(full["corner"]), full["residual"], derivative],
+            ["y", "parameters", "direction"], ["band", "border", "corner", "residual", "derivative"])
         zero = ca.DM.zeros(problem.parameter_size)
         at_rest = ca.substitute([jacobian, full["residual"], full["band"], ca.densify(full["border"]),
                                  ca.densify(full["corner"])], [direction], [zero])

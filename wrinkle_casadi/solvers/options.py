@@ -119,6 +119,10 @@ class ContinuationOptions(_Options):
     line_search : bool
         Backtrack Newton steps (the chord searches of limit and bifurcation points);
         a path step takes full steps.
+    banded : bool
+        With compiled kernels, a path step solves the bordered system by the generated
+        banded elimination (``solvers.continuation.banded``), and by ``linear_solver``
+        only where that does not converge.
     """
 
     tolerance: float | None = None
@@ -126,14 +130,16 @@ class ContinuationOptions(_Options):
     linear_solver: str = "csparse"
     target_iterations: int = 4
     line_search: bool = False
+    banded: bool = True
     label: ClassVar[str] = "continuation"
 
     def __post_init__(self) -> None:
         _tolerance(self.label, self.tolerance)
         _positive_integer(self.label, "max_iter", self.max_iter)
         _positive_integer(self.label, "target_iterations", self.target_iterations)
-        if not isinstance(self.line_search, bool):
-            raise InputError(f"continuation option line_search must be true or false, got {self.line_search!r}")
+        for flag in ("line_search", "banded"):
+            if not isinstance(getattr(self, flag), bool):
+                raise InputError(f"continuation option {flag} must be true or false, got {getattr(self, flag)!r}")
         if not isinstance(self.linear_solver, str) or not self.linear_solver:
             raise InputError(f"continuation option linear_solver must be a CasADi linear solver name, got "
                              f"{self.linear_solver!r}")

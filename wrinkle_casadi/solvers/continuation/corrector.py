@@ -14,6 +14,7 @@ from ...errors import ConvergenceError
 from ..inertia import negative_eigenvalues as count_inertia
 from ..newton import control_name, newton_rootfinder, solve_tolerance, solver_cache
 from ..options import ContinuationOptions
+from .banded import bordered_step
 from .steps import weighted_norm
 
 
@@ -80,10 +81,12 @@ class Corrector:
     radius_indices: np.ndarray | None = None  # unknowns that must stay positive
     tolerance: float = 0.0  # where the rootfinder stops: no answer is accepted below it
     max_iter: int = 0  # Newton steps of a stepwise corrector (0: the rootfinder iterates alone)
+    step: ca.Function | None = None  # the compiled banded Newton step (banded.bordered_step), if any
 
     def __post_init__(self) -> None:  # the loop's calls, without NumPy <-> DM conversions
         self.solve_call = BufferedCall(self.solver)
         self.residual_call = BufferedCall(self.residual)
+        self.step_call = BufferedCall(self.step) if self.step is not None else None
 
     def data(self, base: np.ndarray, direction: np.ndarray, anchor: np.ndarray, tangent: np.ndarray,
              weights: np.ndarray, ds: float) -> np.ndarray:
@@ -95,7 +98,8 @@ def build_corrector(problem: Problem | ResidualSystem, control, options: Continu
     """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
     opts = ContinuationOptions.of(options)
     tolerance = solve_tolerance(opts, problem)
-    key = ("corrector", control_name(control), tolerance, opts.max_iter, opts.linear_solver, opts.line_search)
+    key = ("corrector", control_name(control), tolerance, opts.max_iter, opts.linear_solver, opts.line_search,
+           opts.banded)
     cache = solver_cache(problem)
     if key in cache:
         return cache[key]
@@ -127,18 +131,25 @@ def build_corrector(problem: Problem | ResidualSystem, control, options: Continu
     g_fun = ca.Function(f"bordered_residual_{tag}", [u, data], [g], ["u", "data"], ["residual"])
     j_fun = ca.Function(f"bordered_jacobian_{tag}", [u, data], [j, ca.vertcat(r_y, arc)], ["u", "data"],
                         ["jacobian", "residual"])
-    if compiled:
-        loaded = problem.compile([g_fun, j_fun])
-        if loaded is not None:
-            g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
     # without the line search the rootfinder takes one Newton step a call, so that the loop
     # can stop an iteration that diverges (see newton_steps); with it, it iterates alone
     stepwise = not opts.line_search
+    step = None
+    if compiled:
+        # the step is in the library of every corrector of the control (those of the chord
+        # searches do not use it), so that all of them load one library
+        step = bordered_step(problem, control, f"bordered_step_{tag}") if opts.banded else None
+        loaded = problem.compile([g_fun, j_fun] + ([step] if step is not None else []))
+        if loaded is not None:
+            g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
+            step = loaded[step.name()] if step is not None and stepwise else None
+        else:  # interpreted: the fold of the band elimination is no faster than the sparse LU
+            step = None
     solver = newton_rootfinder(f"corrector_{tag}", g_fun, j_fun, tolerance=tolerance,
                                max_iter=1 if stepwise else opts.max_iter, linear_solver=opts.linear_solver,
                                line_search=opts.line_search)
     corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None), tolerance,
-                          opts.max_iter if stepwise else 0)
+                          opts.max_iter if stepwise else 0, step)
     cache[key] = corrector
     return corrector
 
@@ -166,6 +177,12 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
     residual was found.
     """
     residual = None
+    fast = banded_steps(corrector, guess, data) if corrector.step_call is not None else None
+    if fast is not None:
+        u, iterations, residual = fast
+        norm = float(np.max(np.abs(residual)))
+        if corrector.radius_indices is None or np.all(u[corrector.radius_indices] > 0):
+            return u, iterations, norm
     try:
         if corrector.max_iter:
             u, iterations, residual = newton_steps(corrector, guess, data)
@@ -195,6 +212,41 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
 
 CONTRACTION = 1.0  # a Newton step longer than this times the one before ends the iteration
 NAN_HALVINGS = 8  # halvings of a Newton step back from where the residual is not finite
+
+
+def banded_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray
+                 ) -> tuple[np.ndarray, int, np.ndarray] | None:
+    """Newton on the hyperplane by the compiled banded step; ``None`` where it does not converge.
+
+    The fast path of :func:`solve_on_hyperplane`: each call of ``corrector.step`` takes
+    a Newton step and returns the residual at the new iterate, judged here in NumPy.
+    Returns ``(u, iterations, residual)`` at convergence (``iterations`` counts the
+    residual tests, as :func:`newton_steps` counts the rootfinder's Jacobian
+    evaluations, so the step control is the same on both paths).  Anything else (a
+    non-finite residual or step, a step longer than ``CONTRACTION`` times the one
+    before, ``max_iter`` steps) returns ``None``, and the caller solves again with the
+    sparse LU of the whole bordered matrix, which pivots and says why a step fails.
+    """
+    step, tolerance = corrector.step_call, corrector.tolerance
+    u = np.array(guess, dtype=float)
+    g = corrector.residual_call(u, data)[0]
+    previous = math.inf
+    for k in range(corrector.max_iter + 1):
+        if not np.all(np.isfinite(g)):
+            return None
+        if float(np.max(np.abs(g))) <= tolerance:
+            return u, k + 1, g.copy()
+        if k == corrector.max_iter:
+            return None
+        new, g = step(u, data)
+        if not np.all(np.isfinite(new)):
+            return None
+        length = float(np.max(np.abs(new - u)))
+        if length > CONTRACTION * previous:
+            return None
+        previous = length
+        u[:] = new
+    return None
 
 
 def newton_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray
