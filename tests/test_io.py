@@ -131,6 +131,8 @@ def damaged_copies(data: bytes):
     yield "empty", b""
     yield "1000 bytes", data[:1000]
     yield "half", data[: len(data) // 2]
+    central = data.find(b"PK\x01\x02")  # the first central directory entry: its compression method
+    yield "unknown compression method", data[: central + 10] + b"\x63\x00" + data[central + 12 :]
     for at in range(0, len(data), max(1, len(data) // 40)):
         flipped = bytearray(data)
         flipped[at] ^= 0xFF

@@ -130,7 +130,7 @@ def read_npz(path: str, kind: str, file_format: str, required: tuple[str, ...] =
     except FileNotFoundError:
         raise ResultFileError(f"{kind} file {path!r} does not exist") from None
     except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile, zlib.error, json.JSONDecodeError,
-            UnicodeDecodeError) as exc:
+            UnicodeDecodeError, NotImplementedError) as exc:  # NotImplementedError: an unknown compression method
         raise ResultFileError(f"{path!r} is not a readable wrinkle_casadi {kind}: damaged or another kind of file "
                               f"({type(exc).__name__})") from None
     if not isinstance(metadata, dict):
