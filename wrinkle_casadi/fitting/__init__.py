@@ -195,7 +195,7 @@ def setup(case: Case, data: FitData | str | dict, free: list[str], initial: dict
 
 def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dict | None = None,
         bounds: dict | None = None, dimensions: Dimensions | None = None, method: str = "auto",
-        max_iter: int = 200) -> FitResult:
+        max_iter: int = 200, progress=None) -> FitResult:
     """Fit the free parameters of ``case`` to ``data``.
 
     Parameters
@@ -223,6 +223,12 @@ def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dic
         every route run.
     max_iter : int
         Ipopt iterations, or misfit evaluations of the sequential route.
+    progress : callable, optional
+        ``progress(route, count, rms)``: ``route`` ``"sequential"`` after each misfit
+        evaluation (``count`` evaluations so far), ``"simultaneous"`` at the first point
+        and after each Ipopt iteration (``count`` iterations of the attempt), with the RMS
+        misfit there (in the units of the measured column; ``nan`` where the points could
+        not be solved). Nothing is reported without it.
 
     Returns
     -------
@@ -246,7 +252,7 @@ def fit(case: Case, data: FitData | str | dict, free: list[str], *, initial: dic
     reduced = Reduced(mapping)  # built once: the routes and the statistics share it
     tried = []
     for name in (("sequential", "simultaneous") if method == "auto" else (method,)):
-        outcome = routes[name](mapping, states, q, max_iter=max_iter, reduced=reduced)
+        outcome = routes[name](mapping, states, q, max_iter=max_iter, reduced=reduced, progress=progress)
         tried.append(f"{name}: {'converged' if outcome.converged else outcome.message}")
         if outcome.converged:
             break

@@ -191,11 +191,50 @@ def equation_residual(mapping: ParameterMap, reduced: Reduced, theta: np.ndarray
     return float(np.max(np.abs(every))) if np.all(np.isfinite(every)) else float("inf")
 
 
+class _Iterations(ca.Callback):
+    """Ipopt's iteration callback: ``report(iteration, objective)`` at the first point and after each iteration."""
+
+    def __init__(self, unknowns: int, constraints: int, report):
+        ca.Callback.__init__(self)
+        self.unknowns, self.constraints, self.report, self.count = unknowns, constraints, report, 0
+        self.construct("fit_iterations", {})
+
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "ret"
+
+    def get_sparsity_in(self, i: int):
+        name = ca.nlpsol_out(i)
+        if name == "f":
+            return ca.Sparsity.scalar()
+        if name in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.unknowns)
+        if name in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.constraints)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        self.report(self.count, float(arg[1]))
+        self.count += 1
+        return [0]
+
+
 def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_iter: int = 200,
-                 print_level: int = 0, reduced: Reduced | None = None) -> RouteOutcome:
+                 print_level: int = 0, reduced: Reduced | None = None, progress=None) -> RouteOutcome:
     """One Ipopt problem in ``(theta, q, y_1..y_m)`` with the exact Hessian (see the module docstring).
 
     ``reduced``: the mapping's :class:`Reduced`, when the caller has it already.
+    ``progress(route, iteration, rms)``: called with ``"simultaneous"`` at the first point
+    (iteration 0) and after each Ipopt iteration of each attempt, with the RMS misfit of
+    the iterate (whose states need not be equilibria yet).
     """
     began = time.perf_counter()
     reduced = reduced or Reduced(mapping)
@@ -218,11 +257,16 @@ def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_i
     lbx[:k], ubx[:k] = mapping.lower, mapping.upper
     x0 = np.concatenate([mapping.initial, q, states.ravel(order="F")])
     iterations, attempts = 0, []
+    total_weight = float(np.sum(data.weight))
     for scaling in SCALINGS:
-        solver = ca.nlpsol("fit", "ipopt", {"x": x, "f": objective, "g": constraints},
-                           {"print_time": False, "ipopt.print_level": print_level, "ipopt.max_iter": max_iter,
-                            "ipopt.tol": 1e-10, "ipopt.mu_init": MU_INIT, "ipopt.nlp_scaling_method": scaling,
-                            "ipopt.sb": "yes", "show_eval_warnings": False})
+        options = {"print_time": False, "ipopt.print_level": print_level, "ipopt.max_iter": max_iter,
+                   "ipopt.tol": 1e-10, "ipopt.mu_init": MU_INIT, "ipopt.nlp_scaling_method": scaling,
+                   "ipopt.sb": "yes", "show_eval_warnings": False}
+        if progress is not None:  # objective = 0.5 sum(w misfit^2), misfits in units of the scale
+            options["iteration_callback"] = _Iterations(
+                x.size1(), constraints.size1(), lambda count, f: progress(
+                    "simultaneous", count, reduced.scale * float(np.sqrt(max(2.0 * f, 0.0) / total_weight))))
+        solver = ca.nlpsol("fit", "ipopt", {"x": x, "f": objective, "g": constraints}, options)
         solution = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
         stats = solver.stats()
         iterations += int(stats.get("iter_count", 0))
@@ -244,10 +288,12 @@ def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_i
 
 
 def sequential(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_iter: int = 200,
-               reduced: Reduced | None = None) -> RouteOutcome:
+               reduced: Reduced | None = None, progress=None) -> RouteOutcome:
     """SciPy's bounded least squares in ``theta`` alone, every point solved at each ``theta``.
 
     ``reduced``: the mapping's :class:`Reduced`, when the caller has it already.
+    ``progress(route, evaluations, rms)``: called with ``"sequential"`` after each misfit
+    evaluation, with the RMS misfit there (``nan`` where the points could not be solved).
     """
     from scipy.optimize import least_squares
 
@@ -274,10 +320,18 @@ def sequential(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_ite
             last.update(theta=theta.copy(), q=qs, states=found)
         return cache[key]
 
+    evaluations = [0]
+    total_weight = float(np.sum(mapping.data.weight))
+
     def residuals(theta: np.ndarray) -> np.ndarray:
         got = solved(theta)
         # a failed solve is a large misfit, so that the trust region shrinks back
-        return reduced.misfit(got[2]) if got is not None else np.full(mapping.data.points, 1e3)
+        misfit = reduced.misfit(got[2]) if got is not None else np.full(mapping.data.points, 1e3)
+        evaluations[0] += 1
+        if progress is not None:
+            rms = reduced.scale * float(np.sqrt(np.sum(misfit**2) / total_weight)) if got is not None else np.nan
+            progress("sequential", evaluations[0], rms)
+        return misfit
 
     def jacobian(theta: np.ndarray) -> np.ndarray:
         got = solved(theta)

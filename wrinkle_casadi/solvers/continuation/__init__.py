@@ -44,7 +44,8 @@ from .corrector import (
     solve_on_hyperplane,
     tangent_load_rate,
 )
-from .driver import Continuation, FollowedPath, PathPoint, Trace, follow_path, next_step, progress_observer, trace
+from .driver import (Continuation, FollowedPath, PathPoint, Trace, follow_path, next_step, progress_observer, trace,
+                     watching)
 from .locate import (SEARCH_MAX_ITER, ChordSearch, bracketed_root, locate_change, locate_crossing, locate_limit, solve_at,
                      turning_points)
 from .steps import adapted_step, arclength_weights, extrapolate, weighted_norm
@@ -57,7 +58,7 @@ from .steps import adapted_step, arclength_weights, extrapolate, weighted_norm
 CONTINUATION_DEFAULTS = ContinuationOptions()
 
 __all__ = ["CONTINUATION_DEFAULTS", "CONTRACTION", "NAN_HALVINGS", "SEARCH_MAX_ITER", "ChordSearch", "Continuation",
-           "Corrector", "FollowedPath", "follow_path", "progress_observer", "turning_points",
+           "Corrector", "FollowedPath", "follow_path", "progress_observer", "turning_points", "watching",
            "PathPoint", "ResidualSystem", "Trace", "adapted_step", "arclength_weights", "build_corrector",
            "extrapolate", "first_tangent", "locate_change", "locate_crossing", "locate_limit", "bracketed_root", "negative_count", "newton_steps",
            "next_step", "pivot_switch", "solve_at", "solve_on_hyperplane", "tangent_load_rate", "trace", "weighted_norm"]

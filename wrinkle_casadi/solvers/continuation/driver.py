@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+from contextvars import ContextVar
 from dataclasses import dataclass
 
 import numpy as np
@@ -178,10 +180,13 @@ def follow_path(problem: Continuation, *, to: float | None = None, increasing: b
     * otherwise the point is recorded and each observer ``observer(path, point, record)``
       is called; the first that returns a reason (a string) ends the path.
 
+    The watchers of :func:`watching` are observers of every path, after ``observers``.
+
     ``step_cap(path, point)`` may bound the next step.  Returns every point and record
     (the history's included).
     """
     history = list(problem.history)
+    observers = (*observers, *_WATCHERS.get())
     path = FollowedPath(history, [problem.record(p.u) for p in history], "max steps")
     sign = 1.0 if increasing else -1.0
     weights = problem.weights
@@ -228,11 +233,46 @@ def follow_path(problem: Continuation, *, to: float | None = None, increasing: b
 
 
 def progress_observer(callback):
-    """An observer that reports ``callback(index, record)`` at every point (``None``: no observer)."""
+    """An observer that reports ``callback(index, record)`` for the start and every new point.
+
+    The start (the point the path continues from, index 0 on a fresh path) is reported
+    with the first new point, just before it.  ``None``: no observer.
+    """
     if callback is None:
         return None
+    started = []
 
     def observe(path: FollowedPath, point: PathPoint, record: dict) -> None:
-        callback(len(path.records) - 1, record)
+        index = len(path.records) - 1
+        if not started:
+            started.append(index - 1)
+            callback(index - 1, path.records[index - 1])
+        callback(index, record)
 
     return observe
+
+
+_WATCHERS: ContextVar[tuple] = ContextVar("path_watchers", default=())
+
+
+@contextlib.contextmanager
+def watching(watcher):
+    """Within the block, ``watcher(path, point, record)`` sees every accepted point of every path.
+
+    A watcher is an observer of :func:`follow_path` (after the path's own) that every path
+    traced in this thread or task gets: a progress report of a computation that traces
+    paths it does not expose (a study).  A watcher that returns a reason ends the path.
+
+    Examples
+    --------
+    >>> with watching(print):
+    ...     _WATCHERS.get() == (print,)
+    True
+    >>> _WATCHERS.get()
+    ()
+    """
+    token = _WATCHERS.set(_WATCHERS.get() + (watcher,))
+    try:
+        yield watcher
+    finally:
+        _WATCHERS.reset(token)
