@@ -7,6 +7,7 @@ solver that finds no equilibrium exits with status 1.  ``--debug`` shows traceba
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
 import math
@@ -137,6 +138,18 @@ def _add_material_options(parser: argparse.ArgumentParser) -> None:
 def _terminate(signum: int, frame: Any) -> None:
     """SIGTERM as a KeyboardInterrupt: the path in progress ends ``interrupted`` and is saved."""
     raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _interruptible():
+    """SIGTERM stops the block as Ctrl-C does; the handlers of both are restored after it."""
+    previous = {number: signal.getsignal(number) for number in (signal.SIGINT, signal.SIGTERM)}
+    signal.signal(signal.SIGTERM, _terminate)
+    try:
+        yield
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
 
 
 def _add_compile_options(group) -> None:
@@ -552,23 +565,25 @@ def cmd_path(args: argparse.Namespace) -> int:
             raise InputError(f"--to for control {control} is a ratio to the pre-stretched volume and must be "
                              f"above the path's start {start:g}, got {to:g}")
         to = to * membrane.prestretch_volume
-    progress = _progress_bar(args.max_steps) if sys.stderr.isatty() and not args.json else None
-    bounds = dict(max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius, max_steps=args.max_steps,
-                  ds=args.ds, progress=progress)
+    from .progress import PATH_FORMAT, bar, path_progress, shown
 
-    def saving(points: int) -> None:
-        """Interrupted: say so at once, and let no second signal stop the saving."""
-        if progress:
-            print(file=sys.stderr)
-        target = f" to {args.out}" if args.out else ""
-        print(f"{PROG}: interrupted: keeping the {points} converged points{target} (further Ctrl-C or SIGTERM "
-              "is ignored until they are written)", file=sys.stderr, flush=True)
-        for number in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(number, signal.SIG_IGN)
+    ratio = membrane.prestretch_volume if not parametric and control_of(control).ratio else None
+    with _interruptible(), bar(shown(args), total=1, desc="path", bar_format=PATH_FORMAT) as shown_bar:
+        progress = path_progress(shown_bar, control=control, ratio=ratio, to=to,
+                                 max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius,
+                                 max_steps=args.max_steps)
+        bounds = dict(max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius, max_steps=args.max_steps,
+                      ds=args.ds, progress=progress)
 
-    previous = {number: signal.getsignal(number) for number in (signal.SIGINT, signal.SIGTERM)}
-    signal.signal(signal.SIGTERM, _terminate)  # SIGTERM stops a path as Ctrl-C does
-    try:
+        def saving(points: int) -> None:
+            """Interrupted: say so at once, and let no second signal stop the saving."""
+            shown_bar.close()
+            target = f" to {args.out}" if args.out else ""
+            print(f"{PROG}: interrupted: keeping the {points} converged points{target} (further Ctrl-C or SIGTERM "
+                  "is ignored until they are written)", file=sys.stderr, flush=True)
+            for number in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(number, signal.SIG_IGN)
+
         if parametric:
             from .parametric import follow_parameter
 
@@ -578,13 +593,9 @@ def cmd_path(args: argparse.Namespace) -> int:
         else:
             branch = follow(membrane, control, to=to, max_volume_step=args.max_volume_step, modes=modes,
                             on_interrupt=saving, **bounds)
-        if progress and branch.termination != "interrupted":
-            print(file=sys.stderr)
+        shown_bar.close()
         if args.out:
             branch.save(args.out, overwrite=True)
-    finally:
-        for number, handler in previous.items():
-            signal.signal(number, handler)
     if args.plot:
         from .plotting import plot_path
 
@@ -669,9 +680,11 @@ def cmd_fit(args: argparse.Namespace) -> int:
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     from .fitting import fit
+    from .progress import FIT_FORMAT, bar, fit_progress, shown
 
-    found = fit(case, args.data, free, initial=initial, bounds=bounds, dimensions=dimensions, method=args.method,
-                max_iter=args.max_iter)
+    with _interruptible(), bar(shown(args), total=args.max_iter, desc="fit", bar_format=FIT_FORMAT) as shown_bar:
+        found = fit(case, args.data, free, initial=initial, bounds=bounds, dimensions=dimensions,
+                    method=args.method, max_iter=args.max_iter, progress=fit_progress(shown_bar))
     summary = found.summary()
     if not found.converged:  # the best point, and no file that looks like a result
         best = ", ".join(f"{name}={value:.6g}" for name, value in found.parameters.items())
@@ -761,37 +774,41 @@ def cmd_study(args: argparse.Namespace) -> int:
     names = studies.NAMES if args.name == "all" else (args.name,)
     modules = [studies.load(name) for name in names]
     _check_writable(os.path.join(args.outdir, "x"), True, "--outdir")
-    for module in modules:
-        argv = ["--outdir", os.path.join(args.outdir, module.NAME)]
-        if args.nodes is not None:
-            argv += ["--nodes", str(args.nodes)]
-        summary = module.main(argv)
-        print(f"{module.NAME}: wrote {os.path.join(args.outdir, module.NAME)}")
-        for key, value in summary.get("claims", {}).items():
-            print(f"  {key}: {value}")
+    from .progress import STUDY_FORMAT, bar, shown, study_progress
+    from .solvers.continuation import watching
+
+    with _interruptible(), bar(shown(args), total=len(modules), bar_format=STUDY_FORMAT) as shown_bar:
+        begin, watcher = study_progress(shown_bar)
+        with watching(watcher):
+            for module in modules:
+                argv = ["--outdir", os.path.join(args.outdir, module.NAME)]
+                if args.nodes is not None:
+                    argv += ["--nodes", str(args.nodes)]
+                begin(module.NAME)
+                summary = module.main(argv)
+                shown_bar.update(1)
+                lines = [f"{module.NAME}: wrote {os.path.join(args.outdir, module.NAME)}"]
+                lines += [f"  {key}: {value}" for key, value in summary.get("claims", {}).items()]
+                shown_bar.write("\n".join(lines), file=sys.stdout)  # above the bar
     return 0
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    from .progress import bar, shown
     from .sweep import load_spec, progress_bar, run_sweep
+    from .sweep.progress import BAR_FORMAT
 
     sweep = load_spec(args.spec)
     for note in sweep.notes:
         print(f"note: {note}", file=sys.stderr)
-    progress = progress_bar(sys.stderr) if sys.stderr.isatty() else None
-    previous = signal.signal(signal.SIGTERM, _terminate)  # SIGTERM stops a sweep as Ctrl-C does
     try:
-        report = run_sweep(sweep, args.outdir, workers=args.workers, scheduler=args.scheduler, progress=progress)
+        with _interruptible(), bar(shown(args), desc="sweep", bar_format=BAR_FORMAT) as shown_bar:
+            report = run_sweep(sweep, args.outdir, workers=args.workers, scheduler=args.scheduler,
+                               progress=progress_bar(shown_bar))
     except KeyboardInterrupt:
-        if progress:
-            print(file=sys.stderr)
         print(f"{PROG}: interrupted; finished cases are saved in {args.outdir} (run again to resume)",
               file=sys.stderr)
         return 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    if progress:
-        print(file=sys.stderr)
     where = "on Dask" if report.workers == "dask" else f"{report.workers} worker{'s' * (report.workers != 1)}"
     print(f"cases          {report.cases}: {len(report.computed)} computed, {len(report.skipped)} finished "
           f"earlier, {len(report.failed)} failed   ({where}, {report.wall_seconds:.3g} s)")
@@ -799,15 +816,6 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         print(f"failed         {ident}: {reason}")
     print(f"wrote          {report.summary}")
     return 1 if report.failed else 0
-
-
-def _progress_bar(total: int):
-    def show(step: int, point: dict) -> None:
-        width = 30
-        done = int(width * min(step, total) / total)
-        print(f"\r[{'#' * done}{'.' * (width - done)}] step {step}  p = {point['pressure']:.5g}  "
-              f"V/Vpre = {point['volume_ratio']:.5g}", end="", file=sys.stderr, flush=True)
-    return show
 
 
 def _path_summary(branch: Any) -> str:

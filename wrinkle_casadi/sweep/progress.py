@@ -1,23 +1,24 @@
-"""Progress reports of a sweep: the callback's signature and a one-line bar."""
+"""Progress reports of a sweep: the callback's signature, and that callback on a bar."""
 
 from __future__ import annotations
 
-import shutil
-import sys
 from typing import Any, Callable
 
 Progress = Callable[[int, int, int, "str | None", str], None]
 
+BAR_FORMAT = "{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} cases [{elapsed}{postfix}]"
 
-def progress_bar(stream: Any = None, width: int = 30) -> Progress:
-    """A one-line progress bar on ``stream`` (default standard error), redrawn in place.
+
+def progress_bar(bar: Any) -> Progress:
+    """The callback that shows a sweep on a ``tqdm`` bar (made with :data:`BAR_FORMAT`).
+
+    The bar's count is the cases done (finished earlier ones included) out of all of
+    them; its postfix the cases failed and the last case with its status.
 
     Parameters
     ----------
-    stream : file-like, optional
-        Where to write.
-    width : int
-        Characters of the bar itself.
+    bar : tqdm.tqdm
+        The bar (:func:`wrinkle_casadi.progress.bar`).
 
     Returns
     -------
@@ -27,21 +28,21 @@ def progress_bar(stream: Any = None, width: int = 30) -> Progress:
     Examples
     --------
     >>> import io
-    >>> out = io.StringIO()
-    >>> progress_bar(out, width=4)(1, 2, 0, "delta=1.2", "done")
-    >>> out.getvalue().split()[:3]
-    ['[##..]', '1/2', 'cases']
+    >>> from wrinkle_casadi.progress import bar
+    >>> with bar(True, io.StringIO(), bar_format=BAR_FORMAT) as b:
+    ...     show = progress_bar(b)
+    ...     show(0, 2, 0, None, "start")
+    ...     show(1, 2, 1, "delta=1.2", "failed")
+    ...     b.n, b.total, b.postfix
+    (1, 2, '1 failed, failed: delta=1.2')
     """
-    stream = sys.stderr if stream is None else stream
-
     def show(done: int, total: int, failed: int, case: str | None, status: str) -> None:
-        fill = int(width * done / total) if total else width
-        text = f"[{'#' * fill}{'.' * (width - fill)}] {done}/{total} cases"
-        if failed:
-            text += f", {failed} failed"
+        if bar.total != total:
+            bar.total = total
+        parts = [f"{failed} failed"] if failed else []
         if case is not None:
-            text += f"  {status}: {case}"
-        columns = shutil.get_terminal_size((100, 20)).columns
-        stream.write("\r" + text[: columns - 1].ljust(columns - 1))
-        stream.flush()
+            parts.append(f"{status}: {case}")
+        bar.set_postfix_str(", ".join(parts), refresh=False)
+        bar.update(done - bar.n)
+        bar.refresh()  # the total and postfix also when the count is unchanged
     return show
