@@ -12,7 +12,7 @@ PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "wrinkle_casadi"
 # layer of each module or subpackage; a module may import only its own layer or lower ones
 LAYERS = {
     "errors": 0, "model": 1, "case": 2, "discretisation": 3, "solvers": 4, "results": 4,
-    "membrane": 5, "path": 6, "parametric": 6, "folds": 6, "codegen": 6, "numpy_model": 1, "plotting": 7, "config": 7, "studies": 7, "sweep": 7, "fitting": 7, "cli": 8, "__init__": 9,
+    "membrane": 5, "path": 6, "parametric": 6, "folds": 6, "codegen": 6, "numpy_model": 1, "plotting": 7, "config": 7, "studies": 7, "sweep": 7, "fitting": 7, "progress": 7, "cli": 8, "__init__": 9,
 }
 
 

@@ -777,7 +777,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     from .progress import STUDY_FORMAT, bar, shown, study_progress
     from .solvers.continuation import watching
 
-    with _interruptible(), bar(shown(args), total=len(modules), bar_format=STUDY_FORMAT) as shown_bar:
+    with _interruptible(), bar(shown(args), total=len(modules), desc="study", bar_format=STUDY_FORMAT) as shown_bar:
         begin, watcher = study_progress(shown_bar)
         with watching(watcher):
             for module in modules:

@@ -158,7 +158,6 @@ def path_progress(progress: tqdm, *, control: str, ratio: float | None = None, t
             if span != 0 and math.isfinite(record[key]):
                 fractions.append((record[key] - start[key]) / span)
         reached[0] = min(1.0, max(reached[0], *fractions))
-        _move(progress, reached[0])
         value = record["load"] / ratio if ratio else record["load"]
         name = {"fluid-volume": "Vf/Vpre"}.get(control, f"{control}/Vpre") if ratio else control
         parts = [f"step {step}"] + ([] if control == "volume" else [f"{name} {value:.5g}"])
@@ -166,6 +165,7 @@ def path_progress(progress: tqdm, *, control: str, ratio: float | None = None, t
             parts.append(f"p {record['pressure']:.5g}")
         parts.append(f"V/Vpre {record['volume_ratio']:.5g}")
         progress.set_postfix_str(", ".join(parts), refresh=False)
+        _move(progress, reached[0])
     return show
 
 
