@@ -172,7 +172,8 @@ def _verbosity() -> argparse.ArgumentParser:
     group.add_argument("-v", "--verbose", action="count", default=argparse.SUPPRESS,
                        help="more messages on standard error: -v the package's notes (INFO), -vv its steps (DEBUG)")
     group.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
-                       help="only errors on standard error (no warnings, such as kernels running interpreted)")
+                       help="only errors on standard error (no warnings, such as kernels running interpreted, and no "
+                            "progress bar)")
     return common
 
 
