@@ -119,7 +119,7 @@ def test_routes_spurious_answers_are_flagged(routes_run):
 # ------------------------------------------------------------------ mesh convergence
 def test_mesh_convergence_second_order_for_the_volumes(convergence_run):
     summary, files, _ = convergence_run
-    assert {"mesh_convergence.csv", "mesh_convergence.npz", "mesh_convergence.png"} <= set(files)
+    assert {"mesh_convergence.csv", "mesh_convergence.npz", "mesh_convergence_errors.png"} <= set(files)
     assert summary["meshes"] == [11, 21, 41, 81]
     for name in ("volume_at_pressure", "fluid_volume_at_level", "prestretch_volume"):
         result = summary["orders"][name]

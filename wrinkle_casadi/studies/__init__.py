@@ -1,10 +1,14 @@
 """The paper's studies (``docs/studies.md``), one module a question.
 
-Each module has ``NAME``, ``QUESTION`` (one line) and ``main(argv=None) -> dict``:
-it parses ``--outdir`` and ``--nodes`` (a coarse mesh for a quick run), computes, saves
-its data (``.npz``/CSV) and figures (PNG) under the output folder, and returns the numbers
-behind its claims (also written as ``<name>.json``).  Modules use only the public API.
-Run one with ``wrinkle-casadi study NAME --outdir DIR`` or ``python scripts/NAME.py``.
+Each module has ``NAME``, ``QUESTION`` (one line), ``main(argv=None) -> dict`` and
+``section(result, figures="figures") -> str``.  ``main`` parses ``--outdir`` and
+``--nodes`` (a coarse mesh for a quick run), computes, saves its data (``.npz``/CSV) and
+figures (``<name>_*.png``) under the output folder, and returns the numbers behind its
+claims (also written as ``<name>.json``).  ``section`` builds the study's part of
+``docs/studies.md`` from those numbers (the JSON as read back), so every number on the
+page comes from a run; ``scripts/studies_page.py`` puts the sections together.  Modules
+use only the public API.  Run one with ``wrinkle-casadi study NAME --outdir DIR`` or
+``python scripts/NAME.py``.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ def load(name: str):
     Returns
     -------
     module
-        The module, with ``NAME``, ``QUESTION`` and ``main(argv=None) -> dict``.
+        The module, with ``NAME``, ``QUESTION``, ``main(argv=None) -> dict`` and ``section``.
 
     Raises
     ------

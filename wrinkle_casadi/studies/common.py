@@ -150,8 +150,32 @@ def figure(*args: Any, figsize: tuple[float, float] | None = None, **kwargs: Any
     return fig, fig.subplots(*args, **kwargs)
 
 
+def blank_figure(figsize: tuple[float, float] | None = None):
+    """A figure without axes (for a grid the study lays out itself), held by no ``pyplot`` state.
+
+    Parameters
+    ----------
+    figsize : tuple of float, optional
+        Width and height in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize)
+
+
+MIN_FONT_SIZE = 9.0  # points: the smallest text of a saved study figure
+
+
 def save_figure(fig: Any, path: str) -> str:
     """Lay out ``fig`` tightly and write it to ``path`` (PNG at 130 dpi).
+
+    Every text of the figure smaller than :data:`MIN_FONT_SIZE` is raised to it first, so
+    legends and annotations stay readable at the saved size.
 
     Parameters
     ----------
@@ -165,6 +189,11 @@ def save_figure(fig: Any, path: str) -> str:
     str
         ``path``.
     """
+    from matplotlib.text import Text
+
+    for text in fig.findobj(Text):
+        if text.get_fontsize() < MIN_FONT_SIZE:
+            text.set_fontsize(MIN_FONT_SIZE)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     return path
@@ -419,6 +448,32 @@ def label_verdicts(ax, modes: int, control: str = "pressure control") -> None:
         ax.plot([], [], style, color="k", label=label)
 
 
+def fold_numbers(branch: w.Branch) -> dict:
+    """Where a path checked per wave number is unstable to folds, as numbers.
+
+    Parameters
+    ----------
+    branch : Branch
+        A path followed with ``modes > 0``.
+
+    Returns
+    -------
+    dict
+        ``points``, ``unstable`` (points with a critical wave number ``n >= 1``),
+        ``modes`` (the largest ``n`` checked) and, if any point is unstable, ``v_first``,
+        ``v_last`` (the volume ratios of the first and last unstable points), ``n_min`` and
+        ``n_max`` (the range of the critical wave numbers).
+    """
+    critical = np.asarray(branch.arrays["critical_wave_number"])
+    v = np.asarray(branch.volume_ratio)
+    unstable = critical > 0
+    out = {"points": int(critical.size), "unstable": int(unstable.sum()), "modes": int(branch.modes_checked)}
+    if unstable.any():
+        out.update(v_first=float(v[unstable].min()), v_last=float(v[unstable].max()),
+                   n_min=int(critical[unstable].min()), n_max=int(critical[unstable].max()))
+    return out
+
+
 def fold_summary(branch: w.Branch) -> str:
     """Where a path checked per wave number is unstable to folds, in words.
 
@@ -445,3 +500,53 @@ def fold_summary(branch: w.Branch) -> str:
     return (f"unstable to folds at {int(unstable.sum())} of {critical.size} points (V/Vpre {v[unstable].min():.2f} "
             f"to {v[unstable].max():.2f}, critical n {int(critical[unstable].min())} to "
             f"{int(critical[unstable].max())}){extra}")
+
+
+# ---------------------------------------------------------------------- the studies page
+# Each study's ``section(result, figures)`` returns its part of ``docs/studies.md``, built
+# from the numbers of a run (``result`` is ``<name>.json`` as read back); these helpers
+# format them alike.
+
+def image(figures: str, file: str, alt: str) -> str:
+    """A Markdown image of ``figures/file``."""
+    return f"![{alt}]({figures}/{file})"
+
+
+def joined(items: Sequence[str], last: str = "and") -> str:
+    """``"a, b and c"``."""
+    items = list(items)
+    if len(items) <= 1:
+        return "".join(items)
+    return ", ".join(items[:-1]) + f" {last} " + items[-1]
+
+
+def span(interval: Sequence[float] | None, digits: int = 3) -> str:
+    """``"[0.858, 1]"`` for a ``(start, end)`` pair in ``Z/L`` (ends at 0 or 1 shown bare); ``"none"`` for NaN or None."""
+    if interval is None or any(x is None or x != x for x in interval):
+        return "none"
+
+    def end(x: float) -> str:
+        return f"{x:.0f}" if abs(x - round(x)) < 0.5 * 10.0 ** -digits and round(x) in (0, 1) else f"{x:.{digits}f}"
+
+    return f"[{end(interval[0])}, {end(interval[1])}]"
+
+
+def folds_text(folds: Mapping[str, Any], what: str = "points") -> str:
+    """``"51 of 58 points (V/Vpre 1.19 to 25.0, critical n 9 to 62)"`` or ``"none of 20 points"`` from :func:`fold_numbers`."""
+    if not folds["unstable"]:
+        return f"none of {folds['points']} {what}"
+    return (f"{folds['unstable']} of {folds['points']} {what} (`V/Vpre` {folds['v_first']:.2f} to {folds['v_last']:.2f}, "
+            f"critical `n` {folds['n_min']} to {folds['n_max']})")
+
+
+def sci(value: float) -> str:
+    """``1e-8`` for ``1e-08``: a tolerance as the docs write it."""
+    mantissa, exponent = f"{value:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def run_line(result: Mapping[str, Any], name: str, extra: str = "") -> str:
+    """The closing line of a section: how to run the study, and this run's time."""
+    seconds = result.get("seconds")
+    took = f" This run: {result['nodes']} nodes, {seconds:.0f} s" if seconds is not None else f" This run: {result['nodes']} nodes"
+    return f"Run: `wrinkle-casadi study {name}`{extra}.{took}."

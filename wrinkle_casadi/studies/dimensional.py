@@ -62,6 +62,8 @@ WATER_KG_M3, GRAVITY = 1000.0, 9.81
 M, DELTA = 0.5, 1.5
 STEP_MM = 5.0
 PROFILE_LEVELS_MM = (20.0, 40.0, 60.0, 80.0)
+VOLUME_BOUND = 12.0  # the fluid-volume path ends at V/Vpre = 12
+TABLE_LEVELS_MM = (10.0, 20.0, 40.0, 60.0, 80.0, 90.0, 95.0)  # the rows of the page's table
 
 
 def parse(argv) -> argparse.Namespace:
@@ -215,8 +217,8 @@ def main(argv=None) -> dict:
     a0 = RADIUS_MM
     top_mm = DELTA * LENGTH_MM
     # fill by volume (passes the level maximum), and the level-controlled path (locates it)
-    volume_path = follow(membrane, "fluid-volume", max_volume_ratio=12.0, modes=w.DEFAULT_MODES)
-    level_path = follow(membrane, "fluid-level", to=case.delta * case.aspect, max_volume_ratio=12.0)
+    volume_path = follow(membrane, "fluid-volume", max_volume_ratio=VOLUME_BOUND, modes=w.DEFAULT_MODES)
+    level_path = follow(membrane, "fluid-level", to=case.delta * case.aspect, max_volume_ratio=VOLUME_BOUND)
     limits, source = [lp for lp in level_path.limit_points if lp["kind"] == "maximum"], "level path, located"
     if not limits:  # a long step can jump over the fold: take the vertex of a parabola through the volume path
         limits, source = sampled_maximum(volume_path, membrane), "fluid-volume path, parabola through 3 points"
@@ -260,6 +262,13 @@ def main(argv=None) -> dict:
     summary = build_summary(args, dims, case, membrane, rows, failures, limits, level_max_mm, path_rows, last,
                             level_path, volume_path)
     summary["level_maximum_source"] = source
+    summary["volume_path_bound"] = VOLUME_BOUND
+    summary["volume_path_end"] = {k: path_rows[-1][k] for k in ("fluid_volume_ml", "fill_level_mm", "max_radius_mm",
+                                                                 "membrane_volume_ml")} if path_rows else None
+    summary["past_maximum"] = last is not None
+    summary["volume_path_unstable"] = [{"fluid_volume_ml": r["fluid_volume_ml"], "critical_wave_number":
+                                        r["critical_wave_number"]} for r in path_rows if r["critical_wave_number"] > 0]
+    summary["volume_path_axisymmetric_unstable"] = sum(r["negative_eigenvalues"] > 0 for r in path_rows)
     summary["seconds"] = time.perf_counter() - began
 
     # ---------------------------------------------------------------- save
@@ -565,3 +574,134 @@ def plot_fill(rows: list[dict], path_rows: list[dict], level_max_mm: float | Non
 
 if __name__ == "__main__":
     main()
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``dimensional.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    nodes, sc, fill = result["nodes"], result["scales"], result["fill"]
+    top_mm = DELTA * LENGTH_MM
+    rows = {r["fill_level_mm"]: r for r in fill}
+    shown = [rows[x] for x in TABLE_LEVELS_MM if x in rows]
+    last_level = max(rows) if rows else None
+    if last_level is not None and last_level not in TABLE_LEVELS_MM:
+        shown.append(rows[last_level])
+
+    def band(r, key):
+        if r[f"band_start_{key}_mm"] is None:
+            return "none"
+        return f"{r[f'band_start_{key}_mm']:.1f} - {r[f'band_end_{key}_mm']:.0f}"
+
+    table = ["| fill level [mm] | bottom pressure [kPa] | water [ml] | band Z [mm] | band z [mm] | largest radius [mm] |",
+             "|---|---|---|---|---|---|"]
+    table += [f"| {r['fill_level_mm']:g} | {r['bottom_pressure_kpa']:.4f} | {r['fluid_volume_ml']:.2f} | "
+              f"{band(r, 'Z')} | {band(r, 'z')} | {r['max_radius_mm']:.2f} |" for r in shown]
+    gap = max((abs(r["bottom_pressure_kpa"] - r["hydrostatic_kpa"]) for r in fill), default=float("nan"))
+    whole = [r for r in fill if r["band_start_Z_mm"] == 0.0]
+    detached = [r for r in fill if r["band_start_Z_mm"] is not None and r["band_start_Z_mm"] > 0]
+    upto = [r for r in detached if r["fill_level_mm"] <= 80.0 + 1e-9]
+    near = [r["band_start_z_mm"] - r["fill_level_mm"] for r in upto]
+    wide = [r for r in fill if r["fill_level_mm"] > 20.0]
+    unstable_levels = [r for r in fill if not r["stable"]]
+    lines = ["## The reference case in millimetres: filling with water", "",
+             "*Question.* What does the reference membrane do in laboratory units while it is filled",
+             "with water? At each fill level: the pressure at the bottom, the volume of water, where the",
+             "wrinkled band is (on the undeformed membrane and in the deformed shape), and how wide the",
+             "membrane bulges.", "",
+             "*Setup.* `wrinkle_casadi/studies/dimensional.py` (`wrinkle-casadi study dimensional`;",
+             "`python scripts/dimensional.py --c1-mpa 0.05 --c2-mpa 0.005` to set the moduli). It is",
+             "the COMSOL application model taken from the paper: a Mooney-Rivlin cylinder of radius",
+             f"{RADIUS_MM:g} mm, height {LENGTH_MM:g} mm and mean thickness {THICKNESS_MM:g} mm, with thickness",
+             f"`{THICKNESS_MM:g} mm ({M:g} + Z/{LENGTH_MM:g} mm)` (`M = {M:g}`, thicker at the top). It is stretched "
+             f"to {top_mm:g} mm",
+             f"(`delta = {DELTA:g}`, uniform-tension pre-stretch), glued to rigid disks, and filled with water",
+             f"({WATER_KG_M3:g} kg/m^3, `g = {GRAVITY:g} m/s^2`) that is open to the air at the surface. The values "
+             "used",
+             f"are `C1 = {result['c1_mpa']:g} MPa` and `C2 = {result['c2_mpa']:g} MPa` (`alpha = {sc['alpha']:g}`). "
+             "They give a pressure scale",
+             f"`C1 H0/A0 = {sc['pressure_kpa']:.4g} kPa`, a volume scale `A0^3 = {sc['volume_ml']:g} ml` and a water "
+             "weight",
+             f"`rho = rho_w g A0^2/(C1 H0) = {sc['fluid_density']:.4g}`. The case is built with",
+             "`w.Dimensions(...).case(...)`, and results are converted with `Result.dimensional`. The",
+             f"mesh has {nodes} nodes. Each fill level, every {STEP_MM:g} mm, is one Newton solve under level control.",
+             "The level has a maximum (a limit point), which a level-controlled arclength path locates.",
+             f"A fluid-volume path (to `V/Vpre = {result['volume_path_bound']:g}`) gives the states past it. The "
+             "table is",
+             "`dimensional_fill.csv`, and the path is in `dimensional_volume_path.csv`.", "",
+             common.image(figures, "dimensional_profiles.png", "Deformed profiles to scale at several fill levels and "
+                          "past the level maximum"), "",
+             common.image(figures, "dimensional_fill.png", "Fill level, bottom pressure, band edges and bulge against "
+                          "the fill"), "", *table, "",
+             f"*Findings* ({nodes} nodes, `dimensional.json`):", "",
+             f"- **Pre-stretched state.** The radius is {result['prestretch_radius_mm']:.3f} mm (the natural width of "
+             "the thin bottom",
+             f"  section), the height {top_mm:g} mm and the volume {result['prestretch_volume_ml']:.2f} ml.",
+             f"- **Hydrostatics.** The bottom pressure is `rho g h` of the fill level at all {len(fill)} levels,",
+             f"  to {gap:.1e} kPa ({WATER_KG_M3 * GRAVITY * 1e-6:.3g} kPa per mm of water)."]
+    if detached:
+        lines += [
+            "- **The band rides on the water surface.** "
+            + (f"Up to {whole[-1]['fill_level_mm']:g} mm the whole membrane stays wrinkled. " if whole else "")
+            + f"From {detached[0]['fill_level_mm']:g} mm on, the band's lower edge leaves the bottom disk and stays "
+              "close to the surface"
+            + (f": from {min(near):+.1f} to {max(near):+.1f} mm of it up to 80 mm" if near else "")
+            + f", and {detached[-1]['band_start_z_mm'] - detached[-1]['fill_level_mm']:+.1f} mm at "
+              f"{detached[-1]['fill_level_mm']:g} mm. The part under water carries the hydrostatic pressure and becomes "
+              "tense. The part above it carries no pressure and stays wrinkled up to the top disk "
+              f"(Z = {LENGTH_MM:g} mm, z = {top_mm:g} mm). On the undeformed membrane, the lower edge moves from "
+              f"Z = {detached[0]['band_start_Z_mm']:.1f} mm to {detached[-1]['band_start_Z_mm']:.1f} mm."]
+    if fill:
+        heights = [r["max_radius_height_mm"] for r in wide]
+        lines.append(
+            f"- **Bulge.** The membrane bulges near its thin bottom. The largest radius grows from "
+            f"{fill[0]['max_radius_mm']:.2f} mm at {fill[0]['fill_level_mm']:g} mm of water to "
+            f"{fill[-1]['max_radius_mm']:.2f} mm at {fill[-1]['fill_level_mm']:g} mm."
+            + (f" Once the level is above 20 mm, the widest section sits at z = {min(heights):.0f}-{max(heights):.0f} mm."
+               if heights else ""))
+    lp = result["limit_points"][0] if result["limit_points"] else None
+    end = result["volume_path_end"]
+    if result["level_maximum_mm"] is not None and lp is not None:
+        text = (f"- **Level maximum.** The fill level peaks at {result['level_maximum_mm']:.1f} mm (bottom pressure "
+                f"{sc['fluid_density'] * lp['fluid_level'] * sc['pressure_kpa']:.3f} kPa) when the membrane holds "
+                f"{lp['volume_ratio'] * result['prestretch_volume_ml']:.0f} ml (`V/Vpre = {lp['volume_ratio']:.2f}`).")
+        if result["past_maximum"] and end is not None:
+            text += (" Pouring in more water then lowers the level, because the bulge takes it in. At "
+                     f"{end['fluid_volume_ml']:.0f} ml of water (where the path ends at its bound, `V/Vpre = "
+                     f"{result['volume_path_bound']:g}`) the level is {end['fill_level_mm']:.1f} mm and the largest "
+                     f"radius {end['max_radius_mm']:.1f} mm. A level-controlled fill (for example a connected "
+                     "reservoir) would jump at the maximum.")
+        lines.append(text)
+    else:
+        lines.append(f"- **No level maximum** below the top disk ({top_mm:g} mm) on this run.")
+    path_unstable = result["volume_path_unstable"]
+    waves = sorted({u["critical_wave_number"] for u in path_unstable})
+    lines.append(
+        f"- **Stability** (`stability`; every state checked axisymmetrically and against `n = 1..{w.DEFAULT_MODES}`). "
+        + (f"All {len(fill)} level-controlled states are stable"
+           + (": the band of this thick top lies almost wholly above the water and carries no pressure (the `modes` "
+              "study finds the wet band of a thick bottom unstable to fine folds)." if detached else ".")
+           if not unstable_levels else
+           f"{len(unstable_levels)} of {len(fill)} level-controlled states are unstable.")
+        + f" On the fluid-volume path {result['volume_path_points'] - result['volume_path_axisymmetric_unstable']} of "
+          f"{result['volume_path_points']} points are axisymmetrically stable under volume control (water poured in)"
+        + (f", and {len(path_unstable)} (" + ", ".join(f"{u['fluid_volume_ml']:.0f}" for u in path_unstable)
+           + f" ml of water, `dimensional_volume_path.csv`) are unstable to `n` = {', '.join(str(n) for n in waves)}"
+           + (", a sideways shift of the bulge." if waves == [1] else ".") if path_unstable else
+           ", and none is unstable to a wave number `n >= 1`."))
+    lines += ["",
+              "Other moduli change the picture through `rho`, which is proportional to `1/C1`: run the study with",
+              "`--c1-mpa` and `--c2-mpa` to see the fill of a stiffer or softer membrane.", "",
+              common.run_line(result, NAME), ""]
+    return "\n".join(lines)

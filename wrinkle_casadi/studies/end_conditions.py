@@ -200,6 +200,9 @@ def main(argv=None) -> dict:
     claims["folds"] = f"Checked against n = 1..{w.DEFAULT_MODES}: " + "; ".join(
         f"{label.replace('$', '')}: {common.fold_summary(runs[key]['branch'])}" for key, label, _, _ in ENDS) + "."
     summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "seconds": seconds, "ends": table,
+               "bound_volume_ratio": BOUND, "profile_volume_ratio": V_PROFILE, "seed_pressure": P_SEED,
+               "disk_radius": float(runs["fixed"]["branch"].r[0][0]), "closed_bottom_band_until": last_bottom,
+               "folds": {key: common.fold_numbers(runs[key]["branch"]) for key, _, _, _ in ENDS},
                "claims": claims}
     common.write_json(os.path.join(args.outdir, NAME + ".json"), summary)
 
@@ -273,3 +276,114 @@ def main(argv=None) -> dict:
                  fontsize=10)
     common.save_figure(fig, os.path.join(args.outdir, NAME + "_bands.png"))
     return summary
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``end_conditions.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    nodes, bound, vp, p0 = result["nodes"], result["bound_volume_ratio"], result["profile_volume_ratio"], \
+        result["seed_pressure"]
+    ends = result["ends"]
+    fixed, dead, closed = ends["fixed"], ends["dead"], ends["closed"]
+    pf, pd, pc = fixed["profile"], dead["profile"], closed["profile"]
+    seed, folds, modes = closed["seed"], result["folds"], result["folds"]["fixed"]["modes"]
+
+    def bands(items):
+        return " + ".join(common.span((b["start"], b["end"])) for b in items) or "none"
+
+    def maximum(entry):
+        tops = [lp for lp in entry["limit_points"] if lp["kind"] == "maximum"]
+        return tops[0] if tops else None
+
+    maxima = {k: maximum(e) for k, e in ends.items()}
+    only_closed = maxima["closed"] is not None and maxima["fixed"] is None and maxima["dead"] is None
+
+    def none_or(key):
+        e = ends[key]
+        if maxima[key] is None:
+            return f"none (`p = {e['p_end']:.3f}` at {e['V_end']:.2f}, where the path ends at its bound)"
+        return f"`p = {maxima[key]['pressure']:.4f}` at `V/Vpre = {maxima[key]['volume_ratio']:.3f}`"
+
+    lengthen = 100 * (dead["top_end"] / fixed["top_start"] - 1)
+    less = [100 * (1 - pd["pressure"] / pf["pressure"]), 100 * (1 - dead["p_end"] / fixed["p_end"])]
+    more = 100 * (pc["pressure"] / pf["pressure"] - 1)
+    seed_stable = "stable" if seed["stable"] else "not stable"
+    lines = ["## End conditions: fixed top, dead axial force, closed free end", "",
+             "**Question.** How do the end conditions of the top disk change the gas inflation of the",
+             "pre-stretched tube: the path and its limit point, the bands, the top position?", "",
+             f"**Setup.** The reference tube (`L = 8`, `M = 0.5`, `delta = 1.5`, `Af = {result['disk_radius']:.3f}`,",
+             f"`alpha = 0.1`), {nodes} nodes, inflated by **gas**, with the top disk fixed at "
+             f"`z_N = {fixed['top_start']:.0f}`,",
+             f"free under the dead pre-stretch force `F = 2 pi tau = {dead['axial_force']:.2f}` (`end=\"axial-force\"`), or",
+             "free with `F = 0` (a closed tube pushed only by the pressure on its disk). Gas because",
+             "the end condition acts through the load on the top disk, `p pi r_N^2`; a fluid loads the",
+             "disk only once its surface reaches the top, which the reference fluid path does not reach",
+             "before its level maximum (the dimensional study), so with fluid the three conditions would",
+             f"differ only through the membrane's own axial force. Pressure-controlled paths to `V/Vpre = {bound:g}`;",
+             f"profiles at `V/Vpre = {vp:g}`.", "",
+             "The closed tube cannot start from the pre-stretched state: with the pre-stretch force",
+             "removed that state is not an equilibrium and `follow` fails at its first step. Released,",
+             "the tube recoils, and at `p = 0` the relaxed model is degenerate there (slack parts have no",
+             f"stiffness). So its path starts from an Ipopt minimum at `p = {p0:g}` ({seed_stable} for "
+             f"`n = 0..{modes}`, residual `{seed['residual_norm']:.1e}`),",
+             "continued with `follow(..., restart=...)` from a one-point seed branch; its equal-volume",
+             "profile comes from a volume-controlled path from the same seed.",
+             common.run_line(result, NAME), "",
+             common.image(figures, "end_conditions_paths.png", "Paths and top position"), "",
+             f"*Left: pressure against volume ratio, each point checked axisymmetrically and against `n = 1..{modes}` "
+             "(solid:",
+             f"stable; dashed: unstable to folds with some `n = 1..{modes}`; dotted: axisymmetrically unstable",
+             "under pressure control; triangle: the located maximum). Right: the top disk's position.*", "",
+             common.image(figures, "end_conditions_bands.png", "Bands and profiles"), "",
+             "*Left three: the wrinkled bands along each path (dashed: the pressure maximum). Right",
+             f"three: the meridians at `V/Vpre = {vp:g}`, to scale, wrinkled parts in red.*", "",
+             f"**Claims ({nodes} nodes).**", "",
+             (f"- *Only the closed tube has a pressure maximum* up to `V/Vpre = {bound:g}`: " if only_closed else
+              f"- *Pressure maxima* up to `V/Vpre = {bound:g}`: closed: ")
+             + none_or("closed") + (", unstable beyond under pressure control" if maxima["closed"] else "")
+             + f". Fixed top: {none_or('fixed')}; dead force: {none_or('dead')}.",
+             f"- *Equal volume, different pressures.* At `V/Vpre = {vp:g}`: `p` = {pf['pressure']:.3f} (fixed), "
+             f"{pd['pressure']:.3f} (dead force, top at {pd['top']:.2f}), {pc['pressure']:.3f} (closed, top at "
+             f"{pc['top']:.2f}). The closed tube, released from its pre-stretch and much shorter, bulges "
+             f"{'more' if pc['max_radius'] > pf['max_radius'] else 'less'} (`r_max` = {pc['max_radius']:.3f} against "
+             f"{pf['max_radius']:.3f}) and needs {abs(more):.0f}% {'more' if more > 0 else 'less'} pressure.",
+             f"- *Top position.* Fixed: {fixed['top_start']:.2f}. Dead force: {dead['top_start']:.2f} rising to "
+             f"{dead['top_end']:.2f} at `V/Vpre = {dead['V_end']:.2f}` (the disk pressure adds to `F`). Closed: "
+             f"released to {seed['top_position']:.3f} at `p = {p0:g}`, "
+             f"{'below' if seed['top_position'] < 8 else 'above'} the undeformed length `L = 8`, and rising to "
+             f"{closed['top_end']:.2f} at `V/Vpre = {closed['V_end']:.2f}`.",
+             f"- *Bands.* At `V/Vpre = {vp:g}`: fixed {bands(pf['wrinkled'])}, dead force {bands(pd['wrinkled'])}, "
+             f"closed {bands(pc['wrinkled'])}. The released closed tube starts with bands {bands(seed['wrinkled'])}, "
+             f"because the disks, of radius `Af = {result['disk_radius']:.3f}`, are narrower than the unstretched "
+             f"tube, and its bottom band lasts up to `V/Vpre = {result['closed_bottom_band_until']:.2f}`.",
+             f"- *Folds.* Checked against `n = 1..{modes}` (`folds`): fixed top {common.folds_text(folds['fixed'])}, "
+             f"dead force {common.folds_text(folds['dead'])}, closed {common.folds_text(folds['closed'])}.", "",
+             "**Physics.** The pre-stretch is what keeps the fixed and dead-force tubes from a limit",
+             "point in this range (prestretch study: for `delta = 1.5` the `M = 0.5` maximum lies far",
+             f"beyond it). Letting the top slide under the pre-stretch force changes little: the tube lengthens by up to "
+             f"{lengthen:.0f}% and needs {min(less):.0f}-{max(less):.0f}% less pressure ({pd['pressure']:.3f} against "
+             f"{pf['pressure']:.3f} at `V/Vpre = {vp:g}`, {dead['p_end']:.3f} against {fixed['p_end']:.3f} at "
+             f"{fixed['V_end']:.2f}). Removing the axial force removes the",
+             "pre-stretch itself: the tube recoils, and what is left is a closed tube with end disks",
+             "narrower than itself, whose inflation has the Haughton-Ogden pressure maximum of a",
+             "closed tube (docs/verification.md)"
+             + (f", here at `p = {maxima['closed']['pressure']:.3f}`." if maxima["closed"] else "."),
+             "The narrow disks also wrinkle the thin bottom until the pressure pulls it taut. Against folds, "
+             + common.joined([label for key, label in (("fixed", "the fixed"), ("dead", "the dead-force"),
+                                                         ("closed", "the closed")) if folds[key]["unstable"]])
+             + " paths are unstable where the top band carries the pressure (the claims above)."
+             if any(f["unstable"] for f in folds.values()) else
+             "The narrow disks also wrinkle the thin bottom until the pressure pulls it taut.", ""]
+    return "\n".join(lines)

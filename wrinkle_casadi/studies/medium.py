@@ -203,7 +203,10 @@ def main(argv=None) -> dict:
     summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "seconds": seconds,
                "direct_solves": {"gas": len(dense_gas), "fluid": len(dense_fluid), "skipped": skipped},
                "max_bands": {"gas": max(len(b) for b in gas_wrinkled), "fluid": max(len(b) for b in fluid_wrinkled)},
-               "prestretch_volume": vpre, "equal_volume": compare,
+               "prestretch_volume": vpre, "equal_volume": compare, "volume_end": V_END,
+               "gas_unfolding": {"whole_up_to": v_whole, "pressure_there": p_whole, "start_passes_0.85": v_85,
+                                 "band_at_end": gas_band[-1].tolist()},
+               "fluid_band_at_end": fluid_band[-1].tolist(),
                "paths": {"gas": {"steps": len(gas) - 1, "termination": gas.termination,
                                  "limit_points": gas.limit_points, "events": gas.events},
                          "fluid": {"steps": len(fluid) - 1, "termination": fluid.termination,
@@ -264,7 +267,7 @@ def main(argv=None) -> dict:
         bx.plot(lp["volume_ratio"], lp["pressure"], "k^", ms=8)
     bx.set_xlim(0, V_END)
     bx.set_xlabel(r"volume of the medium $V/V_{pre}$ (gas), $V_f/V_{pre}$ (fluid)")
-    bx.set_ylabel(r"pressure at the bottom disk $\times A_0/(C_1 H_0)$")
+    bx.set_ylabel(r"pressure at the bottom disk, $p\,A_0/(C_1 H_0)$")
     bx.set_title("the loads along the two paths", fontsize=10)
     bx.grid(alpha=0.3)
     bx.legend(fontsize=8, loc="lower right")
@@ -272,3 +275,78 @@ def main(argv=None) -> dict:
                  f"{args.nodes} nodes: gas and fluid paths controlled by the volume", fontsize=10)
     common.save_figure(fig, os.path.join(args.outdir, NAME + "_bands.png"))
     return summary
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``medium.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    span, nodes, end = common.span, result["nodes"], result["volume_end"]
+    c = {e["volume_ratio"]: e for e in result["equal_volume"]}
+    vols = sorted(c)
+    longer = all(e["fluid_band"][0] < e["gas_band"][0] for e in c.values())
+    at_top = all(abs(e["gas_band"][1] - 1) < 1e-9 and abs(e["fluid_band"][1] - 1) < 1e-9 for e in c.values())
+    below = [e["fluid_surface_Z_over_L"] - e["fluid_band"][0] for e in c.values()]
+    g, two, big = result["gas_unfolding"], c[2.0], c[vols[-1]]
+    lines = ["## Medium: gas against fluid at equal volume", "",
+             "**Question.** Does it matter whether the pre-stretched tube is filled with gas or with a",
+             "heavy fluid when the same volume has gone in? Where does the wrinkled band sit, and how",
+             "does its extent change along the filling?", "",
+             "**Setup.** The reference case: `L = 8`, `M = 0.5`, `delta = 1.5`, `alpha = 0.1`, fixed",
+             f"ends, `rho g A0^2/(C1 H0) = 0.2`, {nodes} nodes. A gas path with the volume prescribed",
+             f"(`V/Vpre` 1 to {end:g}) and a fluid path with the fluid volume prescribed (`Vf/Vpre` 0 to {end:g}),",
+             "both by arclength continuation from the pre-stretched state, filled in with direct (Newton)",
+             f"solves ({result['direct_solves']['gas']} gas, {result['direct_solves']['fluid']} fluid) where the band "
+             "moves fastest. \"Equal volume\" is equal",
+             "volume of the medium, `V = Vf`, in units of `Vpre`; above the fluid surface the tube is",
+             "open to the ambient, so the fluid-filled membrane encloses more than `Vf`. Profiles at",
+             f"`V/Vpre = Vf/Vpre` in {{{', '.join(f'{v:g}' for v in vols)}}} are solved directly and drawn to scale.",
+             common.run_line(result, NAME), "",
+             common.image(figures, "medium_profiles.png", "Profiles at equal volume"), "",
+             "*Deformed meridians to scale (mirrored about the axis) at three equal volumes: gas (odd",
+             "panels) against fluid (even panels); red: hoop-wrinkled elements; cyan: fluid; dotted:",
+             "the pre-stretched cylinder.*", "",
+             common.image(figures, "medium_bands.png", "Bands along the filling"), "",
+             "*Left: the hoop-wrinkled band (undeformed position `Z/L`) along both paths, and the",
+             "material point at the fluid surface (dashed). Right: the pressure at the bottom disk, gas",
+             "`p` and fluid head `rho z_w`.*", "",
+             f"**Claims ({nodes} nodes).**", "",
+             f"- *The fluid leaves {'a much longer' if longer else 'a different'} band.* Hoop-wrinkled `Z/L`: "
+             + "; ".join(f"{span(c[v]['gas_band'])} gas against {span(c[v]['fluid_band'])} fluid at {v:g}" for v in vols)
+             + "." + (" Both bands sit at the thick top." if at_top else ""),
+             "- *Under fluid the band is the dry part plus a short wet stretch.* The surface is at `Z/L` = "
+             + ", ".join(f"{c[v]['fluid_surface_Z_over_L']:.3f} (`z_w` = {c[v]['fluid_level']:.2f})" for v in vols)
+             + " and the band starts at " + ", ".join(f"{c[v]['fluid_band'][0]:.3f}" for v in vols)
+             + f", i.e. {min(below):.2f}-{max(below):.2f} `L` below the surface.",
+             f"- *Gas first unfolds the wrinkles.* The whole tube stays hoop-wrinkled up to `V/Vpre = "
+             f"{g['whole_up_to']:.3f}` at almost no pressure (`p = {g['pressure_there']:.4f}`); then the band retreats "
+             f"to the top, its start passing `Z/L = 0.85` at `V/Vpre = {g['start_passes_0.85']:.2f}`, and ends at "
+             f"{span(g['band_at_end'])} at {end:g}. Under fluid its start climbs with the surface, to "
+             f"{result['fluid_band_at_end'][0]:.3f} at `Vf/Vpre = {end:g}`.",
+             f"- *Loads.* At `V/Vpre = 2` gas needs `p = {two['gas_pressure']:.3f}`; the fluid a bottom head "
+             f"`rho z_w = {two['fluid_bottom_pressure']:.3f}` with no pressure above `z_w = {two['fluid_level']:.2f}`, "
+             f"and the membrane then encloses `V/Vpre = {two['fluid_enclosed_volume_ratio']:.3f}`.",
+             f"- *Where it bulges.* At {vols[-1]:g}, the gas bulge is widest at `z = {big['gas_max_radius_z']:.2f}` "
+             f"(`r = {big['gas_max_radius']:.3f}`), the fluid bulge at `z = {big['fluid_max_radius_z']:.2f}` "
+             f"(`r = {big['fluid_max_radius']:.3f}`), below its surface at `z_w = {big['fluid_level']:.2f}`.", "",
+             "**Physics.** The relaxed pre-stretch leaves every section but the thinnest hoop-wrinkled:",
+             "thicker sections stretch less axially and would be wider than the disks. Gas loads the",
+             "whole meridian at once, so the membrane inflates everywhere, first unfolding at nearly",
+             "zero pressure and then tensing from the thin bottom up; only a short stretch under the",
+             "thick top, held in by the disk, stays wrinkled. A fluid loads only what lies below its",
+             "surface, with a head that grows downwards: the bottom bulges far more at the same volume,",
+             "and everything above the surface (plus a short transition below it, where the head is",
+             "too small to tense the thick membrane) stays wrinkled. So the medium decides the size of",
+             "the band, and the fluid band's lower end follows the surface.", ""]
+    return "\n".join(lines)

@@ -262,7 +262,8 @@ def main(argv=None) -> dict:
     results = {name: orders(rows, name) for name in QUANTITIES}
     summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "meshes": grid,
                "setup": {"aspect": ASPECT, "M": 0.5, "delta": DELTA, "alpha": 0.1, "fluid_density": RHO,
-                         "volume_ratio": VOLUME_RATIO, "pressure": PRESSURE, "level": LEVEL},
+                         "volume_ratio": VOLUME_RATIO, "pressure": PRESSURE, "level": LEVEL,
+                         "min_nodes": MIN_NODES},
                "rows": [{k: v for k, v in r.items()} for r in rows], "orders": results,
                "claims": claims(rows, results) if len(grid) >= 2 else {"summary": "one mesh only: no error"}}
     summary["seconds"] = time.perf_counter() - began
@@ -275,7 +276,7 @@ def main(argv=None) -> dict:
              **{n: np.array([r[n] for r in rows]) for n in names})
     common.write_json(os.path.join(outdir, NAME + ".json"), summary)
     if len(grid) >= 2:
-        plot(rows, results, os.path.join(outdir, f"{NAME}.png"))
+        plot(rows, results, os.path.join(outdir, f"{NAME}_errors.png"))
     return summary
 
 
@@ -329,6 +330,119 @@ def plot(rows: list[dict], results: dict, path: str) -> str:
                  rf"$\rho$ = {RHO:g}; meshes " + ", ".join(str(r["nodes"]) for r in rows[:-1])
                  + f" nodes against {rows[-1]['nodes']}", fontsize=10)
     return common.save_figure(fig, path)
+
+
+PAGE_LABELS = {"prestretch_volume": "`Vpre`", "fluid_volume_at_level": "`Vf` at `zw = {level:g}`",
+               "volume_at_pressure": "`V` at `p = {pressure:g}`", "pressure_at_volume": "`p` at `V/Vpre = {volume:g}`",
+               "band_start_at_volume": "band edge, `V/Vpre = {volume:g}`",
+               "band_start_at_pressure": "band edge, `p = {pressure:g}`", "band_start_at_level": "band edge, `zw = {level:g}`"}
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``mesh_convergence.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    setup, grid, o = result["setup"], result["meshes"], result.get("orders", {})
+    finest, compared = grid[-1], grid[:-1]
+    values = dict(level=setup["level"], pressure=setup["pressure"], volume=setup["volume_ratio"])
+    label = {k: v.format(**values) for k, v in PAGE_LABELS.items()}
+    lines = ["## Mesh convergence with a wrinkled band", "",
+             "*Question.* The discrete potential is a one-point quadrature on a piecewise-linear",
+             "meridian, so the scheme should converge at second order in `h = L/N`. A wrinkled band",
+             "puts a kink into the solution: the relaxed energy is only `C1`, and its Hessian jumps at",
+             "the band edge, inside one element. For the reference case, which quantities keep the",
+             "second order, and how well are the band edges placed?", "",
+             "*Setup.* `wrinkle_casadi/studies/mesh_convergence.py`",
+             f"(`wrinkle-casadi study mesh_convergence`). The reference case is `L = {setup['aspect']:g}`, "
+             f"`M = {setup['M']:g}`,",
+             f"`delta = {setup['delta']:g}`, `alpha = {setup['alpha']:g}`, fixed ends, and every state has a hoop "
+             "band from a lower",
+             "edge up to the top disk. The quantities:", "",
+             f"- the pressure at `V/Vpre = {setup['volume_ratio']:g}` (volume control) and its band edge;",
+             f"- the volume `V` at `p = {setup['pressure']:g}` and its band edge;",
+             f"- the fluid volume `Vf` at level `zw = {setup['level']:g}` (`rho = {setup['fluid_density']:g}`) and its "
+             "band edge;",
+             "- the pre-stretched volume `Vpre`.", "",
+             "The upper band edge is the top disk, exactly `Z/L = 1` on every mesh. All states are",
+             f"Newton-solved. The reference is {finest} nodes, and the compared",
+             f"meshes are its halvings: {common.joined([str(n) for n in compared]) or 'none'} nodes. With "
+             "`--nodes N` the finest mesh is",
+             f"`N`, with up to four halvings of at least {setup['min_nodes']} nodes each. The observed order is the",
+             "least-squares slope of `log e` against `log h`, given beside the local orders and the",
+             "reference-free Richardson order of the three finest meshes.", ""]
+    if len(grid) < 2 or not o:
+        lines += [f"*Findings.* This run has one mesh ({finest} nodes) and so no error to measure; run the study",
+                  "with more nodes.", "", common.run_line(result, NAME), ""]
+        return "\n".join(lines)
+
+    def order(x):
+        return "n/a" if x is None else f"{x:.2f}"
+
+    def errs(name):
+        q = o[name]
+        return q["relative_errors"] if q["kind"] == "relative" else q["errors"]
+
+    lines += [common.image(figures, "mesh_convergence_errors.png",
+                           f"Errors against the {finest}-node solution, with slope guides"), "",
+              "*Findings* (`mesh_convergence.json`; errors relative for the global quantities, in `Z/L`",
+              f"for the edges; on {', '.join(str(n) for n in compared)} nodes):", "",
+              "| quantity | errors | fitted order | local orders | Richardson |", "|---|---|---|---|---|"]
+    order_of = ("prestretch_volume", "fluid_volume_at_level", "volume_at_pressure", "pressure_at_volume",
+                "band_start_at_volume", "band_start_at_pressure", "band_start_at_level")
+    for name in order_of:
+        q = o[name]
+        lines.append(f"| {label[name]} | {', '.join(f'{e:.1e}' for e in errs(name))} | {order(q['fitted_order'])} | "
+                     f"{', '.join(order(x) for x in q['local_orders']) or 'n/a'} | {order(q['richardson_order'])} |")
+    clean = [n for n in order_of if o[n]["fitted_order"] is not None and 1.7 <= o[n]["fitted_order"] <= 2.3
+             and all(x is not None and 1.5 <= x <= 2.6 for x in o[n]["local_orders"])]
+    rough = [n for n in order_of if n not in clean]
+    edges = [n for n in order_of if "errors_in_elements" in o[n]]
+    worst = max(max(o[n]["errors_in_elements"]) for n in edges) if edges else None
+    lines += [""]
+    if clean:
+        lines.append("- **Clean second order** (fitted order within 1.7-2.3 and every local order within 1.5-2.6) for "
+                     + common.joined([f"{label[n]} ({order(o[n]['fitted_order'])})" for n in clean]) + ".")
+    if len(compared) < 3:
+        clean, rough = [], []
+        lines.append(f"- With {len(compared)} compared mesh{'es' * (len(compared) != 1)} there are no local orders; "
+                     "run the study with more nodes for the orders.")
+    if rough:
+        falls = [n for n in rough if errs(n)[-1] < errs(n)[0]]
+        lines.append("- **No clean order** for " + common.joined([label[n] for n in rough])
+                     + ": their local orders scatter ("
+                     + "; ".join(f"{label[n]}: {', '.join(order(x) for x in o[n]['local_orders'])}" for n in rough)
+                     + "). " + (f"Their errors fall overall from {compared[0]} to {compared[-1]} nodes (by factors "
+                                + ", ".join(f"{errs(n)[0] / errs(n)[-1]:.0f}" for n in falls)
+                                + "), but not monotonically: they depend on where the band edge sits inside its "
+                                  "element, and that position changes with `N`." if falls else ""))
+    lines.append(f"- The finest local orders are biased by the {finest}-node reference's own error.")
+    if worst is not None:
+        lines.append(f"- **Band edges within a fraction of an element.** Every lower band edge is within {worst:.3f} "
+                     f"element lengths of the {finest}-node edge"
+                     + (": " + ", ".join(f"{x:.3f}" for x in o["band_start_at_volume"]["errors_in_elements"])
+                        + f" element lengths at `V/Vpre = {setup['volume_ratio']:g}` on the {common.joined([str(n) for n in compared])}-node meshes"
+                        if "errors_in_elements" in o["band_start_at_volume"] else "")
+                     + ". That is what the discrete model can resolve, since the state is decided per element and "
+                       "an edge is placed by interpolating the indicators between element midpoints.")
+    lines += ["- `tests/test_studies_b.py` runs the study with `--nodes 81` and asserts that the volumes keep",
+              "  their second order on those coarser meshes.", "",
+              "*In short.* Quantities that integrate over the membrane "
+              + ("converge at second order even with a band present. " if clean else "converge. ")
+              + "Quantities that feel the band edge converge, but with an erratic constant."
+              + (f" The edges themselves are placed to {worst:.2f} of an element or better." if worst is not None else ""),
+              "", common.run_line(result, NAME), ""]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

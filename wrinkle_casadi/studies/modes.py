@@ -157,8 +157,11 @@ def main(argv=None) -> dict:
             ax.set_ylim(0, MODES + 2)
             ax.grid(alpha=0.3)
             if column == 0:
-                ax.set_ylabel(f"critical wave number (gaps: stable for n = 1..{MODES})")
+                ax.set_ylabel("critical wave number $n$ (-)")
     axes[0][0].legend(fontsize=7)
+    fig.suptitle(f"Stability against folds along volume-controlled paths, checked for n = 1..{MODES}: the smallest "
+                 f"unstable n at each unstable point (no point: stable)\n$L = 8$, $\\alpha = 0.1$, fixed ends, "
+                 f"$\\rho = 0.2$, {args.nodes} nodes")
     common.save_figure(fig, os.path.join(args.outdir, "modes_critical.png"))
 
     # ------------------------------------------------------------------ claims
@@ -180,6 +183,125 @@ def main(argv=None) -> dict:
                      f"{standard['points']} points unstable, critical n {standard['critical_min']}.."
                      f"{standard['critical_max']}"),
     }
-    out = {"nodes": args.nodes, "modes": MODES, "seconds": seconds, "cases": table, "claims": claims}
+    out = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "modes": MODES, "seconds": seconds,
+           "thicknesses": MS, "deltas": DELTAS, "prestretches": PRESTRETCHES, "volume_end": V_END, "cases": table,
+           "claims": claims}
     common.write_json(os.path.join(args.outdir, "modes.json"), out)
     return out
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``modes.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    nodes, modes, end, table = result["nodes"], result["modes"], result["volume_end"], result["cases"]
+    ms, deltas, pres = result["thicknesses"], result["deltas"], result["prestretches"]
+
+    def case(m, d, pre="relaxed", energy="relaxed"):
+        return table[f"M{m:g}.d{d:g}.{pre}.{energy}"]
+
+    def count(s):
+        return f"{s['unstable_points']} of {s['points']}"
+
+    def waves(s):
+        return f"critical `n` {s['critical_min']} to {s['critical_max']}" if s["unstable_points"] else "stable"
+
+    def lost(s, x="V/Vpre"):
+        if not s["loses_at"]:
+            return "never lost"
+        text = f"lost at `{x}` = {s['loses_at'][0]:.3f}"
+        after = [v for v in s["regains_at"] if v > s["loses_at"][0]]
+        return text + (f", regained at {after[-1]:.3f}" if after else f", not regained by `{x} = {end:g}`")
+
+    relaxed_keys = [k for k in table if k.endswith(".relaxed.relaxed")]
+    standard_pre = [k for k in table if ".standard.relaxed" in k]
+    ref = case(0.5, 1.5)
+    others = [d for d in deltas if d != 1.5]
+    gas_ref = ref["gas"]
+    mirror_keys = [(f"M0.5.d{d:g}.{p}.relaxed", f"M1.5.d{d:g}.{p}.relaxed") for d in deltas for p in pres]
+    mirror = all(table[a]["gas"]["unstable_points"] == table[b]["gas"]["unstable_points"]
+                 and table[a]["gas"]["critical_min"] == table[b]["gas"]["critical_min"]
+                 and table[a]["gas"]["critical_max"] == table[b]["gas"]["critical_max"] for a, b in mirror_keys)
+    uniform = [table[f"M1.d{d:g}.{p}.relaxed"][med] for d in deltas for p in pres for med in ("gas", "fluid")]
+    uniform_unstable = sum(s["unstable_points"] for s in uniform)
+    thick_top_fluid = [case(0.5, d, p)["fluid"]["unstable_points"] for d in deltas for p in pres]
+    bottom = {d: case(1.5, d)["fluid"] for d in deltas}
+    unstable_total = sum(table[k][med]["unstable_points"] for k in relaxed_keys for med in ("gas", "fluid"))
+    unpressurised = sum(table[k][med]["unstable_not_pressurised"] for k in relaxed_keys for med in ("gas", "fluid"))
+    stable_pressurised = sum(table[k][med]["stable_and_pressurised"] for k in relaxed_keys for med in ("gas", "fluid"))
+    standard_pre_unstable = sum(table[k][med]["unstable_points"] for k in standard_pre for med in ("gas", "fluid"))
+    pressurised_std = [table[k][med]["unstable_and_pressurised"] + table[k][med]["stable_and_pressurised"]
+                       for k in standard_pre for med in ("gas", "fluid")]
+    std = table["M0.5.d1.5.relaxed.standard"]
+    lines = ["## Modes: relaxed states that carry pressure in a band are unstable to fine folds", "",
+             "**Question.** The relaxed energy averages over fine wrinkles. A state whose wrinkled",
+             "part carries pressure can still be unstable against folds with `n` waves around the",
+             "circumference (Patil, Nordmark and Eriksson, J. Mech. Phys. Solids 2016). Along gas and",
+             "fluid filling, for thick-top, uniform and thick-bottom tubes and several pre-stretches,",
+             "where is each state unstable, at which wave numbers, and does that follow where the band",
+             "carries pressure? And for the standard energy?", "",
+             f"**Setup.** `L = 8`, `alpha = 0.1`, fixed ends, `rho = 0.2`; `M` in {{{', '.join(f'{m:g}' for m in ms)}}},",
+             f"`delta` in {{{', '.join(f'{d:g}' for d in deltas)}}}, both pre-stretch modes; for each a gas path with "
+             "the volume",
+             f"prescribed (`V/Vpre` 1 to {end:g}) and a fluid path with the fluid volume prescribed",
+             f"(`Vf/Vpre` 0 to {end:g}), every point checked against `n = 1..{modes}` (docs/theory.md",
+             "section 13.5); and the standard energy for `M = 0.5`, `delta = 1.5`. A band *carries",
+             "pressure* at a point when a hoop-wrinkled element lies below the fluid surface (fluid)",
+             f"or exists at all (gas). {nodes} nodes.", common.run_line(result, NAME), "",
+             common.image(figures, "modes_critical.png", "Critical wave number along each path"), "",
+             "*The smallest unstable wave number at each point of each path (no point: stable for",
+             f"`n = 1..{modes}`); top row gas, bottom row fluid; solid: relaxed pre-stretch, dashed: standard",
+             "pre-stretch"
+             + (", whose paths are stable throughout and show no point.*" if not standard_pre_unstable else ".*"), "",
+             f"**Claims ({nodes} nodes).**", "",
+             f"- *Gas with a band is {'unstable to fine folds' if gas_ref['unstable_points'] else 'stable'}.* Thick "
+             f"top, `delta = 1.5`: {count(gas_ref)} points unstable, {waves(gas_ref)}; stability is {lost(gas_ref)}. "
+             + "; ".join(f"`delta = {d:g}`: {count(case(0.5, d)['gas'])} ({lost(case(0.5, d)['gas'])})" for d in others)
+             + ".",
+             ("- *Gas sees only `|1 - M|`.* `M = 1.5` gives the same counts and wave numbers as `M = 0.5`"
+              "\n  (mirror images, as in the thickness study)." if mirror else
+              "- *`M = 1.5` and `M = 0.5` under gas* differ in their counts or wave numbers on this mesh."),
+             (f"- *Uniform tubes do not wrinkle and stay stable* for every `n <= {modes}` on all {len(uniform)} paths."
+              if not uniform_unstable else
+              f"- *Uniform tubes:* {uniform_unstable} unstable points on {len(uniform)} paths."),
+             f"- *Fluid: a dry band is {'stable' if not any(thick_top_fluid) else 'mostly stable'}, a wet one is not.* "
+             "With a thick top (`M = 0.5`) the band",
+             "  lies above the surface and "
+             + ("every point is stable" if not any(thick_top_fluid) else f"{sum(thick_top_fluid)} points are unstable")
+             + "; with a thick bottom (`M = 1.5`) the band is under the fluid: "
+             + f"{count(bottom[1.5])} points unstable at `delta = 1.5` ({waves(bottom[1.5])}, "
+             + (f"from `Vf/Vpre` = {bottom[1.5]['loses_at'][0]:.3f}" if bottom[1.5]["loses_at"] else "")
+             + (f" to {bottom[1.5]['regains_at'][-1]:.3f}" if bottom[1.5]["regains_at"] else "") + "), "
+             + ", ".join(f"{count(bottom[d])} at `delta = {d:g}`" for d in others) + ".",
+             f"- *Instability {'follows' if not unpressurised else 'mostly follows'} the pressurised band.* For the "
+             f"relaxed energy, {unpressurised} of the {unstable_total}",
+             "  unstable points have a band that carries no pressure."
+             + (f" Pressurised bands are not all unstable for `n <= {modes}` ({stable_pressurised} stable pressurised "
+                "points): near the end of each gas path the pressurised band is short and stable up to the checked "
+                "`n`." if stable_pressurised else ""),
+             (f"- *The standard pre-stretch keeps the paths stable* (0 unstable points); their bands are short-lived, "
+              f"{min(pressurised_std)} to {max(pressurised_std)} pressurised points a path." if not standard_pre_unstable
+              else f"- *The standard pre-stretch:* {standard_pre_unstable} unstable points."),
+             f"- *The standard energy is {'unstable wherever it compresses the hoop' if std['gas']['unstable_points'] else 'stable'}.* "
+             f"Gas: {count(std['gas'])} points unstable, {waves(std['gas'])}; fluid: {count(std['fluid'])}, "
+             f"{std['fluid']['unstable_not_pressurised']} of them without a pressurised band (compressive hoop stress "
+             "needs no pressure).", "",
+             "**Physics.** The membrane has no bending stiffness, so nothing resists folds finer than",
+             "the mesh can show; the relaxed energy already averages them. A hoop-wrinkled band is",
+             "slack in the hoop direction; pressure on it has no hoop tension to work against, and a",
+             "fold with many waves lowers the energy. Without pressure (a dry band above a fluid) the",
+             "wrinkled state is a minimiser, as tension field theory assumes. The standard energy's",
+             "compressive hoop stress is the classical buckling load of a membrane without bending",
+             "stiffness: unstable at every wave number above a few.", ""]
+    return "\n".join(lines)

@@ -56,6 +56,7 @@ SHOWN = (1.0, 1.2, 1.5, 2.0, 2.5)
 SCAN = (1.0, 1.1, 1.2, 1.4, 1.5, 1.6, 1.7, 2.0, 2.5)
 THICKNESSES = (("uniform", 1.0), ("M = 0.5", 0.5))
 BOUND = 25.0
+FLAT = 0.05  # a pressure below which the start of a path counts as flat
 
 
 def _case(m: float, delta: float, nodes: int) -> w.Case:
@@ -166,8 +167,16 @@ def main(argv=None) -> dict:
         paths = "; ".join(f"delta {d:g} {common.fold_summary(branches[(m, d)])}" for d in SHOWN)
         claims[f"folds_{'uniform' if m == 1 else 'M0.5'}"] = f"{label}, checked against n = 1..{w.DEFAULT_MODES}: {paths}."
 
+    folds = {label: [{"delta": d, **common.fold_numbers(branches[(m, d)])} for d in SHOWN] for label, m in THICKNESSES}
+    flat = []  # where the M = 0.5 paths leave the flat start (p = FLAT)
+    for d in SHOWN:
+        branch = branches[(0.5, d)]
+        p, v = np.asarray(branch.pressure), np.asarray(branch.volume_ratio)
+        k = int(np.argmax(p >= FLAT))
+        flat.append({"delta": d, "volume_ratio": float(np.interp(FLAT, p[: k + 1], v[: k + 1])) if k else 1.0})
     summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "bound_volume_ratio": BOUND,
-               "seconds": seconds, "limit_points": table, "claims": claims}
+               "seconds": seconds, "paths": len(branches), "shown": SHOWN, "scan": SCAN, "limit_points": table,
+               "folds": folds, "flat_pressure": FLAT, "flat_start": flat, "claims": claims}
 
     # ------------------------------------------------------------------ data
     arrays = {}
@@ -257,3 +266,146 @@ def main(argv=None) -> dict:
                  f"{args.nodes} nodes)", fontsize=10)
     common.save_figure(fig, os.path.join(args.outdir, NAME + "_limit.png"))
     return summary
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``prestretch.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    bound, nodes, modes = result["bound_volume_ratio"], result["nodes"], result["folds"]["uniform"][0]["modes"]
+    table = {label: {e["delta"]: e for e in entries} for label, entries in result["limit_points"].items()}
+    uni, thin = table["uniform"], table["M = 0.5"]
+    shown, scan = list(result["shown"]), list(result["scan"])
+
+    def pm(entries, d):
+        return "none" if entries[d]["p_max"] is None else f"{entries[d]['p_max']:.4f}"
+
+    def having(entries):
+        return [d for d in scan if entries[d]["p_max"] is not None]
+
+    def gone_after(entries):
+        hi = max(having(entries), default=None)
+        later = [d for d in scan if hi is not None and d > hi and entries[d]["p_max"] is None]
+        return hi, (min(later) if later else None)
+
+    def listing(entries):
+        with_max = [f"{pm(entries, d)} (`delta` = {d:g})" for d in shown if entries[d]["p_max"] is not None]
+        without = [f"{d:g}" for d in shown if entries[d]["p_max"] is None]
+        text = ", ".join(with_max)
+        if without:
+            text += f", none for {common.joined(without)}"
+        return text
+
+    lines = ["## Pre-stretch: the pressure maximum moves out and disappears", ""]
+    lines += [
+        "**Question.** How does the axial pre-stretch `delta` change the gas-inflation path",
+        "`p(V/Vpre)` of a tube with fixed ends, and where are its limit points? Does the",
+        "non-uniform thickness `M = 0.5` change the answer?", "",
+        "**Setup.** `L = 8`, `alpha = 0.1`, fixed ends, relaxed pre-stretch; uniform thickness and",
+        "`M = 0.5` (`h = 0.5` at the bottom, 1.5 at the top). Pressure-controlled arclength paths",
+        f"from the pre-stretched state up to `V/Vpre = {bound:g}`, for `delta` in "
+        f"{{{', '.join(f'{d:g}' for d in shown)}}} (drawn) and also "
+        f"{', '.join(f'{d:g}' for d in scan if d not in shown)} (for the limit curve): {result['paths']} paths on "
+        f"{nodes} nodes.",
+        "Pressure control finds the limit points directly (located by bisection on the load rate) and its",
+        "stability count is that of a pressure-supplied experiment. The module docstring gives the",
+        "reasons for the bound and the mesh, with their checks.",
+        common.run_line(result, NAME), "",
+        common.image(figures, "prestretch_paths.png", "Equilibrium paths for five pre-stretches"), "",
+        "*Gas pressure against the volume ratio (log scale) for five pre-stretches, each point",
+        f"checked axisymmetrically (`n = 0`) and against the wave numbers `n = 1..{modes}`; solid: stable, dashed:",
+        f"axisymmetrically stable but unstable to folds with some `n = 1..{modes}`, dotted: axisymmetrically",
+        "unstable under pressure control; triangles: the located pressure maxima and minima; dots: the",
+        "computed path points.*", "",
+        common.image(figures, "prestretch_limit.png", "Limit pressure against pre-stretch"), "",
+        "*Left: pressure at the maximum (filled) and at the following minimum (open); crosses: no",
+        f"maximum up to `V/Vpre = {bound:g}`. Right: where they lie.*", "",
+        f"**Claims ({nodes} nodes).**", ""]
+    falls = all(a > b for a, b in zip([uni[d]["p_max"] for d in having(uni)], [uni[d]["p_max"] for d in having(uni)][1:]))
+    lines += [
+        f"- *Limit pressure {'falls' if falls else 'changes'} with pre-stretch.* Uniform: `p_max` = {listing(uni)}.",
+        f"  `M = 0.5`: {listing(thin)} (\"none\": no maximum up to `V/Vpre = {bound:g}`)."]
+    hi, lo = gone_after(uni)
+    if hi is not None and lo is not None:
+        top = uni[hi]
+        if top["p_min"] is not None:
+            gap = top["p_max"] - top["p_min"]
+            lines += [
+                "- *The uniform tube's maximum ends in a cusp.* The largest pre-stretch of the scan with a",
+                f"  maximum is `delta = {hi:g}` (`p = {top['p_max']:.4f}` at `V/Vpre = {top['V_at_max']:.2f}`); the "
+                f"following minimum",
+                f"  (`p = {top['p_min']:.4f}` at {top['V_at_min']:.2f}) is only `{gap:.1e}` below it, and from "
+                f"`delta = {lo:g}` on `p` rises",
+                f"  monotonically: maximum and minimum merge between `delta = {hi:g}` and {lo:g}."]
+        else:
+            lines += [f"- *The uniform tube's maximum leaves the range.* The largest pre-stretch of the scan with a "
+                      f"maximum is `delta = {hi:g}` (`V/Vpre = {top['V_at_max']:.2f}`); from `delta = {lo:g}` on there "
+                      f"is none up to {bound:g}."]
+    thi, tlo = gone_after(thin)
+    runs_away = False
+    moving = [f"{thin[d]['V_at_max']:.2f} ({d:g})" for d in having(thin)]
+    if thi is not None:
+        last = thin[thi]
+        runs_away = last["p_min"] is None and last["V_at_max"] > 0.5 * bound
+        head = ("*The `M = 0.5` maximum runs away to large volumes* rather than merging in the range:"
+                if runs_away else "*The `M = 0.5` maximum moves with pre-stretch:*")
+        tail = f"; none up to {bound:g} from `delta = {tlo:g}` on." if tlo is not None else "."
+        lines += [f"- {head}", f"  `V/Vpre` at the maximum = {', '.join(moving)}{tail}"]
+    if uni[1.0]["p_max"] is not None and thin[1.0]["p_max"] is not None:
+        drop = 100 * (1 - thin[1.0]["p_max"] / uni[1.0]["p_max"])
+        lines += [
+            f"- *The thin bottom gives way {'earlier' if drop > 0 else 'later'}.* At `delta = 1` the `M = 0.5` tube "
+            f"reaches its",
+            f"  maximum at `p = {thin[1.0]['p_max']:.4f}`, {abs(drop):.0f}% {'below' if drop > 0 else 'above'} the "
+            f"uniform tube's {uni[1.0]['p_max']:.4f}, and at a",
+            f"  {'smaller' if thin[1.0]['V_at_max'] < uni[1.0]['V_at_max'] else 'larger'} volume (`V/Vpre` = "
+            f"{thin[1.0]['V_at_max']:.2f} against {uni[1.0]['V_at_max']:.2f})."]
+    fu = {f["delta"]: f for f in result["folds"]["uniform"]}
+    ft = {f["delta"]: f for f in result["folds"]["M = 0.5"]}
+    wrinkled = [d for d in shown if d > 1.0]
+    share = sum(ft[d]["unstable"] for d in shown) / max(1, sum(ft[d]["points"] for d in shown))
+    uni_unstable = [d for d in shown if fu[d]["unstable"]]
+    uni_text = ("The uniform tube is stable to folds at every point" if not uni_unstable else
+                "The uniform tube is stable to folds except at " + common.joined(
+                    [f"`delta = {d:g}`: {common.folds_text(fu[d])}" for d in uni_unstable]))
+    lines += [
+        f"- *The wrinkled `M = 0.5` paths are unstable to folds {'almost throughout' if share > 0.6 else 'in part'}.* "
+        f"Checked against",
+        f"  `n = 1..{modes}` (`folds_M0.5`): " + "; ".join(
+            f"`delta = {d:g}`: {common.folds_text(ft[d])}" for d in sorted(wrinkled, reverse=True))
+        + f"; and without pre-stretch (`delta = 1`), {common.folds_text(ft[1.0])}.",
+        f"  {uni_text} (`folds_uniform`).", ""]
+    flat = [f for f in result["flat_start"] if f["delta"] > 1.0]
+    flat_v = ", ".join(f"{f['volume_ratio']:.2f}" for f in flat)
+    flat_d = ", ".join(f"{f['delta']:g}" for f in flat)
+    lines += [
+        "**Physics.** Axial pre-stretch stiffens the hoop response at large inflation: the",
+        "pressure maximum (the onset of the bulging instability under pressure control) is lower,",
+        "shallower and comes later" + (f", and between `delta = {hi:g}` and {lo:g} (uniform, Mooney-Rivlin `alpha = 0.1`, "
+                                       "fixed ends) the maximum and the later minimum annihilate, so the "
+                                       "pressure-controlled inflation stays axisymmetrically stable."
+                                       if hi is not None and lo is not None and uni[hi]["p_min"] is not None else "."),
+        "With the thickness varying, the thin bottom section controls the instability: the limit pressure is set by",
+        (f"`h = 0.5` there, about {drop:.0f}% lower, " if uni[1.0]["p_max"] and thin[1.0]["p_max"] else "`h = 0.5` there, ")
+        + ("and with pre-stretch the maximum drifts to ever larger volumes instead of disappearing within the range."
+           if thi is not None and runs_away else "and pre-stretch moves the maximum to larger volumes."),
+        f"The pre-stretched `M = 0.5` paths also start flat (`p < {result['flat_pressure']:g}` up to `V/Vpre` = "
+        f"{flat_v} for `delta` = {flat_d};",
+        "at `delta = 1`, with no pre-stretch and no wrinkles, `p` rises at once): the hoop-wrinkled pre-stretched",
+        "tube first unfolds towards its natural width, which costs almost no pressure (see the medium study).",
+        "Stability against folds (docs/theory.md section 13.5) changes the verdict on the wrinkled",
+        "paths: where the hoop-wrinkled band carries the gas pressure, the relaxed state is not a",
+        "minimiser against folds of some finite wave number, so the solid (stable) parts of the",
+        "`M = 0.5` paths are short; the `modes` study below follows this in detail.", ""]
+    return "\n".join(lines)

@@ -304,29 +304,141 @@ def main(argv=None) -> dict:
     common.save_figure(fig, os.path.join(args.outdir, NAME + "_profile.png"))
 
     lv = np.array([t["level"] for t in trend])
-    fig, (ax, bx) = common.figure(1, 2, figsize=(11, 4.3))
+    fig = common.blank_figure(figsize=(12, 7.4))
+    grid = fig.add_gridspec(2, 6)
+    ax, jx = fig.add_subplot(grid[0, :3]), fig.add_subplot(grid[0, 3:])
+    px, rx, vx = (fig.add_subplot(grid[1, 2 * k : 2 * k + 2]) for k in range(3))
     ax.plot(lv, [min(a for a, _ in t["relaxed_band"]) for t in trend], "-o", ms=3, color="tab:red",
             label="relaxed: start of the wrinkled band")
     ax.plot(lv, [min(a for a, _ in t["standard_compression"]) for t in trend], "-s", ms=3, color=COMPRESSION_COLOUR,
             label=r"standard: start of $\sigma_2 < 0$")
-    ax.plot(lv, [t["jaccard"] for t in trend], "--", color="k", label="overlap (Jaccard index)")
-    ax.set_xlabel(r"fluid level $z_w/A_0$")
-    ax.set_ylabel(r"$Z/L$, or overlap")
+    ax.set_ylabel(r"undeformed position $Z/L$")
     ax.set_ylim(0, 1.02)
-    ax.set_title("band against compressed region (both end at the top, $Z/L = 1$)", fontsize=9.5)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    bx.plot(lv, [t["potential_standard"] - t["potential_relaxed"] for t in trend], "-o", ms=3, color="tab:purple",
-            label=r"$\Pi_S - \Pi_R$ (total potential)")
-    bx.plot(lv, [t["max_dr"] for t in trend], "-s", ms=3, color="tab:green", label=r"max $|r_R - r_S|/A_0$")
-    bx.plot(lv, [t["volume_standard"] / t["volume_relaxed"] - 1 for t in trend], "-^", ms=3, color="tab:brown",
-            label=r"$V_S/V_R - 1$ (enclosed volume)")
-    bx.set_xlabel(r"fluid level $z_w/A_0$")
-    bx.set_ylabel(r"difference (energies in $C_1 H_0 A_0^2$)")
-    bx.set_title("what the relaxation changes", fontsize=10)
-    bx.grid(alpha=0.3)
-    bx.legend(fontsize=8)
-    fig.suptitle(rf"Relaxed against standard energy along the filling ($L = 8$, $M = 0.5$, $\delta = 1.5$, "
-                 rf"$\rho = 0.2$, {args.nodes} nodes)", fontsize=10)
+    ax.set_title("where band and compression start (both end at $Z/L = 1$)")
+    ax.legend(loc="upper left")
+    jx.plot(lv, [t["jaccard"] for t in trend], "-o", ms=3, color="k")
+    jx.set_ylabel(r"Jaccard index $|R \cap S|/|R \cup S|$ (-)")
+    jx.set_ylim(0, 1.02)
+    jx.set_title("overlap of band $R$ and compression $S$")
+    px.plot(lv, [t["potential_standard"] - t["potential_relaxed"] for t in trend], "-o", ms=3, color="tab:purple")
+    px.set_ylabel(r"$(\Pi_S - \Pi_R)/(C_1 H_0 A_0^2)$")
+    px.set_title("total potential")
+    rx.plot(lv, [t["max_dr"] for t in trend], "-s", ms=3, color="tab:green")
+    rx.set_ylabel(r"$\max |r_S - r_R|/A_0$")
+    rx.set_title("largest radius difference")
+    vx.plot(lv, [t["volume_standard"] / t["volume_relaxed"] - 1 for t in trend], "-^", ms=3, color="tab:brown")
+    vx.set_ylabel(r"$V_S/V_R - 1$ (-)")
+    vx.set_title("enclosed volume")
+    for axis in (ax, jx, px, rx, vx):
+        axis.set_xlabel(r"fluid level $z_w/A_0$")
+        axis.grid(alpha=0.3)
+    for axis in (px, rx, vx):
+        axis.set_ylim(bottom=0)
+    fig.suptitle(rf"Relaxed ($R$) against standard ($S$) energy along the filling ($L = 8$, $M = 0.5$, "
+                 rf"$\delta = 1.5$, $\rho = 0.2$, {args.nodes} nodes)")
     common.save_figure(fig, os.path.join(args.outdir, NAME + "_levels.png"))
     return summary
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``relaxed_vs_standard.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    nodes, level, c, z, trend = result["nodes"], result["level"], result["at_level"], result["zero_load"], result["levels"]
+
+    def iv(intervals) -> str:
+        return " + ".join(common.span(x) for x in intervals) or "none"
+
+    levels = [t["level"] for t in trend]
+    gaps = [t["potential_standard"] - t["potential_relaxed"] for t in trend]
+    lower = sum(g > 0 for g in gaps)
+    inside = min(t["compression_inside_band"] for t in trend)
+    jac = [t["jaccard"] for t in trend]
+    vol = [t["volume_standard"] / t["volume_relaxed"] - 1 for t in trend]
+    vpre = z["volume_standard"] / z["volume_relaxed"] - 1
+    bulge = z["max_radius_standard"] / z["max_radius_relaxed"] - 1
+    sc = c["standard_compression"]
+    wet = "wet part" if c["standard_sigma2_max"] > c["standard_sigma2_max_in_band_outside_compression"] else "membrane"
+    dry = c["max_dr_Z_over_L"] >= c["relaxed_band"][0][0] if c["relaxed_band"] else False
+    vs = c["volume_standard"] / c["volume_relaxed"] - 1
+    lines = ["## Relaxed against standard energy", "",
+             "**Question.** For the same membrane under the same load, does the standard model's",
+             "compressive hoop stress (`sigma2 < 0`) sit where the relaxed (tension-field) model",
+             "wrinkles, and how much do the energy and the shape differ?", "",
+             "**Setup.** The reference case (`L = 8`, `M = 0.5`, `delta = 1.5`, `alpha = 0.1`, fixed",
+             f"ends, `rho = 0.2`), {nodes} nodes, with `energy=\"relaxed\"` and `energy=\"standard\"`. Both start",
+             f"from the same relaxed pre-stretch construction (disks `Af = {z['max_radius_relaxed']:.3f}`), and for the",
+             "standard energy that state is re-equilibrated at zero load with the same disks. The load",
+             f"is the fluid level `z_w`, the same absolute load for both: `z_w = {level:g}` in detail and",
+             f"`z_w = {levels[0]:g}, {levels[1]:g}, ..., {levels[-1]:g}` for the trend (a volume ratio would not be the "
+             f"same load, since the standard model's `Vpre` is {100 * vpre:.0f}% larger). `R` is the relaxed band",
+             "(`Result.wrinkled`); `S` is where the standard element `sigma2 < 0`, the zero crossing",
+             "interpolated between element midpoints, independently of the package's state table.",
+             "Overlap: `|R & S|/|S|`, `|R & S|/|R|` and the Jaccard index `|R & S|/|R | S|`.",
+             common.run_line(result, NAME), "",
+             common.image(figures, "relaxed_vs_standard_profile.png", f"Stress and shape at z_w = {level:g}"), "",
+             "*Left: relaxed (left half, hoop-wrinkled part red) and standard (right half, compressed",
+             "part orange) meridians, to scale. Middle: hoop Cauchy stress; shaded: the relaxed band;",
+             "orange bar: the standard model's `sigma2 < 0`. Right: radii and natural widths",
+             "`lambda1^-1/2`.*", "",
+             common.image(figures, "relaxed_vs_standard_levels.png", "Trend with the fluid level"), "",
+             "*Top: start of the relaxed band and of the standard compression, and their Jaccard",
+             "overlap, against the level. Bottom: the difference in total potential, the largest",
+             "radius difference and the relative difference in enclosed volume.*", "",
+             f"**Claims ({nodes} nodes).**", "",
+             f"- *The compression lies {'inside' if c['compression_inside_band'] > 0.999 else 'mostly inside'} the "
+             f"band, but covers only part of it.* At `z_w = {level:g}` the",
+             f"  relaxed band is {iv(c['relaxed_band'])} and the standard `sigma2 < 0` on {iv(sc)}: "
+             f"{100 * c['compression_inside_band']:.0f}% of the",
+             f"  compression lies in the band, which it covers to {100 * c['band_covered']:.1f}% (Jaccard "
+             f"{c['jaccard']:.3f}). The standard",
+             f"  `sigma2` reaches {c['standard_sigma2_min']:.3f} at its minimum (a mesh-dependent peak); the relaxed "
+             f"one is `>= {c['relaxed_sigma2_min']:.2g}` everywhere.",
+             "- *In the rest of the band the standard membrane is nearly unstressed in the hoop",
+             f"  direction* (`sigma2 <= {c['standard_sigma2_max_in_band_outside_compression']:.3f}`, against a peak of "
+             f"{c['standard_sigma2_max']:.3f} in the {wet}): it bulges out",
+             "  to its natural width `r ~ lambda1^-1/2` instead of wrinkling, and is compressed only",
+             f"  from `Z/L = {sc[0][0]:.3f}` up to the top disk, which pulls the radius back to `Af`." if sc else
+             "  to its natural width `r ~ lambda1^-1/2` instead of wrinkling.",
+             f"- *{'Exact agreement' if z['jaccard'] > 0.999 else 'Agreement'} at zero load, lagging with the fluid.* "
+             f"At zero load the band is {iv(z['relaxed_band'])} and the compression {iv(z['standard_compression'])}",
+             f"  (Jaccard {z['jaccard']:.3f}); over `z_w = {levels[0]:g}..{levels[-1]:g}` the Jaccard index falls to "
+             f"{min(jac):.3f}, and the",
+             f"  share of the compression inside the band is at least {100 * inside:.1f}%.",
+             f"- *Energy.* At `z_w = {level:g}` the total potential is {c['potential_relaxed']:.4f} (relaxed) against",
+             f"  {c['potential_standard']:.4f} (standard), the strain energy {c['energy_relaxed']:.4f} against "
+             f"{c['energy_standard']:.4f}; `Pi_R < Pi_S` at {lower} of the {len(trend)} levels,",
+             f"  by {min(gaps):.3f} to {max(gaps):.3f} (`W_R <= W`, and each equilibrium minimises its own potential).",
+             f"- *Shape.* At `z_w = {level:g}` the radii differ by up to `{c['max_dr']:.3f} A0` (at `Z/L = "
+             f"{c['max_dr_Z_over_L']:.3f}`{', in the dry band' if dry else ''});",
+             f"  the standard tube encloses {c['volume_standard']:.2f} against {c['volume_relaxed']:.2f} "
+             f"({100 * vs:+.1f}%), holding the fluid volume",
+             f"  {c['fluid_volume_standard']:.2f} against {c['fluid_volume_relaxed']:.2f}. Already at zero load it "
+             f"bulges (`r_max = {z['max_radius_standard']:.3f}` against `Af = {z['max_radius_relaxed']:.3f}`) and",
+             f"  encloses {z['volume_standard']:.2f} against {z['volume_relaxed']:.2f}.", "",
+             "**Physics.** The two models agree where the membrane is tense (the wet lower part: same",
+             "radius, same hoop stress) and differ where the relaxed one wrinkles. The standard",
+             "membrane cannot wrinkle, so a hoop-compressed part finds another way out: with no",
+             "bending stiffness and no pressure on it, it moves radially outwards until the hoop",
+             "stress vanishes, `r ~ lambda1^-1/2`, which is a nearly stress-free but strongly bulged",
+             f"shape ({100 * bulge:+.0f}% radius at zero load, {100 * vpre:+.0f}% volume). Only where a disk imposes a "
+             "smaller radius",
+             "does compression remain, so the standard compression is a subset of the tension-field band,",
+             "near the constraint, and the standard model overestimates the enclosed volume and the",
+             "energy; the difference shrinks as the fluid tenses the membrane (`V_S/V_R - 1` from",
+             f"{vol[0]:.2f} at `z_w = {levels[0]:g}` to {vol[-1]:.3f} at {levels[-1]:g}). Here the compressive region "
+             "of the standard solution is",
+             "thus a lower bound for where the membrane wrinkles, and its shape in the rest of the band",
+             "is not physical.", ""]
+    return "\n".join(lines)

@@ -323,9 +323,11 @@ def main(argv=None) -> dict:
     seq = sequence(models["gas"])
     summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes,
                "setup": {"aspect": 8.0, "M": 0.5, "delta": DELTA, "alpha": 0.1, "fluid_density": RHO,
-                         "repeats": REPEATS, "path_to": PATH_TO},
+                         "repeats": REPEATS, "path_to": PATH_TO, "spurious_difference": 1e-8,
+                         "residual_check": {"newton": 1e-10, "ipopt": 1e-9}},
                "loads": rows, "sweep": swept,
-               "sequence": {k: v for k, v in seq.items() if not isinstance(v, np.ndarray)},
+               "sequence": {**{k: v for k, v in seq.items() if not isinstance(v, np.ndarray)},
+                            "max_difference": float(np.max(seq["difference"]))},
                "claims": claims(rows, swept, seq)}
     summary["seconds"] = time.perf_counter() - began
 
@@ -406,7 +408,7 @@ def plot_solvers(rows: list[dict], swept: dict, path: str, nodes: int) -> str:
     c.set_yscale("log")
     c.set_xticks(x)
     c.set_xticklabels(labels, rotation=30, ha="right", fontsize=8)
-    c.set_ylabel(r"max nodal difference $|\Delta r|, |\Delta z|$")
+    c.set_ylabel(r"max nodal difference $\max(|\Delta r|, |\Delta z|)/A_0$")
     c.set_title("Newton against Ipopt: same equilibrium", fontsize=10)
     c.legend(fontsize=8)
     c.grid(alpha=0.3, axis="y")
@@ -471,7 +473,7 @@ def plot_sequence(seq: dict, path: str, nodes: int) -> str:
     a.set_title("gas, volume control", fontsize=10)
     b.semilogy(seq["volume_ratio"], np.maximum(seq["difference"], 1e-17), "o-", color="0.3", ms=4)
     b.set_xlabel(r"volume ratio $V/V_{pre}$")
-    b.set_ylabel(r"$|p_{Ipopt} - p_{path}|$ (exact zeros drawn at $10^{-17}$)")
+    b.set_ylabel(r"$|p_{Ipopt} - p_{path}|\,A_0/(C_1 H_0)$ (zeros drawn at $10^{-17}$)")
     b.set_title(f"difference; path {seq['path_s']:.2f} s, sequence {seq['sequence_s']:.2f} s", fontsize=10)
     b.grid(alpha=0.3, which="both")
     fig.suptitle(rf"Ipopt volume sequence against the arclength path: L = 8, M = 0.5, $\delta$ = {DELTA:g}, "
@@ -481,3 +483,132 @@ def plot_sequence(seq: dict, path: str, nodes: int) -> str:
 
 if __name__ == "__main__":
     main()
+
+
+LOAD_NAMES = {"pressure": "p", "volume-ratio": "V/Vpre", "fluid-level": "zw", "fluid-volume-ratio": "Vf/Vpre"}
+CONTROL_NAMES = {"pressure": "pressure", "volume-ratio": "volume", "fluid-level": "level",
+                 "fluid-volume-ratio": "fluid-volume"}
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``routes.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    nodes, setup, rows, swept, seq = result["nodes"], result["setup"], result["loads"], result["sweep"], result["sequence"]
+    worst = max(rows, key=lambda r: r["max_node_difference"])
+    ratio = {id(r): r["newton"]["median_seconds"] / r["ipopt"]["median_seconds"] for r in rows}
+    newton_it = [r["newton"]["iterations"] for r in rows]
+    ipopt_it = [r["ipopt"]["iterations"] for r in rows]
+    pressure_rows = [r for r in rows if r["kind"] == "pressure"]
+    ipopt_faster = sorted({CONTROL_NAMES[r["kind"]] for r in rows if ratio[id(r)] > 1})
+    newton_faster = sorted({CONTROL_NAMES[r["kind"]] for r in rows if ratio[id(r)] <= 1})
+
+    def load(r):
+        return f"{LOAD_NAMES[r['kind']]} = {r['value']:g}"
+
+    def outcome(kind, solver, what):
+        return [e["value"] for e in swept[kind] if e[solver]["outcome"] == what]
+
+    def reliability(kind, label):
+        values = [e["value"] for e in swept[kind]]
+        text = f"Over {len(values)} {label} ratios from {values[0]:g} to {values[-1]:g}"
+        parts = []
+        for solver, name in (("newton", "Newton"), ("ipopt", "Ipopt")):
+            failed, spurious = outcome(kind, solver, "failed"), outcome(kind, solver, "spurious")
+            if not failed and not spurious:
+                parts.append(f"{name} never fails and returns no spurious answer")
+                continue
+            bits = []
+            if failed:
+                bits.append(f"fails {len(failed)} time{'s' * (len(failed) != 1)} (at {', '.join(f'{v:g}' for v in failed)})")
+            if spurious:
+                bits.append(f"returns {len(spurious)} spurious answer{'s' * (len(spurious) != 1)} "
+                            f"(at {', '.join(f'{v:g}' for v in spurious)})")
+            parts.append(f"{name} " + " and ".join(bits))
+        return text + ", " + "; ".join(parts) + "."
+
+    table = ["| load | max nodal difference | Newton iterations (steps) | Ipopt iterations | Newton ms | Ipopt ms |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        table.append(f"| {load(r)} | {r['max_node_difference']:.1e} | {r['newton']['iterations']} "
+                     f"({r['newton']['steps']}) | {r['ipopt']['iterations']} | "
+                     f"{r['newton']['median_seconds'] * 1e3:.0f} | {r['ipopt']['median_seconds'] * 1e3:.0f} |")
+    gas_fail = outcome("volume-ratio", "ipopt", "failed") + outcome("volume-ratio", "newton", "failed")
+    fluid_ipopt_fail = outcome("fluid-volume-ratio", "ipopt", "failed")
+    most = max(pressure_rows, key=lambda r: r["newton"]["iterations"]) if pressure_rows else None
+    lines = ["## Two routes: energy minimisation against residual solving", "",
+             "*Question.* Newton load stepping solves the gradient of the discrete potential, and",
+             "Ipopt minimises the potential itself, with the volume as a constraint where a volume is",
+             "prescribed. Do the two routes find the same equilibria, at what cost, and how reliably?",
+             "And does the paper's other route along a gas path, a sequence of minimisations at",
+             "prescribed volumes, reproduce the arclength path?", "",
+             "*Setup.* `wrinkle_casadi/studies/routes.py` (`wrinkle-casadi study routes`). The",
+             f"reference case is `L = {setup['aspect']:g}`, `M = {setup['M']:g}`, `delta = {setup['delta']:g}`, "
+             f"`alpha = {setup['alpha']:g}`, fixed ends, {nodes} nodes,",
+             f"with `rho = {setup['fluid_density']:g}` for the fluid loads. It takes {len(rows)} loads on the "
+             "axisymmetrically stable part of their",
+             "paths: " + common.joined([f"`{load(r)}`" for r in rows]) + ". Both solvers start from the",
+             "pre-stretched state, as `Membrane.solve` does. Each load gets one first call (which also builds the",
+             f"solver), then {setup['repeats']} repeats. The table gives the median of `solver_stats[\"seconds\"]`. "
+             "Reliability is tested",
+             f"on a sweep of {len(swept['volume-ratio'])} gas and {len(swept['fluid-volume-ratio'])} fluid volume "
+             "ratios, each also solved from the pre-stretched",
+             "state. An answer that passes the residual check is still called *spurious* if a radius is",
+             f"`<= 0`, or if Ipopt's state is not Newton's (nodal difference above {common.sci(setup['spurious_difference'])}). "
+             "The path test",
+             f"runs an arclength path in the volume to `V/Vpre = {setup['path_to']:g}`, then `ipopt_volume_sequence` "
+             f"at its",
+             f"volume ratios ({seq['points']} on this run).", "",
+             common.image(figures, "routes_solvers.png", "Iterations, times, agreement and reliability of the two routes"),
+             "", common.image(figures, "routes_sequence.png", "Ipopt volume sequence against the Newton arclength path"),
+             "", *table, "",
+             f"The times are medians of {setup['repeats']} repeats on the machine that generated this page; they vary",
+             "from run to run.", "",
+             f"*Findings* ({nodes} nodes, `routes.json`):", "",
+             f"- **The same equilibria.** On all {len(rows)} loads Newton and Ipopt agree. The largest nodal",
+             f"  difference is {worst['max_node_difference']:.1e} ({load(worst)}; Ipopt's answers are checked at a "
+             f"residual of",
+             f"  {common.sci(setup['residual_check']['ipopt'])}), the pressure multipliers agree to "
+             f"{max(r['pressure_difference'] for r in rows):.1e} and the levels to "
+             f"{max(r['level_difference'] or 0.0 for r in rows):.1e}.",
+             f"- **Cost.** Newton load stepping takes {min(newton_it)}-{max(newton_it)} iterations in total, over "
+             f"{min(r['newton']['steps'] for r in rows)}-{max(r['newton']['steps'] for r in rows)} load steps.",
+             f"  Ipopt takes {min(ipopt_it)}-{max(ipopt_it)}, with the bound `r >= 0` on every radius."
+             + (f" The most Newton work under gas pressure is at `{load(most)}` ({most['newton']['iterations']} "
+                "iterations): the fully wrinkled start is nearly without stiffness (see the softening study), so the "
+                "first pressure step jumps far in volume." if most else ""),
+             f"  Newton/Ipopt time ratios range from {min(ratio.values()):.2f} to {max(ratio.values()):.2f}."
+             + (f" Ipopt is faster on some loads under {common.joined(ipopt_faster, 'or')} control" if ipopt_faster else "")
+             + (f"; Newton on some under {common.joined(newton_faster, 'or')} control." if newton_faster else "."),
+             "- **Reliability of gas volume.** " + reliability("volume-ratio", "gas volume")
+             + (" Neither route fails anywhere in the sweep." if not gas_fail else ""),
+             "  The bound `r >= 0` matters here: without it a meridian folded through the axis, with",
+             "  `lambda2 = r <= 1` and `lambda1 <= 1`, is \"slack\" with zero energy and so a global minimum of the",
+             "  unbounded problem that passes the residual check; every solver rejects `r <= 0`.",
+             "- **Reliability of fluid volume.** " + reliability("fluid-volume-ratio", "fluid volume")
+             + (" Ipopt's failures are an infeasible problem or an answer whose residual is far above the check, "
+                "although it tries up to three starting levels (docs/theory.md section 11.2); which start converges "
+                "varies erratically with the guess at large fluid volumes." if fluid_ipopt_fail else ""),
+             f"- **The volume sequence reproduces the path.** At the {seq['points']} volume ratios of the arclength",
+             f"  path, the Ipopt volume sequence gives the path's pressures to {seq['max_difference']:.1e}. Each",
+             f"  minimisation starts from the previous answer. On this run the path took {seq['path_s']:.2f} s "
+             f"({seq['newton_iterations']}",
+             f"  Newton iterations) and the sequence {seq['sequence_s']:.2f} s.", "",
+             "*In short.* Both routes find the same axisymmetrically stable equilibria to rounding. One Ipopt",
+             "minimisation is cheap in iterations, but from the pre-stretched state it is the "
+             + ("less reliable route at large fluid volumes" if fluid_ipopt_fail else "route that needs the bound")
+             + ", and it needs the bound `r >= 0` (or a check that the radii are positive) to avoid an unphysical",
+             "zero-energy fold. Started from the previous state, as in the volume sequence, it matches the arclength",
+             "path.", "", common.run_line(result, NAME), ""]
+    return "\n".join(lines)

@@ -200,7 +200,7 @@ def trace(key: str, medium: str, nodes: int) -> dict:
         checks.append({"x": xc, "central": central, "path": float(np.interp(xc, x, stiffness))})
     return {"key": key, "label": label, "medium": medium, "x": x, "y": y, "stiffness": stiffness, "extent": ext,
             "extent_rate": rate, "band_start": start, "band_end": end, "negative_eigenvalues": negatives,
-            "folds": common.fold_summary(branch),
+            "folds": common.fold_summary(branch), "fold_counts": common.fold_numbers(branch),
             "prestretch_volume": vpre, "termination": branch.termination, "points": int(x.size),
             "checks": checks, "seconds": path_seconds, "min_radius": float(np.min(a["r"])), "limit_points": branch.limit_points, "events": branch.events}
 
@@ -226,7 +226,7 @@ def analyse(p: dict) -> dict:
     out = {"points": p["points"], "x_end": float(x[-1]), "stiffness_start": float(k[0]),
            "stiffness_end": float(k[-1]), "stiffness_max": float(k[peak]), "x_stiffness_max": float(x[peak]),
            "extent_start": float(e[0]), "extent_end": float(e[-1]),
-           "stable_everywhere": bool(np.all(p["negative_eigenvalues"] == 0)), "folds": p["folds"],
+           "stable_everywhere": bool(np.all(p["negative_eigenvalues"] == 0)), "folds": p["folds"], "fold_counts": p["fold_counts"],
            "min_radius": p["min_radius"],
            "derivative_check": max((abs(c["path"] - c["central"]) / max(abs(c["central"]), 1e-12)
                                     for c in p["checks"]), default=None),
@@ -337,6 +337,41 @@ def claims(paths: dict, numbers: dict) -> dict:
     return out
 
 
+def page_numbers(paths: dict, numbers: dict) -> dict:
+    """The path values that the claims read off by interpolation, for ``docs/studies.md``.
+
+    Parameters
+    ----------
+    paths : dict
+        The paths of :func:`trace`, keyed ``"<case>/<medium>"``.
+    numbers : dict
+        Their :func:`analyse`, with the same keys.
+
+    Returns
+    -------
+    dict
+        Pressures at ``V/Vpre = 1.2``, the extent and the uniform stiffness at the gas
+        stiffness peak, and the fluid stiffness relative to a rigid tube with the extent at
+        ``Vf/Vpre`` 0.5 and 1.2.
+    """
+    gas, uniform_gas = paths["M0.5/gas"], paths["uniform/gas"]
+    fluid, uniform_fluid = paths["M0.5/fluid"], paths["uniform/fluid"]
+    peak = numbers["M0.5/gas"]["x_stiffness_max"]
+    rigid = RHO * DELTA * ASPECT
+
+    def at(path, field, x):
+        return float(np.interp(x, path["x"], path[field]))
+
+    return {"pressure_at_1.2": at(gas, "y", 1.2), "uniform_pressure_at_1.2": at(uniform_gas, "y", 1.2),
+            "extent_at_peak": at(gas, "extent", peak), "uniform_stiffness_at_peak": at(uniform_gas, "stiffness", peak),
+            "fluid_volumes": [0.5, 1.2],
+            "fluid_extent": [at(fluid, "extent", x) for x in (0.5, 1.2)],
+            "fluid_relative_stiffness": [at(fluid, "stiffness", x) / rigid for x in (0.5, 1.2)],
+            "uniform_fluid_relative_stiffness": [at(uniform_fluid, "stiffness", x) / rigid for x in (0.5, 1.2)],
+            "derivative_check_points": sum(len(p["checks"]) for p in paths.values()),
+            "derivative_half_width": HALF_WIDTH}
+
+
 def main(argv=None) -> dict:
     """Trace the four volume paths and relate the stiffness to the wrinkled extent.
 
@@ -361,6 +396,7 @@ def main(argv=None) -> dict:
                          "step_target_iterations": STEP_TARGET, "derivative": "numpy.gradient on path points",
                          "rigid_tube_fluid_stiffness": RHO * DELTA * ASPECT},
                "paths": numbers, "checks": {name: p["checks"] for name, p in paths.items()},
+               "page": page_numbers(paths, numbers),
                "claims": claims(paths, numbers)}
     summary["seconds"] = time.perf_counter() - began
 
@@ -506,3 +542,128 @@ def plot_relation(paths: dict, path: str, nodes: int) -> str:
 
 if __name__ == "__main__":
     main()
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``softening.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    nodes, setup, page, paths = result["nodes"], result["setup"], result["page"], result["paths"]
+    g, gu, f, fu = (paths[k] for k in ("M0.5/gas", "uniform/gas", "M0.5/fluid", "uniform/fluid"))
+    rigid = setup["rigid_tube_fluid_stiffness"]
+    targets = setup["targets"]
+    gap = max(v["derivative_check"] for v in paths.values() if v["derivative_check"] is not None)
+    ratio = gu["stiffness_early"] / g["stiffness_early"]
+    peak_above = page["uniform_stiffness_at_peak"] < g["stiffness_max"]
+    folds = {k: v["fold_counts"] for k, v in paths.items()}
+    stable_paths = [k for k in paths if not folds[k]["unstable"]]
+    modes = folds["M0.5/gas"]["modes"]
+    monotone_fluid = f["spearman_all"] > 0.99
+    uniform_max = (f"a pressure maximum `p = {gu['load_max']:.3f}` at `V/Vpre = {gu['stiffness_zero_at']:.2f}`"
+                   if "stiffness_zero_at" in gu else f"{gu['stiffness_end']:.3g} at `V/Vpre = {gu['x_end']:g}`")
+    names = {"M0.5/gas": "the `M = 0.5` gas path", "M0.5/fluid": "the `M = 0.5` fluid path",
+             "uniform/gas": "the uniform gas path", "uniform/fluid": "the uniform fluid path"}
+    lines = ["## Softening and wrinkling", "",
+             "*Question.* Is the membrane soft where it is wrinkled? The paper relates wrinkling",
+             "to stretch-induced softening and stiffening, where the slope of the equilibrium path falls",
+             "or rises. Along each path the stiffness is set beside the wrinkled extent, the total",
+             "length (in `Z/L`) of the wrinkled intervals.", "",
+             "*Setup.* `wrinkle_casadi/studies/softening.py` (`wrinkle-casadi study softening`, or",
+             f"`python scripts/softening.py`). Two membranes, `L = {setup['aspect']:g}`, `alpha = {setup['alpha']:g}`, "
+             f"`delta = {setup['delta']:g}`,",
+             f"fixed ends, {nodes} nodes: the reference case `M = 0.5`, which is hoop-wrinkled over its whole",
+             "length after the pre-stretch, and a uniform membrane (`M = 1`), which sits on the",
+             "tense/wrinkled boundary. Both are loaded under volume control:", "",
+             f"- gas, `V/Vpre` from 1 to {targets['M0.5/gas']:g}, stiffness `k = dp/d(V/Vpre)`;",
+             f"- fluid (`rho = {setup['fluid_density']:g}`), `Vf/Vpre` up to {targets['M0.5/fluid']:g} (`M = 0.5`) or "
+             f"{targets['uniform/fluid']:g} (uniform, whose surface",
+             "  reaches the top disk soon after). The stiffness is `k = d(rho zw)/d(Vf/Vpre)`, the rate of",
+             f"  the bottom pressure. A rigid tube of the pre-stretched radius gives `rho delta L = {rigid:g}`.", "",
+             "*Derivatives.* The derivatives are finite differences along dense path points. The",
+             f"arclength step control aims at {setup['step_target_iterations']} corrector iterations instead of the "
+             f"default, which gives {g['points']} points on the `M = 0.5` gas path.",
+             "The stiffness is taken with `numpy.gradient` on the non-uniform points (second order). It is",
+             f"checked against central differences of independent solves (half-width {page['derivative_half_width']:g}) "
+             f"at {page['derivative_check_points']} points, and",
+             f"the largest relative gap is {gap:.2g}. The module docstring says why dense independent solves are not "
+             "used instead.", "",
+             common.image(figures, "softening_paths.png", "Pressure, stiffness and wrinkled extent along the gas and "
+                          "fluid paths"), "",
+             common.image(figures, "softening_relation.png", "Stiffness against wrinkled extent along the M = 0.5 paths"),
+             "", f"*Findings* ({nodes} nodes; all numbers from `softening.json`):", "",
+             "- **Soft while wrinkled (gas).** While more than half the length of the `M = 0.5`",
+             f"  membrane is hoop-wrinkled, `dp/d(V/Vpre)` stays at or below {g['stiffness_max_while_half_wrinkled']:.3g}. "
+             f"It is {g['stiffness_early']:.3g} at",
+             f"  `V/Vpre = {g['x_early']:g}`. The uniform membrane, which never wrinkles, has {gu['stiffness_early']:.3g} "
+             f"there, {ratio:.0f} times more.",
+             f"  The pressure at `V/Vpre = 1.2` is only {page['pressure_at_1.2']:.3g}, against "
+             f"{page['uniform_pressure_at_1.2']:.3g} for the uniform membrane.",
+             "  Its wrinkled sections can widen up to their natural width with no hoop stress.",
+             "- **The band's retreat is the stiffening (gas).** The stiffness is lowest "
+             f"({g['stiffness_min_before_peak']:.3g}) at",
+             f"  `V/Vpre = {g['x_stiffness_min_before_peak']:.3f}`. The band's lower edge leaves the bottom disk at "
+             f"{g['x_band_leaves_bottom']:.3f} and the band",
+             f"  retreats fastest at {g['x_extent_fastest']:.3f} (`d extent/d(V/Vpre) = {g['extent_rate_fastest']:.3g}`, "
+             f"extent {g['extent_at_extent_fastest']:.2f}). The stiffness",
+             f"  rises fastest at {g['x_stiffening_fastest']:.3f} (extent {g['extent_at_stiffening_fastest']:.2f}) and "
+             f"peaks at {g['stiffness_max']:.3g} at `V/Vpre = {g['x_stiffness_max']:.3f}`, where the",
+             f"  extent is {page['extent_at_peak']:.3f}. That peak is {'above' if peak_above else 'below'} the uniform "
+             f"membrane's value at the same volume,",
+             f"  {page['uniform_stiffness_at_peak']:.3g}. Up to the peak, stiffness and extent have a Spearman "
+             f"correlation of {g['spearman_before_peak']:.3f}.",
+             "- **The late softening is not wrinkling (gas).** After the peak the `M = 0.5` membrane",
+             f"  softens from {g['stiffness_max']:.3g} to {g['stiffness_end']:.2g} at `V/Vpre = {g['x_end']:g}`. Over the "
+             f"same range the extent only creeps",
+             f"  from {page['extent_at_peak']:.3f} to {g['extent_end']:.3f}, a boundary layer under the top disk"
+             + (" that never vanishes." if g["band_vanishes_at"] is None else "."),
+             f"  The uniform membrane softens in the same way with no wrinkle at all, from {gu['stiffness_start']:.3g} "
+             f"down to {uniform_max}.",
+             "  So the growing softness at large volumes belongs to the material and the geometry, not to the wrinkles.",
+             f"- **Fluid: stiffness and band fall together.** For `M = 0.5` the bottom-pressure stiffness starts at "
+             f"{f['stiffness_start']:.3g},",
+             f"  the rigid tube's {rigid:g} (the surface is at the disk), and falls "
+             f"{'monotonically ' if monotone_fluid else ''}to {f['stiffness_end']:.2g} at `Vf/Vpre = {f['x_end']:g}`.",
+             f"  Over the same range the band above the surface shrinks from {f['extent_start']:.2f} to "
+             f"{f['extent_end']:.3f} of `L`, fastest at",
+             f"  `Vf/Vpre = {f['x_extent_fastest']:.2f}`" + (", and it never vanishes." if f["band_vanishes_at"] is None
+                                                           else ".")
+             + f" The Spearman correlation is {f['spearman_all']:+.4f}.",
+             "- **The wrinkled membrane is the softer container.** At `Vf/Vpre` = "
+             + " and ".join(f"{x:g}" for x in page["fluid_volumes"]) + ", the",
+             "  `M = 0.5` membrane (extent " + " and ".join(f"{x:.2f}" for x in page["fluid_extent"]) + ") has "
+             + " and ".join(f"{x:.3f}" for x in page["fluid_relative_stiffness"])
+             + " of the rigid tube's stiffness. The uniform membrane, with no band, has "
+             + " and ".join(f"{x:.3f}" for x in page["uniform_fluid_relative_stiffness"]) + ".",
+             f"- The smallest extents of the `M = 0.5` paths are {g['extent_end']:.3f} (gas) and "
+             f"{f['extent_end']:.3f} (fluid), and the",
+             f"  uniform membrane has extent {max(gu['extent_start'], gu['extent_end'], fu['extent_end']):g} on both "
+             "paths. "
+             + ("Every point is axisymmetrically stable under volume control."
+                if all(v["stable_everywhere"] for v in paths.values()) else
+                "Not every point is axisymmetrically stable under volume control."),
+             f"- **Folds** (`folds`, every point checked against `n = 1..{modes}`). The `M = 0.5` gas path is",
+             f"  unstable to folds at {common.folds_text(folds['M0.5/gas'])}: its band carries the gas "
+             "pressure."
+             + (f" Stable at every point: {common.joined([names[k] for k in stable_paths])}." if stable_paths else ""),
+             "",
+             "*In short.* Wrinkling and softness go together at the start of inflation. The wrinkled",
+             "membrane takes in gas at almost no pressure, and the retreat of the band is a stiffening,",
+             f"with rank correlation {g['spearman_before_peak']:.3f} up to the peak. After the peak, softening continues "
+             "without",
+             "wrinkles: it is the same geometric and material softening that brings the uniform tube to",
+             "its pressure maximum. The soft, wrinkled gas states are, however, not minimisers against",
+             "folds of finite wave number"
+             + ("; the wrinkled fluid states, whose band is dry, are." if not folds["M0.5/fluid"]["unstable"] else "."),
+             "", common.run_line(result, NAME), ""]
+    return "\n".join(lines)

@@ -57,6 +57,13 @@ def _extent(bands: list[dict]) -> float:
     return float(sum(b["end"] - b["start"] for b in bands))
 
 
+def hoop_span(bands: list[dict]) -> list[float]:
+    """``[start, end]`` from the first band's start to the last one's end (NaN, NaN if none)."""
+    if not bands:
+        return [float("nan"), float("nan")]
+    return [bands[0]["start"], bands[-1]["end"]]
+
+
 def _describe(bands: list[dict]) -> str:
     return " + ".join(f"[{b['start']:.3f}, {b['end']:.3f}]" for b in bands) or "none"
 
@@ -154,8 +161,19 @@ def main(argv=None) -> dict:
         + ", ".join(f"{e:.3f} (M = {m:g})" for m, e in size)
         + "; under fluid at Vf/Vpre = 4: "
         + ", ".join(f"{_extent(ends(m, 'fluid')):.3f} (M = {m:g})" for m in MS if m != 1.0) + ".")
-    summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "seconds": seconds, "paths": table,
-               "claims": claims}
+    at_end = {f"M{m:g}": {"gas_pressure": float(paths[m]["gas"][1].pressure[-1]),
+                          "gas": hoop_span(ends(m, "gas")), "fluid": hoop_span(ends(m, "fluid")),
+                          "gas_extent": _extent(ends(m, "gas")), "fluid_extent": _extent(ends(m, "fluid"))}
+              for m in MS}
+    two_bands = {}
+    for m in two_band:
+        x, branch = paths[m]["fluid"]
+        double = [k for k, bands in enumerate(branch.wrinkled) if len(bands) >= 2]
+        upper = branch.wrinkled[double[0]][1:]
+        two_bands[f"M{m:g}"] = {"from": float(x[double[0]]), "to": float(x[double[-1]]),
+                                "upper_at_separation": [upper[0]["start"], upper[-1]["end"]]}
+    summary = {"name": NAME, "question": QUESTION, "nodes": args.nodes, "seconds": seconds, "thicknesses": MS,
+               "volume_end": V_END, "paths": table, "at_end": at_end, "two_bands": two_bands, "claims": claims}
     common.write_json(os.path.join(args.outdir, NAME + ".json"), summary)
 
     # ------------------------------------------------------------------ figure
@@ -188,3 +206,89 @@ def main(argv=None) -> dict:
                  rf"$\rho = 0.2$, fixed ends, {args.nodes} nodes); $Z/L = 0$ is the bottom", fontsize=10)
     common.save_figure(fig, os.path.join(args.outdir, NAME + "_bands.png"))
     return summary
+
+
+def section(result: dict, figures: str = "figures") -> str:
+    """This study's part of ``docs/studies.md``, every number from ``result`` (``thickness.json``).
+
+    Parameters
+    ----------
+    result : dict
+        The run's numbers, as :func:`main` returns them or as read back from the JSON.
+    figures : str
+        The figure folder, relative to the page.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    span, nodes, end, ms = common.span, result["nodes"], result["volume_end"], list(result["thicknesses"])
+    e = {m: result["at_end"][f"M{m:g}"] for m in ms}
+    uneven = [m for m in ms if m != 1.0]
+    paths = result["paths"]
+    flat = paths["M1"]["gas"]["max_bands"] == 0 and paths["M1"]["fluid"]["max_bands"] == 0
+    present = [m for m in uneven if e[m]["gas"][0] == e[m]["gas"][0]]  # not NaN: a band is left
+    thick_end = all((e[m]["gas"][1] == 1.0) if m < 1 else (e[m]["gas"][0] == 0.0) for m in present)
+    pairs = [(m, 2 - m) for m in uneven if m < 1 and (2 - m) in ms]
+    mirror = all(abs(e[a]["gas_pressure"] - e[b]["gas_pressure"]) < 1e-6 * e[a]["gas_pressure"]
+                 and abs(e[a]["gas_extent"] - e[b]["gas_extent"]) < 1e-6 for a, b in pairs)
+    lines = ["## Thickness: the sign of `1 - M` puts the band at the thick end", "",
+             "**Question.** With `h(Z) = M + 2 (1 - M) Z/L` (thick top for `M < 1`, thick bottom for",
+             "`M > 1`), where does the membrane wrinkle along gas and fluid filling, and how do the",
+             "size and the sign of `1 - M` change the pattern?", "",
+             "**Setup.** `L = 8`, `alpha = 0.1`, `delta = 1.5`, fixed ends, `rho = 0.2`, `M` in",
+             f"{{{', '.join(f'{m:g}' for m in ms)}}}, {nodes} nodes. For each `M` a gas path with the volume prescribed",
+             f"(`V/Vpre` 1 to {end:g}) and a fluid path with the fluid volume prescribed (`Vf/Vpre` 0 to {end:g}):",
+             "volume control makes the load grow monotonically even where pressure or level has a",
+             "maximum, so each band map has a single-valued horizontal axis. The band ends are placed",
+             "inside elements (interpolation of `lambda2 - lambda1^-1/2`); the module docstring gives",
+             "their mesh check.",
+             common.run_line(result, NAME), "",
+             common.image(figures, "thickness_bands.png", "Band maps, one panel per M"), "",
+             "*The wrinkled intervals (`Z/L`, 0 = bottom) along each path, filled between consecutive",
+             "path points where they overlap; top row gas, bottom row fluid.*", "",
+             f"**Claims ({nodes} nodes).**", ""]
+    if flat:
+        lines.append("- *Uniform tubes do not wrinkle.* `M = 1`: no wrinkled element on either path.")
+    else:
+        lines.append(f"- *The uniform tube wrinkles too:* up to {paths['M1']['gas']['max_bands']} bands (gas), "
+                     f"{paths['M1']['fluid']['max_bands']} (fluid).")
+    lines.append(f"- *The band sits {'at the thick end' if thick_end else 'not always at the thick end'}.* Gas at "
+                 f"`V/Vpre = {end:g}`: " + ", ".join(f"{span(e[m]['gas'])} (`M` = {m:g})" for m in uneven) + ".")
+    if pairs:
+        head = ("*Gas sees only `|1 - M|`: `M` and `2 - M` are mirror images.*" if mirror else
+                "*`M` and `2 - M` under gas:*")
+        lines.append(f"- {head} At `V/Vpre = {end:g}`: " + "; ".join(
+            f"`M = {a:g}` {span(e[a]['gas'], 4)} against `M = {b:g}` {span(e[b]['gas'], 4)}, `p` = "
+            f"{e[a]['gas_pressure']:.6f} and {e[b]['gas_pressure']:.6f}" for a, b in pairs)
+            + ". Band length: " + ", ".join(f"{e[a]['gas_extent']:.3f} for `|1 - M|` = {1 - a:g}" for a, _ in pairs)
+            + ".")
+    top = [m for m in uneven if m < 1]
+    bottom = [m for m in uneven if m > 1]
+    lines.append(f"- *Fluid breaks the symmetry.* At `Vf/Vpre = {end:g}` it leaves "
+                 + ", ".join(f"{span(e[m]['fluid'])} ({m:g})" for m in uneven)
+                 + ": with a thick top the dry top stays wrinkled (band lengths "
+                 + common.joined([f"{e[m]['fluid_extent']:.3f}" for m in top])
+                 + "), with a thick bottom only a short wet bottom stretch is ("
+                 + ", ".join(f"{e[m]['fluid_extent']:.3f}" for m in bottom) + ").")
+    two = result["two_bands"]
+    if two:
+        lines.append("- *Two bands under fluid for a thick bottom.* " + "; ".join(
+            f"`M = {key[1:]}`: from `Vf/Vpre = {t['from']:.3f}` to {t['to']:.3f} (the upper band "
+            f"{span(t['upper_at_separation'])} when it separates)" for key, t in two.items())
+            + ". Then the upper band vanishes and only the thick bottom one is left.")
+    lines += ["",
+              "**Physics.** After the relaxed pre-stretch the thinnest end is tense and everything else",
+              "is hoop-wrinkled (thicker sections are stretched less and would be wider than the disks).",
+              "Inflation tenses the membrane from the thin end on; what stays wrinkled is the thick end,",
+              "where the membrane is stiffest and the disk of radius `Af` holds the radius below the",
+              "natural width. Without gravity nothing distinguishes up from down, so `M` and `2 - M` give",
+              "mirror-image solutions" + (" (to the digits printed)." if mirror else "."),
+              "With fluid, a thick top is the worst",
+              "case (the stiff part is also the part the fluid reaches last, so a long dry band stays);",
+              "a thick bottom is loaded first by the largest head, so only its thickest wet end stays",
+              "wrinkled, while for a while a second band lives in the dry part just above the surface.",
+              "It shrinks from both ends, the thin top next to its disk being tense, and vanishes as the",
+              "fluid rises (`thickness_bands.csv` holds the bands at every path point).", ""]
+    return "\n".join(lines)
