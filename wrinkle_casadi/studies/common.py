@@ -535,8 +535,9 @@ def folds_text(folds: Mapping[str, Any], what: str = "points") -> str:
     """``"51 of 58 points (V/Vpre 1.19 to 25.0, critical n 9 to 62)"`` or ``"none of 20 points"`` from :func:`fold_numbers`."""
     if not folds["unstable"]:
         return f"none of {folds['points']} {what}"
+    waves = f"{folds['n_min']}" if folds["n_min"] == folds["n_max"] else f"{folds['n_min']} to {folds['n_max']}"
     return (f"{folds['unstable']} of {folds['points']} {what} (`V/Vpre` {folds['v_first']:.2f} to {folds['v_last']:.2f}, "
-            f"critical `n` {folds['n_min']} to {folds['n_max']})")
+            f"critical `n` {waves})")
 
 
 def sci(value: float) -> str:

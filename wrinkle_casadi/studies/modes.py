@@ -149,7 +149,7 @@ def main(argv=None) -> dict:
                             label=f"$\\delta$ = {delta:g}, {pre} pre-stretch")
             if not any(np.any(curves[f"M{m:g}.d{d:g}.{p}.relaxed.{medium}"][1] > 0) for d in DELTAS
                        for p in PRESTRETCHES):
-                ax.text(0.5, 0.5, f"stable for n = 1..{MODES}\nat every point of every path", ha="center",
+                ax.text(0.5, 0.15, f"stable for n = 1..{MODES}\nat every point of every path", ha="center",
                         va="center", transform=ax.transAxes, fontsize=9, color="0.35")
             ax.set_xlim(0.0 if medium == "fluid" else 1.0, V_END)
             ax.set_title(f"{medium}, M = {m:g}", fontsize=10)
@@ -158,7 +158,8 @@ def main(argv=None) -> dict:
             ax.grid(alpha=0.3)
             if column == 0:
                 ax.set_ylabel("critical wave number $n$ (-)")
-    axes[0][0].legend(fontsize=7)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    axes[0][1].legend(handles, labels, loc="upper center")  # the uniform tube has no band and so no points
     fig.suptitle(f"Stability against folds along volume-controlled paths, checked for n = 1..{MODES}: the smallest "
                  f"unstable n at each unstable point (no point: stable)\n$L = 8$, $\\alpha = 0.1$, fixed ends, "
                  f"$\\rho = 0.2$, {args.nodes} nodes")
