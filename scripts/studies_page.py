@@ -5,14 +5,15 @@ figures)`` builds its section from the study's ``<name>.json``, and this script 
 sections together below a header that names the script and the meshes used.
 
     python scripts/studies_page.py --page docs/studies.md --figures docs/figures
-    python scripts/studies_page.py --nodes 11 --page /tmp/studies.md --figures /tmp/figures
+    python scripts/studies_page.py --nodes 11 --page build/studies.md --figures build/figures   # quick
     python scripts/studies_page.py --results results/studies --page docs/studies.md --figures docs/figures
 
 Without ``--results`` every study runs in a temporary folder.  With ``--results DIR`` a
 study whose ``DIR/<name>/<name>.json`` exists (at the ``--nodes`` asked for, if given) is
 reused, and the others run into ``DIR/<name>``.  ``--only a,b`` writes a page of those
 studies only.  The figures each section names are copied into ``--figures``, and the page
-is written atomically.  The documentation build (``docs/conf.py``) calls :func:`main`.
+is written atomically.  :func:`main` takes the same arguments as a list (for a caller such
+as a documentation build) and returns the page's path.
 """
 
 from __future__ import annotations
