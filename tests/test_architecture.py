@@ -87,6 +87,9 @@ ALLOWED = {
     # the benchmark times the internals themselves: the continuation loop alone (trace and
     # the path's start and load direction), one kernel call through BufferedCall, C
     # generation and compilation, and the hand-written NumPy residual as a baseline
+    # the studies page lists the studies (their NAMES, each module's section) and writes the
+    # page with the package's atomic writer; it is documentation tooling, not modelling
+    "scripts/studies_page.py": {"wrinkle_casadi.studies", "wrinkle_casadi.results.files"},
     "scripts/benchmark.py": {"wrinkle_casadi.discretisation.buffered", "wrinkle_casadi.discretisation.compiled",
                      "wrinkle_casadi.numpy_model", "wrinkle_casadi.path", "wrinkle_casadi.solvers.continuation"},
 }
