@@ -682,18 +682,25 @@ def test_the_dataset_is_the_summary_over_the_grid(serial):
     _, out = serial
     data = load(out)
     rows = {r["case"]: r for r in read_summary(str(out / "summary.csv"))}
-    assert data.sizes == {"delta": 2, "M": 2}
+    assert data.sizes == {"delta": 2, "M": 2, "volume_ratio": 2, "fluid_level": 1}
     assert data["delta"].values.tolist() == [1.2, 1.5] and data["M"].values.tolist() == [0.5, 1.0]
     for i, delta in enumerate((1.2, 1.5)):
         for j, m in enumerate((0.5, 1.0)):
             row = rows[f"delta={delta}_M={m}"]
             assert data["case"].values[i, j] == row["case"] and data["termination"].values[i, j] == row["termination"]
             assert data["steps"].values[i, j] == float(row["steps"])
-            extent = data["band_extent@volume_ratio=1.5"].values[i, j]
-            assert extent == float(row["band_extent@volume_ratio=1.5"])
-            start = row["band_start@volume_ratio=1.5"]
-            value = data["band_start@volume_ratio=1.5"].values[i, j]
-            assert (np.isnan(value) and start == "") or value == float(start)
+            for k, ratio in enumerate((1.25, 1.5)):  # the named loads: one dimension per quantity
+                extent = data["band_extent@volume_ratio"].values[i, j, k]
+                assert extent == float(row[f"band_extent@volume_ratio={ratio}"])
+                start = row[f"band_start@volume_ratio={ratio}"]
+                value = data["band_start@volume_ratio"].sel(delta=delta, M=m, volume_ratio=ratio).item()
+                assert (np.isnan(value) and start == "") or value == float(start)
+                assert data["bands@volume_ratio"].values[i, j, k] == row[f"bands@volume_ratio={ratio}"]
+            level = data["volume_ratio@fluid_level"].sel(delta=delta, M=m, fluid_level=4.0).item()
+            assert level == float(row["volume_ratio@fluid_level=4.0"])
+    assert data["band_extent@volume_ratio"].dims == ("delta", "M", "volume_ratio")
+    assert data["volume_ratio"].values.tolist() == [1.25, 1.5] and data["fluid_level"].values.tolist() == [4.0]
+    assert not [name for name in data.data_vars if "=" in name]
 
 
 def test_a_list_of_cases_is_a_dataset_along_case_and_text_grids_keep_their_values(tmp_path):
@@ -751,3 +758,22 @@ kind = "solve"
     data = load(tmp_path / "out")
     assert data.sizes == {"delta": 2, "volume_ratio": 2}
     assert data["volume_ratio"].values.tolist() == [1.3, 1.7]
+
+
+def test_named_loads_are_a_dimension_of_the_dataset_also_along_case():
+    from wrinkle_casadi.sweep import to_dataset
+
+    columns = ["case", "delta", "termination", "band_extent@fluid_level=2.0", "band_extent@fluid_level=1.0"]
+    rows = [{"case": "a", "delta": 1.2, "termination": "bound", "band_extent@fluid_level=2.0": 0.5,
+             "band_extent@fluid_level=1.0": 0.0},
+            {"case": "b", "delta": 1.5, "termination": "bound", "band_extent@fluid_level=2.0": None,
+             "band_extent@fluid_level=1.0": 0.25}]
+    at = [("fluid_level", 2.0), ("fluid_level", 1.0)]
+    along = to_dataset(["delta"], columns, rows, {}, at=at)  # a grid over delta
+    assert along["band_extent@fluid_level"].dims == ("delta", "fluid_level")
+    assert along["fluid_level"].values.tolist() == [2.0, 1.0]  # the order of the file
+    assert along["band_extent@fluid_level"].sel(delta=1.2).values.tolist() == [0.5, 0.0]
+    assert np.isnan(along["band_extent@fluid_level"].sel(delta=1.5, fluid_level=2.0).item())
+    listed = to_dataset(["delta"], columns, rows + [{**rows[0], "case": "c"}], {}, at=at)  # not a product
+    assert listed["band_extent@fluid_level"].dims == ("case", "fluid_level")
+    assert listed["band_extent@fluid_level"].values[2].tolist() == [0.5, 0.0]

@@ -8,6 +8,11 @@ are those of the sweep file (a summary column of the same name, such as the comp
 ``volume_ratio`` of a sweep over it, is not a variable).  Every column of ``summary.csv`` after the
 swept keys is a variable: numbers as floats (NaN where the summary is empty), booleans
 as 0/1 floats with NaN for missing, text (the termination, band kinds) as strings.  The
+columns of a path's named loads, ``<column>@<quantity>=<value>``, are one variable
+``<column>@<quantity>`` per column with one more dimension, ``<quantity>``, whose
+coordinate is the named values in the order of the file (``band_extent@fluid_level``
+over ``delta, M, fluid_level``).  A path sweep sweeps no load, so that dimension is
+never a swept key.  The
 file is NetCDF 3 written by SciPy (a dependency already), so no NetCDF library is
 needed; xarray itself is optional: without it the sweep writes ``summary.csv`` alone.
 
@@ -15,6 +20,9 @@ needed; xarray itself is optional: without it the sweep writes ``summary.csv`` a
 >>> rows = [{"case": "a", "delta": 1.2, "p": 0.5}, {"case": "b", "delta": 1.5, "p": None}]
 >>> grid_of(["delta"], rows)
 {'delta': [1.2, 1.5]}
+>>> named_loads(["case", "p@volume_ratio=1.5", "p@volume_ratio=2.0", "q@volume_ratio=1.5"],
+...             [("volume_ratio", 1.5), ("volume_ratio", 2.0)])
+{('p', 'volume_ratio'): ['p@volume_ratio=1.5', 'p@volume_ratio=2.0'], ('q', 'volume_ratio'): ['q@volume_ratio=1.5', None]}
 """
 
 from __future__ import annotations
@@ -27,6 +35,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..results.files import atomic_file
+from .spec import _format_value
 
 DATASET = "sweep.nc"
 
@@ -48,6 +57,24 @@ def grid_of(names: Sequence[str], rows: Sequence[dict[str, Any]]) -> dict[str, l
     return values if len(combos) == len(rows) else None
 
 
+def named_loads(columns: Sequence[str], at: Sequence[tuple[str, float]]) -> dict[tuple[str, str], list[str | None]]:
+    """The summary columns of the named loads ``at``, by ``(column, quantity)``, one per named value (``None``: absent)."""
+    values: dict[str, list[float]] = {}
+    for quantity, value in at:
+        values.setdefault(quantity, []).append(value)
+    present = set(columns)
+    out: dict[tuple[str, str], list[str | None]] = {}
+    for column in columns:
+        if "@" not in column:
+            continue
+        base, _, named = column.partition("@")
+        quantity = named.partition("=")[0]
+        if quantity in values and (base, quantity) not in out:
+            names = [f"{base}@{quantity}={_format_value(v)}" for v in values[quantity]]
+            out[base, quantity] = [n if n in present else None for n in names]
+    return out
+
+
 def _column(values: list[Any]) -> np.ndarray:
     """A summary column as floats (``None`` -> NaN, booleans -> 0/1) or, if any entry is text, as strings."""
     if any(isinstance(v, str) for v in values):
@@ -56,38 +83,54 @@ def _column(values: list[Any]) -> np.ndarray:
 
 
 def to_dataset(names: Sequence[str], columns: Sequence[str], rows: Sequence[dict[str, Any]], attrs: dict,
-               parameters: Sequence[dict[str, Any]] | None = None) -> Any:
+               parameters: Sequence[dict[str, Any]] | None = None, at: Sequence[tuple[str, float]] = ()) -> Any:
     """The rows of a sweep as an ``xarray.Dataset`` (see the module docstring).
 
     ``parameters`` are the swept values of each row's case (by default the rows' own):
-    they decide the grid, whatever a result column of the same name holds.
+    they decide the grid, whatever a result column of the same name holds.  ``at`` are
+    the named loads of a path sweep, ``(quantity, value)``: their columns become
+    variables along a dimension per quantity.
     """
     import xarray as xr
 
     if parameters is not None:
         rows = [{**row, **{n: p.get(n) for n in names}} for row, p in zip(rows, parameters)]
-    variables = [c for c in columns if c not in ("case", *names)]
+    loads = named_loads(columns, at)
+    grouped = {c for group in loads.values() for c in group if c is not None}
+    variables = [c for c in columns if c not in ("case", *names) and c not in grouped]
     grid = grid_of(names, rows)
     if grid is None:
-        data = {c: (("case",), _column([row.get(c) for row in rows])) for c in [*names, *variables]}
-        return xr.Dataset(data, coords={"case": [row["case"] for row in rows]}, attrs=attrs)
-    shape = tuple(len(grid[n]) for n in names)
-    index = {tuple(row[n] for n in names): row for row in rows}
-    order = [index[tuple(grid[n][i] for n, i in zip(names, position))] for position in np.ndindex(*shape)]
-    data = {c: (tuple(names), _column([row.get(c) for row in order]).reshape(shape)) for c in ["case", *variables]}
-    coords = {n: np.asarray(grid[n], dtype=object if any(isinstance(v, str) for v in grid[n]) else float)
-              for n in names}
+        dims: tuple[str, ...] = ("case",)
+        shape: tuple[int, ...] = (len(rows),)
+        order = list(rows)
+        variables = [*names, *variables]
+        coords: dict[str, Any] = {"case": [row["case"] for row in rows]}
+    else:
+        dims = tuple(names)
+        shape = tuple(len(grid[n]) for n in names)
+        index = {tuple(row[n] for n in names): row for row in rows}
+        order = [index[tuple(grid[n][i] for n, i in zip(names, position))] for position in np.ndindex(*shape)]
+        variables = ["case", *variables]
+        coords = {n: np.asarray(grid[n], dtype=object if any(isinstance(v, str) for v in grid[n]) else float)
+                  for n in names}
+    data = {c: (dims, _column([row.get(c) for row in order]).reshape(shape)) for c in variables}
+    for quantity in dict.fromkeys(q for q, _ in at):
+        coords[quantity] = np.array([v for q, v in at if q == quantity], dtype=float)
+    for (base, quantity), group in loads.items():
+        values = [row.get(c) if c is not None else None for row in order for c in group]
+        data[f"{base}@{quantity}"] = ((*dims, quantity), _column(values).reshape(*shape, len(group)))
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 def write_dataset(path: str, names: Sequence[str], columns: Sequence[str], rows: Sequence[dict[str, Any]],
-                  attrs: dict, parameters: Sequence[dict[str, Any]] | None = None) -> str | None:
+                  attrs: dict, parameters: Sequence[dict[str, Any]] | None = None,
+                  at: Sequence[tuple[str, float]] = ()) -> str | None:
     """Write ``sweep.nc`` atomically; ``None`` (nothing written) when xarray is not installed."""
     try:
         import xarray  # noqa: F401
     except ImportError:
         return None
-    dataset = to_dataset(names, columns, rows, attrs, parameters)
+    dataset = to_dataset(names, columns, rows, attrs, parameters, at)
     with atomic_file(path, prefix=".sweep-") as tmp:
         dataset.to_netcdf(tmp, engine="scipy")
     return path

@@ -222,7 +222,8 @@ def run_sweep(spec: str | os.PathLike | Sweep | dict, outdir: str | os.PathLike,
 def _write_dataset(outdir: str, sweep: Sweep, columns: list[str], rows: list[dict[str, Any]]) -> None:
     """``sweep.nc`` beside ``summary.csv`` (:mod:`~wrinkle_casadi.sweep.dataset`; skipped without xarray)."""
     written = write_dataset(os.path.join(outdir, DATASET), sweep.parameter_names, columns, rows,
-                            {"source": str(sweep.source), "kind": sweep.kind}, [c.parameters for c in sweep.cases])
+                            {"source": str(sweep.source), "kind": sweep.kind}, [c.parameters for c in sweep.cases],
+                            sweep.at)
     if written is None:
         log.info("xarray is not installed: %s not written (summary.csv holds the same table)", DATASET)
 
