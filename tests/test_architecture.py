@@ -89,6 +89,9 @@ ALLOWED = {
     # generation and compilation, and the hand-written NumPy residual as a baseline
     "scripts/benchmark.py": {"wrinkle_casadi.discretisation.buffered", "wrinkle_casadi.discretisation.compiled",
                      "wrinkle_casadi.numpy_model", "wrinkle_casadi.path", "wrinkle_casadi.solvers.continuation"},
+    # the maps read the sweeps' datasets: the sweep package's own public names (its load of
+    # sweep.nc, docs/sweeps.md section 6), of which the package root exports run_sweep alone
+    "scripts/maps.py": {"wrinkle_casadi.sweep"},
 }
 
 
