@@ -148,20 +148,25 @@ def limit_map(data, rows: str, columns: str) -> dict:
             "blank": np.zeros_like(failed), "failed": failed}
 
 
+def _edges(values: np.ndarray) -> np.ndarray:
+    """The edges of the grid points' nearest cells: the midpoints, and the outer grid points."""
+    return np.concatenate([values[:1], (values[1:] + values[:-1]) / 2, values[-1:]])
+
+
 def draw(grid: dict, path: str, *, xlabel: str, ylabel: str, title: str, label: str, cmap: str,
          none_label: str, blank_label: str = "", vmin: float | None = None, vmax: float | None = None,
-         contours: bool = False, nodes: bool = False, line: tuple | None = None) -> None:
+         contours: bool = False, nodes: bool = False, line: tuple | None = None):
     """One map as a PNG: values in ``cmap``, 'none' grey, not reached white, failed hatched.
 
     Gouraud shading between four neighbouring grid points that all have a value; the
     nearest grid point's value (or 'none') in a cell next to one without.  ``contours``
     draws labelled contour lines, ``nodes`` marks the grid points, ``line`` is ``(x, y,
-    label)`` of a curve drawn over the map.
+    label)`` of a curve drawn over the map.  Returns the ``Figure``.
     """
     import matplotlib
     from matplotlib.colors import ListedColormap, Normalize
     from matplotlib.figure import Figure
-    from matplotlib.patches import Patch
+    from matplotlib.patches import Patch, Rectangle
 
     x, y, z = grid["x"], grid["y"], grid["z"]
     valued = np.isfinite(z) & ~grid["none"] & ~grid["failed"]
@@ -177,9 +182,11 @@ def draw(grid: dict, path: str, *, xlabel: str, ylabel: str, title: str, label: 
         if grid["none"].any():
             ax.pcolormesh(x, y, np.ma.masked_where(~grid["none"], np.ones_like(z)), shading="nearest",
                           cmap=ListedColormap([NONE_COLOUR]), vmin=0, vmax=2, rasterized=True)
-        if grid["failed"].any():
-            ax.pcolormesh(x, y, np.ma.masked_where(~grid["failed"], np.ones_like(z)), shading="nearest",
-                          cmap=ListedColormap(["white"]), hatch="xx", edgecolors="none", vmin=0, vmax=2)
+        if grid["failed"].any():  # the failed points' nearest cells, hatched
+            xe, ye = _edges(x), _edges(y)
+            for i, j in zip(*np.nonzero(grid["failed"])):
+                ax.add_patch(Rectangle((xe[j], ye[i]), xe[j + 1] - xe[j], ye[i + 1] - ye[i], facecolor="white",
+                                       edgecolor="0.3", hatch="xx", linewidth=0, zorder=3))
         mesh = ax.pcolormesh(x, y, values, shading="gouraud", cmap=cmap, norm=norm, rasterized=True)
         if contours and finite.size > 3:
             lines = ax.contour(x, y, values, levels=8, colors="k", linewidths=0.6)
@@ -204,6 +211,7 @@ def draw(grid: dict, path: str, *, xlabel: str, ylabel: str, title: str, label: 
         ax.set_title(title)
         fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 3), frameon=False)
         fig.savefig(path, dpi=150)
+    return fig
 
 
 def _cell(value: float) -> str:

@@ -99,3 +99,23 @@ def test_bad_input_is_one_line_and_exit_status_2(tmp_path, arguments):
     assert done.returncode == 2 and done.stdout == ""
     assert len(done.stderr.strip().splitlines()) == 1 and done.stderr.startswith("maps.py: error: ")
     assert not (tmp_path / "sweeps").exists()
+
+
+def test_failed_cases_are_hatched_and_none_is_grey(tmp_path):
+    spec = importlib.util.spec_from_file_location("maps_draw", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    x, y = np.linspace(0.0, 1.0, 6), np.linspace(1.0, 2.0, 5)
+    z = np.add.outer(y, x)
+    none, failed = np.zeros(z.shape, bool), np.zeros(z.shape, bool)
+    none[1, 2], failed[3, :] = True, True
+    z[none], z[failed] = 0.0, np.nan
+    grid = {"x": x, "y": y, "z": z, "none": none, "blank": np.zeros(z.shape, bool), "failed": failed}
+    fig = module.draw(grid, str(tmp_path / "m.png"), xlabel="x", ylabel="y", title="t", label="z", cmap="viridis",
+                      none_label="no wrinkles")
+    ax = fig.axes[0]
+    assert len([p for p in ax.patches if p.get_hatch() == "xx"]) == failed.sum()
+    grey = [c for c in ax.collections if list(getattr(c.get_cmap(), "colors", [])) == [module.NONE_COLOUR]]
+    assert len(grey) == 1 and np.ma.count(grey[0].get_array()) == none.sum()
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["no wrinkles", "case failed"]
