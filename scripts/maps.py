@@ -78,12 +78,12 @@ def specs(nodes: int, quick: bool) -> dict[str, dict]:
     # near-singular Jacobian at the first fluid and the path stalls there
     deltas = [1.05, 1.4, 1.7, 2.0] if quick else _values(1.05, 2.0, 0.05)
     levels = _values(0.0, 12.0, 0.5 if quick else 0.1)
-    thicknesses = [0.5, 1.0, 1.5] if quick else _values(0.3, 1.7, 0.05)
+    thicknesses = [0.5, 1.0, 1.5] if quick else _values(0.3, 1.7, 0.025)
     # from just above the pre-stretched state: its V/Vpre is 1 only to rounding, so a
     # named load of exactly 1 may not be reached
     volumes = _values(1.25, 4.0, 0.25) if quick else _values(1.025, 4.0, 0.025)
     limit_deltas = [1.0, 1.3, 1.7] if quick else _values(1.0, 1.7, 0.05)
-    limit_ms = [0.5, 1.0, 1.5] if quick else _values(0.5, 1.5, 0.1)
+    limit_ms = [0.5, 1.0, 1.5] if quick else _values(0.5, 1.5, 0.05)
     return {
         "fill": {"base": {"aspect": 8, "M": 0.5, "fluid_density": 0.2, "nodes": nodes},
                  "grid": {"delta": deltas},
