@@ -93,13 +93,15 @@ class Corrector:
         return np.concatenate([base, direction, anchor, tangent, weights, [ds]])
 
 
-def build_corrector(problem: Problem | ResidualSystem, control, options: ContinuationOptions | dict | None = None
-                    ) -> Corrector:
-    """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
-    opts = ContinuationOptions.of(options)
-    tolerance = solve_tolerance(opts, problem)
-    key = ("corrector", control_name(control), tolerance, opts.max_iter, opts.linear_solver, opts.line_search,
-           opts.banded)
+def bordered_functions(problem: Problem | ResidualSystem, control, banded: bool = True) -> tuple:
+    """``(residual, jacobian, step)`` of the bordered system of ``control``, built once per problem.
+
+    ``residual(u, data) -> G``, ``jacobian(u, data) -> (dG/du, G)`` and, for a compiled
+    problem with ``banded``, the banded Newton step (:func:`~.banded.bordered_step`),
+    else ``None``.  A compiled problem compiles the three into one library; every
+    corrector of the control (the path's and the chord searches') shares them.
+    """
+    key = ("bordered functions", control_name(control), banded)
     cache = solver_cache(problem)
     if key in cache:
         return cache[key]
@@ -131,25 +133,40 @@ def build_corrector(problem: Problem | ResidualSystem, control, options: Continu
     g_fun = ca.Function(f"bordered_residual_{tag}", [u, data], [g], ["u", "data"], ["residual"])
     j_fun = ca.Function(f"bordered_jacobian_{tag}", [u, data], [j, ca.vertcat(r_y, arc)], ["u", "data"],
                         ["jacobian", "residual"])
-    # without the line search the rootfinder takes one Newton step a call, so that the loop
-    # can stop an iteration that diverges (see newton_steps); with it, it iterates alone
-    stepwise = not opts.line_search
     step = None
     if compiled:
-        # the step is in the library of every corrector of the control (those of the chord
-        # searches do not use it), so that all of them load one library
-        step = bordered_step(problem, control, f"bordered_step_{tag}") if opts.banded else None
+        step = bordered_step(problem, control, f"bordered_step_{tag}") if banded else None
         loaded = problem.compile([g_fun, j_fun] + ([step] if step is not None else []))
         if loaded is not None:
             g_fun, j_fun = loaded[g_fun.name()], loaded[j_fun.name()]
-            step = loaded[step.name()] if step is not None and stepwise else None
+            step = loaded[step.name()] if step is not None else None
         else:  # interpreted: the fold of the band elimination is no faster than the sparse LU
             step = None
+    cache[key] = g_fun, j_fun, step
+    return cache[key]
+
+
+def build_corrector(problem: Problem | ResidualSystem, control, options: ContinuationOptions | dict | None = None
+                    ) -> Corrector:
+    """The cached bordered-system rootfinder of ``control`` (built once per problem)."""
+    opts = ContinuationOptions.of(options)
+    tolerance = solve_tolerance(opts, problem)
+    key = ("corrector", control_name(control), tolerance, opts.max_iter, opts.linear_solver, opts.line_search,
+           opts.banded)
+    cache = solver_cache(problem)
+    if key in cache:
+        return cache[key]
+    # without the line search the rootfinder takes one Newton step a call, so that the loop
+    # can stop an iteration that diverges (see newton_steps); with it, it iterates alone
+    stepwise = not opts.line_search
+    g_fun, j_fun, step = bordered_functions(problem, control, opts.banded)
+    tag = control_name(control).replace("-", "_")
     solver = newton_rootfinder(f"corrector_{tag}", g_fun, j_fun, tolerance=tolerance,
                                max_iter=1 if stepwise else opts.max_iter, linear_solver=opts.linear_solver,
                                line_search=opts.line_search)
-    corrector = Corrector(solver, g_fun, j_fun, n, m, getattr(problem, "radius_indices", None), tolerance,
-                          opts.max_iter if stepwise else 0, step)
+    corrector = Corrector(solver, g_fun, j_fun, g_fun.size1_in(0) - 1, problem.parameter_size,
+                          getattr(problem, "radius_indices", None), tolerance, opts.max_iter if stepwise else 0,
+                          step if stepwise else None)
     cache[key] = corrector
     return corrector
 
