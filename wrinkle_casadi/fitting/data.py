@@ -3,16 +3,16 @@
 A data file is a CSV with one header line naming its columns (``#`` comments and blank
 lines allowed, fields separated by ``,`` or ``;``).  Its columns, by name:
 
-======================  =====================  =========================================
-kind                    columns                meaning
-======================  =====================  =========================================
-``gas``                 ``volume_ratio``,      ``V/Vpre`` and the dimensionless pressure
-                        ``pressure``           ``P A0/(C1 H0)``
-``gas-dimensional``     ``volume_ml``,         the gas volume in ml and the pressure in
-                        ``pressure_kpa``       kPa (a dimensional case)
-``fluid``               ``fluid_volume_ratio``, ``Vf/Vpre`` and the level ``z/A0`` of the
-                        ``fluid_level``        fluid surface
-======================  =====================  =========================================
+======================  =======================  =========================================
+kind                    columns                  meaning
+======================  =======================  =========================================
+``gas``                 ``volume_ratio``,        ``V/Vpre`` and the dimensionless pressure
+                        ``pressure``             ``P A0/(C1 H0)``
+``gas-dimensional``     ``volume_ml``,           the gas volume in ml and the pressure in
+                        ``pressure_kpa``         kPa (a dimensional case)
+``fluid``               ``fluid_volume_ratio``,  ``Vf/Vpre`` and the level ``z/A0`` of the
+                        ``fluid_level``          fluid surface
+======================  =======================  =========================================
 
 An optional ``weight`` column (positive) weights each squared misfit; it is 1 otherwise.
 

@@ -2,7 +2,7 @@ r"""What a load prescribes: the registry of controls.
 
 A control says which entry of the parameter vector a load sets (and a path moves), and
 whether a load parameter becomes an unknown of the equilibrium equations together with a
-constraint.  Its stationary function is
+constraint.  Its stationary function is ::
 
     L(y) = Pi(x; s)                                    no extra unknown
     L(y) = Pi(x; s[unknown] = xi) + w xi target        extra unknown xi
@@ -11,14 +11,14 @@ with ``Pi`` the discrete potential, ``s`` the scalar parameters and ``w`` the we
 the constraint (``1`` for the gas volume, the fluid weight ``rho`` for the fluid volume),
 so that ``dL/dxi = w (target - quantity)`` (``dPi/dp = -V``, ``dPi/dzw = -rho Vf``).
 
-==================  =====================  =============  ===============  ===========
-control             load kind              parameter      extra unknown    constraint
-==================  =====================  =============  ===============  ===========
-``pressure``        ``pressure``           ``pressure``   none             none
-``volume``          ``volume-ratio``       ``volume``     ``p``            ``V = V*``
-``fluid-level``     ``fluid-level``        ``level``      none             none
-``fluid-volume``    ``fluid-volume-ratio`` ``fluid_volume``  ``zw``        ``Vf = Vf*``
-==================  =====================  =============  ===============  ===========
+==================  ======================  ==================  ===============  ============
+control             load kind               parameter           extra unknown    constraint
+==================  ======================  ==================  ===============  ============
+``pressure``        ``pressure``            ``pressure``        none             none
+``volume``          ``volume-ratio``        ``volume``          ``p``            ``V = V*``
+``fluid-level``     ``fluid-level``         ``level``           none             none
+``fluid-volume``    ``fluid-volume-ratio``  ``fluid_volume``    ``zw``           ``Vf = Vf*``
+==================  ======================  ==================  ===============  ============
 
 Every other module reads these objects; none tests a control's name.
 

@@ -5,14 +5,14 @@ incompressible material, so the state of the membrane is read off the stretches 
 The first row that applies wins (ties on a boundary count as tense, to a relative
 rounding tolerance ``TIE = 1e-12``):
 
-========  ==================================  ==============
-state     condition                           energy ``W_R``
-========  ==================================  ==============
-tense     ``l2 >= l1^-1/2`` and ``l1 >= l2^-1/2``   ``W(l1, l2)``
-hoop      ``l1 > 1`` and ``l2 < l1^-1/2``       ``Wbar(l1)``
-merid.    ``l2 > 1`` and ``l1 < l2^-1/2``       ``Wbar(l2)``
-slack     otherwise                           ``0``
-========  ==================================  ==============
+========  ==========================================  ==============
+state     condition                                   energy ``W_R``
+========  ==========================================  ==============
+tense     ``l2 >= l1^-1/2`` and ``l1 >= l2^-1/2``     ``W(l1, l2)``
+hoop      ``l1 > 1`` and ``l2 < l1^-1/2``             ``Wbar(l1)``
+merid.    ``l2 > 1`` and ``l1 < l2^-1/2``             ``Wbar(l2)``
+slack     otherwise                                   ``0``
+========  ==========================================  ==============
 
 ``hoop`` means the hoop direction is compressed (wrinkles run along the meridian);
 ``meridional`` means the meridian is compressed (wrinkles run around the hoop).

@@ -4,13 +4,13 @@ The bottom disk is fixed (``r_0`` as pre-stretched, ``z_0 = 0``).  The top disk 
 pre-stretched radius ``r_N``; a support says whether its axial position ``z_N`` is an
 unknown and adds an energy of ``z_N``:
 
-==============  ==========  ====================================  ========================
-support         ``z_N``     energy                                axial force on the disk
-==============  ==========  ====================================  ========================
-``fixed``       ``delta L``  none                                 the membrane's reaction
-``axial-force`` unknown     ``-F z_N`` (dead force)               ``F``
-``spring``      unknown     ``K/2 (z_N - z_rest)^2`` (spring)     ``-K (z_N - z_rest)``
-==============  ==========  ====================================  ========================
+=================  ===========  ====================================  ========================
+support            ``z_N``      energy                                axial force on the disk
+=================  ===========  ====================================  ========================
+``fixed``          ``delta L``  none                                  the membrane's reaction
+``axial-force``    unknown      ``-F z_N`` (dead force)               ``F``
+``spring``         unknown      ``K/2 (z_N - z_rest)^2`` (spring)     ``-K (z_N - z_rest)``
+=================  ===========  ====================================  ========================
 
 A support is a frozen :class:`Support` with ``name``, ``description``, ``options`` (its
 declared :class:`Option` entries: case fields, case-file keys, command-line flags and

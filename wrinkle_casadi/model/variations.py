@@ -2,7 +2,7 @@ r"""Second variations of the potential's terms for a perturbation with wave numb
 
 About an axisymmetric state the surface is perturbed by
 ``x(Z, T) = (r + a cos nT) e_r + b sin nT e_t + (z + c cos nT) e_z``.  In the local basis
-``(e_r, e_t, e_z)`` at angle ``T`` the fields of the state and their perturbations are
+``(e_r, e_t, e_z)`` at angle ``T`` the fields of the state and their perturbations are ::
 
     x   = (r, 0, z),        x_Z = (r', 0, z'),       x_T = (0, r, 0)
     cos part:  dx = (a, 0, c),   dx_Z = (a', 0, c'),  dx_T = (0, a + n b, 0)
@@ -10,7 +10,7 @@ About an axisymmetric state the surface is perturbed by
 
 and each second-order term of an integrand is a product of two first-order factors,
 each of cos or of sin type.  Over ``T`` in ``[0, 2 pi)`` the mixed products integrate to
-zero and the others to ``pi`` (``n >= 1``), so
+zero and the others to ``pi`` (``n >= 1``), so ::
 
     delta^2 Integral f dT = pi (D^2 f[cos part] + D^2 f[sin part])        (n >= 1)
                           = 2 pi D^2 f[cos part]                           (n = 0)
@@ -25,7 +25,7 @@ metric ``C = [[x_Z.x_Z, x_Z.x_T], [x_Z.x_T, x_T.x_T]]``.  Its eigenvalues are no
 where the stretches are equal, so its second variation is written out: with
 ``C = C0 + e C1 + e^2 C2``, ``C0 = diag(mu1, mu2)``,
 ``mu1(e) = mu1 + e C1_11 + e^2 (C2_11 + C1_12^2 / (mu1 - mu2))`` (and the twin), and
-``Wh(mu1, mu2) = W(sqrt(mu1), sqrt(mu2))``,
+``Wh(mu1, mu2) = W(sqrt(mu1), sqrt(mu2))``, ::
 
     d^2 W / de^2 = 2 (Wh_1 C2_11 + Wh_2 C2_22) + 2 s C1_12^2
                    + Wh_11 C1_11^2 + 2 Wh_12 C1_11 C1_22 + Wh_22 C1_22^2,
