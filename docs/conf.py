@@ -59,10 +59,33 @@ html_theme = "pydata_sphinx_theme"
 html_title = f"wrinkle_casadi {release}"
 html_theme_options = {"navigation_with_keys": False, "show_toc_level": 2}
 
+
+
+def detached_figures(block, block_vars, gallery_conf, **kwargs):
+    """Image scraper of the Matplotlib figures an example holds that ``pyplot`` does not.
+
+    The package's figure functions (``plot_fit``, ``plot_profile``, ...) return figures of
+    their own, outside ``pyplot``; each one held in a variable of the example is saved once,
+    after the block that made it.
+    """
+    from matplotlib.figure import Figure
+    from sphinx_gallery.scrapers import figure_rst
+
+    paths = []
+    for value in list(block_vars["example_globals"].values()):
+        if isinstance(value, Figure) and value.canvas.manager is None and not getattr(value, "_gallery_saved", False):
+            path = next(block_vars["image_path_iterator"])
+            value.savefig(path)
+            value._gallery_saved = True
+            paths.append(path)
+    return figure_rst(paths, gallery_conf["src_dir"])
+
+
 sphinx_gallery_conf = {
     "examples_dirs": str(ROOT / "examples"),
     "gallery_dirs": "auto_examples",
     "filename_pattern": r"/plot_",
+    "image_scrapers": ("matplotlib", detached_figures),
     "abort_on_example_error": True,
     "download_all_examples": False,
     "remove_config_comments": True,
