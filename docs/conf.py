@@ -21,6 +21,7 @@ from sphinx.util import logging
 import wrinkle_casadi
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "docs"))  # gallery_scrapers
 QUICK = os.environ.get("WRINKLE_CASADI_DOCS_QUICK") == "1"
 if QUICK:  # the examples read this variable (they run inside this process)
     os.environ["WRINKLE_CASADI_EXAMPLES_QUICK"] = "1"
@@ -47,10 +48,11 @@ exclude_patterns = ["_build", "auto_examples/*.ipynb", "auto_examples/*.py", "au
 
 # Markdown: headings get GitHub's anchors, so links like theory.md#52-... resolve
 myst_heading_anchors = 4
-myst_enable_extensions = ["dollarmath"]
 
 autosummary_generate = True
-autodoc_default_options = {"members": True, "show-inheritance": True}
+# a package's page documents what its modules define, not the names it re-exports (each
+# object once under its module; the public names have their own pages)
+autodoc_default_options = {"members": True, "show-inheritance": True, "ignore-module-all": True}
 autodoc_typehints = "none"
 numpydoc_show_class_members = False
 numpydoc_validation_checks: set[str] = set()
@@ -59,33 +61,11 @@ html_theme = "pydata_sphinx_theme"
 html_title = f"wrinkle_casadi {release}"
 html_theme_options = {"navigation_with_keys": False, "show_toc_level": 2}
 
-
-
-def detached_figures(block, block_vars, gallery_conf, **kwargs):
-    """Image scraper of the Matplotlib figures an example holds that ``pyplot`` does not.
-
-    The package's figure functions (``plot_fit``, ``plot_profile``, ...) return figures of
-    their own, outside ``pyplot``; each one held in a variable of the example is saved once,
-    after the block that made it.
-    """
-    from matplotlib.figure import Figure
-    from sphinx_gallery.scrapers import figure_rst
-
-    paths = []
-    for value in list(block_vars["example_globals"].values()):
-        if isinstance(value, Figure) and value.canvas.manager is None and not getattr(value, "_gallery_saved", False):
-            path = next(block_vars["image_path_iterator"])
-            value.savefig(path)
-            value._gallery_saved = True
-            paths.append(path)
-    return figure_rst(paths, gallery_conf["src_dir"])
-
-
 sphinx_gallery_conf = {
     "examples_dirs": str(ROOT / "examples"),
     "gallery_dirs": "auto_examples",
     "filename_pattern": r"/plot_",
-    "image_scrapers": ("matplotlib", detached_figures),
+    "image_scrapers": ("gallery_scrapers.detached_figures", "matplotlib"),  # by name: the config stays picklable
     "abort_on_example_error": True,
     "download_all_examples": False,
     "remove_config_comments": True,
@@ -94,23 +74,39 @@ sphinx_gallery_conf = {
 
 logger = logging.getLogger(__name__)
 
-# Scripts that write pages (and their figures) from computations, run before reading the
-# sources so the pages' numbers cannot go stale: (script, arguments, arguments when quick).
+# Scripts that write pages (and their figures) from computations, run before the sources
+# are read, so the numbers of those pages cannot go stale: (script, arguments).  A script
+# that does not exist is skipped.  With WRINKLE_CASADI_DOCS_QUICK=1 each gets its
+# small-size flag (``--quick``, else ``--nodes 21``, as its ``--help`` offers), and the
+# pages it rewrites then hold small-size numbers.
 GENERATORS = [
-    ("scripts/studies_page.py", ["--page", "docs/studies.md", "--figures", "docs/figures"], ["--quick"]),
+    ("scripts/studies_page.py", ["--page", "docs/studies.md", "--figures", "docs/figures"]),
+    ("scripts/fit_example.py", ["--out", "docs/fit.md", "--figure", "docs/figures/fit_example.png"]),
 ]
+QUICK_NODES = "21"
+
+
+def quick_arguments(command: list[str]) -> list[str]:
+    """The small-size flag that a generator's ``--help`` lists, if any."""
+    usage = subprocess.run([*command, "--help"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    if "--quick" in usage:
+        return ["--quick"]
+    if "--nodes" in usage:
+        return ["--nodes", QUICK_NODES]
+    return []
 
 
 def run_generators(app) -> None:
     """Run each generator script that exists with this Python, from the repository root."""
-    for script, arguments, quick in GENERATORS:
+    for script, arguments in GENERATORS:
         path = ROOT / script
         if not path.exists():
             logger.info("skipping %s: the script does not exist", script)
             continue
-        command = [sys.executable, str(path), *arguments, *(quick if QUICK else [])]
+        command = [sys.executable, str(path)]
+        command += [*arguments, *(quick_arguments(command) if QUICK else [])]
         logger.info("running %s", " ".join(command[1:]))
-        subprocess.run(command, cwd=ROOT, check=True)
+        subprocess.run(command, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
 
 
 def setup(app) -> None:
