@@ -78,11 +78,14 @@ logger = logging.getLogger(__name__)
 # are read, so the numbers of those pages cannot go stale: (script, arguments).  A script
 # that does not exist is skipped.  With WRINKLE_CASADI_DOCS_QUICK=1 each gets its
 # small-size flag (``--quick``, else ``--nodes 21``, as its ``--help`` offers), and the
-# pages it rewrites then hold small-size numbers.
+# pages it rewrites then hold small-size numbers.  scripts/fit_example.py (docs/fit.md) is
+# not among them: its full run takes tens of minutes on two cores, so it is run by hand
+# (docs/fit.md says how); WRINKLE_CASADI_DOCS_FIT=1 adds it to a build.
 GENERATORS = [
     ("scripts/studies_page.py", ["--page", "docs/studies.md", "--figures", "docs/figures"]),
-    ("scripts/fit_example.py", ["--out", "docs/fit.md", "--figure", "docs/figures/fit_example.png"]),
 ]
+if os.environ.get("WRINKLE_CASADI_DOCS_FIT") == "1":
+    GENERATORS.append(("scripts/fit_example.py", ["--out", "docs/fit.md", "--figure", "docs/figures/fit_example.png"]))
 QUICK_NODES = "21"
 
 
