@@ -42,9 +42,12 @@ dataset = load(folder.name)
 print(dict(dataset.sizes))
 start = dataset["band_start@volume_ratio=2.0"]
 print(start.round(4).to_pandas())
+flat = dataset["band_extent@volume_ratio=2.0"].stack(case_=("delta", "M"))
+print("no band at V/Vpre = 2:", [(float(d), float(m)) for (d, m), e in zip(flat["case_"].values, flat.values) if e == 0])
 
 # %%
-# The map: where the band starts at ``V/Vpre = 2``.
+# The map: where the band starts at ``V/Vpre = 2``; a blank cell is a case without a band
+# there (a wrinkled length ``band_extent`` of 0, listed above).
 
 fig, ax = plt.subplots(figsize=(6, 4.5))
 mesh = ax.pcolormesh(dataset["M"], dataset["delta"], start, shading="nearest", cmap="viridis")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ast
 import concurrent.futures
+import math
 import os
 import pathlib
 import re
@@ -94,8 +95,12 @@ def check_codegen_c(text):
 def check_sweep_map(text):
     assert "4 cases computed, 0 failed" in text and "'sweep.nc'" in text
     assert "{'delta': 2, 'M': 2}" in text
-    rows = dict(re.findall(r"^(1\.[25])\s+([\d.]+)", text, re.MULTILINE))
-    assert float(rows["1.5"]) < float(rows["1.2"])  # more pre-stretch: the band starts lower at V/Vpre = 2
+    rows = {delta: (float(a), float(b)) for delta, a, b in
+            re.findall(r"^(1\.[25])\s+(\S+)\s+(\S+)$", text, re.MULTILINE)}
+    assert rows["1.5"][0] < rows["1.2"][0]  # more pre-stretch: the band starts lower at V/Vpre = 2
+    blank = {(float(delta), m) for delta, row in rows.items() for m, value in zip((0.5, 0.75), row) if math.isnan(value)}
+    listed = re.search(r"no band at V/Vpre = 2: (\[.*\])", text).group(1)
+    assert set(ast.literal_eval(listed)) == blank  # the blank cells of the map are the cases without a band
 
 
 def check_fit(text):
