@@ -75,14 +75,15 @@ sphinx_gallery_conf = {
 logger = logging.getLogger(__name__)
 
 # Scripts that write pages (and their figures) from computations, run before the sources
-# are read, so the numbers of those pages cannot go stale: (script, arguments).  A script
-# that does not exist is skipped.  With WRINKLE_CASADI_DOCS_QUICK=1 each gets its
+# are read, so the numbers of those pages cannot go stale: (script, arguments).  With
+# WRINKLE_CASADI_DOCS_QUICK=1 each gets its
 # small-size flag (``--quick``, else ``--nodes 21``, as its ``--help`` offers), and the
 # pages it rewrites then hold small-size numbers.  scripts/fit_example.py (docs/fit.md) is
 # not among them: its full run takes tens of minutes on two cores, so it is run by hand
 # (docs/fit.md says how); WRINKLE_CASADI_DOCS_FIT=1 adds it to a build.
 GENERATORS = [
     ("scripts/studies_page.py", ["--page", "docs/studies.md", "--figures", "docs/figures"]),
+    ("scripts/maps.py", ["--outdir", "docs/figures", "--sweeps", "docs/_build/maps"]),
 ]
 if os.environ.get("WRINKLE_CASADI_DOCS_FIT") == "1":
     GENERATORS.append(("scripts/fit_example.py", ["--out", "docs/fit.md", "--figure", "docs/figures/fit_example.png"]))
@@ -100,12 +101,9 @@ def quick_arguments(command: list[str]) -> list[str]:
 
 
 def run_generators(app) -> None:
-    """Run each generator script that exists with this Python, from the repository root."""
+    """Run each generator script with this Python, from the repository root (a failure fails the build)."""
     for script, arguments in GENERATORS:
         path = ROOT / script
-        if not path.exists():
-            logger.info("skipping %s: the script does not exist", script)
-            continue
         command = [sys.executable, str(path)]
         command += [*arguments, *(quick_arguments(command) if QUICK else [])]
         logger.info("running %s", " ".join(command[1:]))
