@@ -36,13 +36,14 @@ print("files:", sorted(os.listdir(folder.name)))
 # The dataset
 # -----------
 # :func:`wrinkle_casadi.sweep.load` reads ``sweep.nc``: the summary's columns are its
-# variables over the grid's dimensions.
+# variables over the grid's dimensions; a quantity at the named loads of the paths
+# (``at_volume_ratio``) has one more dimension, ``volume_ratio``, the named values.
 
 dataset = load(folder.name)
 print(dict(dataset.sizes))
-start = dataset["band_start@volume_ratio=2.0"]
+start = dataset["band_start@volume_ratio"].sel(volume_ratio=2.0)
 print(start.round(4).to_pandas())
-flat = dataset["band_extent@volume_ratio=2.0"].stack(case_=("delta", "M"))
+flat = dataset["band_extent@volume_ratio"].sel(volume_ratio=2.0).stack(case_=("delta", "M"))
 print("no band at V/Vpre = 2:", [(float(d), float(m)) for (d, m), e in zip(flat["case_"].values, flat.values) if e == 0])
 
 # %%

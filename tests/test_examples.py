@@ -94,7 +94,7 @@ def check_codegen_c(text):
 
 def check_sweep_map(text):
     assert "4 cases computed, 0 failed" in text and "'sweep.nc'" in text
-    assert "{'delta': 2, 'M': 2}" in text
+    assert "{'delta': 2, 'M': 2, 'volume_ratio': 1}" in text
     rows = {delta: (float(a), float(b)) for delta, a, b in
             re.findall(r"^(1\.[25])\s+(\S+)\s+(\S+)$", text, re.MULTILINE)}
     assert rows["1.5"][0] < rows["1.2"][0]  # more pre-stretch: the band starts lower at V/Vpre = 2
