@@ -84,6 +84,7 @@ logger = logging.getLogger(__name__)
 GENERATORS = [
     ("scripts/studies_page.py", ["--page", "docs/studies.md", "--figures", "docs/figures"]),
     ("scripts/maps.py", ["--outdir", "docs/figures", "--sweeps", "docs/_build/maps"]),
+    ("scripts/folds_page.py", ["--page", "docs/folds.md"]),
 ]
 if os.environ.get("WRINKLE_CASADI_DOCS_FIT") == "1":
     GENERATORS.append(("scripts/fit_example.py", ["--out", "docs/fit.md", "--figure", "docs/figures/fit_example.png"]))

@@ -90,6 +90,8 @@ ALLOWED = {
     # the studies page lists the studies (their NAMES, each module's section) and writes the
     # page with the package's atomic writer; it is documentation tooling, not modelling
     "scripts/studies_page.py": {"wrinkle_casadi.studies", "wrinkle_casadi.results.files"},
+    # the fold-curve page writes itself with the package's atomic writer, as the studies page
+    "scripts/folds_page.py": {"wrinkle_casadi.results.files"},
     "scripts/benchmark.py": {"wrinkle_casadi.discretisation.buffered", "wrinkle_casadi.discretisation.compiled",
                      "wrinkle_casadi.numpy_model", "wrinkle_casadi.path", "wrinkle_casadi.solvers.continuation"},
     # the maps read the sweeps' datasets: the sweep package's own public names (its load of
