@@ -9,7 +9,7 @@ import pytest
 import wrinkle_casadi as w
 import wrinkle_casadi.solvers.continuation.corrector as corrector_module
 from wrinkle_casadi.errors import InputError
-from wrinkle_casadi.path import follow
+from wrinkle_casadi.path import follow, load_direction
 from wrinkle_casadi.solvers.continuation import arclength_weights
 from wrinkle_casadi.solvers.continuation.banded import HALF, band_solve, bordered_step
 from wrinkle_casadi.solvers.continuation.corrector import banded_steps, build_corrector
@@ -48,14 +48,9 @@ def test_a_zero_pivot_gives_a_non_finite_solution_not_a_wrong_one():
 
 
 def step_data(membrane: w.Membrane, control: str, u: np.ndarray, tangent: np.ndarray, ds: float) -> np.ndarray:
-    problem = membrane.problem
-    base = membrane.parameters()
-    entry = problem.parameter_layout[w.control_of(control).parameter]
-    base[entry] = 0.0
-    direction = np.zeros_like(base)
-    direction[entry] = 1.0
-    weights = arclength_weights(u.size - 1, 1.0)
-    return np.concatenate([base, direction, u, tangent, weights, [ds]])
+    base, direction = load_direction(membrane, control)
+    corrector = build_corrector(membrane.problem, control)
+    return corrector.data(base, direction, u, tangent, arclength_weights(u.size - 1, 1.0), ds)
 
 
 @pytest.mark.parametrize("control, case, to", [

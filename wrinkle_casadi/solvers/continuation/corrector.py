@@ -195,13 +195,10 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
     """
     residual = None
     fast = banded_steps(corrector, guess, data) if corrector.step_call is not None else None
-    if fast is not None:
-        u, iterations, residual = fast
-        norm = float(np.max(np.abs(residual)))
-        if corrector.radius_indices is None or np.all(u[corrector.radius_indices] > 0):
-            return u, iterations, norm
     try:
-        if corrector.max_iter:
+        if fast is not None:  # converged by the banded step: judged below like any answer
+            u, iterations, residual = fast
+        elif corrector.max_iter:
             u, iterations, residual = newton_steps(corrector, guess, data)
         else:
             solve = corrector.solve_call
@@ -254,7 +251,7 @@ def banded_steps(corrector: Corrector, guess: np.ndarray, data: np.ndarray
         if float(np.max(np.abs(g))) <= tolerance:
             return u, k + 1, g.copy()
         if k == corrector.max_iter:
-            return None
+            break
         new, g = step(u, data)
         if not np.all(np.isfinite(new)):
             return None
