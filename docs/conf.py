@@ -85,6 +85,7 @@ GENERATORS = [
     ("scripts/studies_page.py", ["--page", "docs/studies.md", "--figures", "docs/figures"]),
     ("scripts/maps.py", ["--outdir", "docs/figures", "--sweeps", "docs/_build/maps"]),
     ("scripts/folds_page.py", ["--page", "docs/folds.md"]),
+    ("scripts/verification_page.py", ["--page", "docs/verification.md"]),
 ]
 if os.environ.get("WRINKLE_CASADI_DOCS_FIT") == "1":
     GENERATORS.append(("scripts/fit_example.py", ["--out", "docs/fit.md", "--figure", "docs/figures/fit_example.png"]))

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import os
+
 import pytest
 
 import wrinkle_casadi as w
@@ -16,3 +19,54 @@ def fluid_membrane():
 @pytest.fixture(scope="session")
 def fluid_result(fluid_membrane):
     return fluid_membrane.solve(w.Load("fluid-level", 6.0))
+
+
+# --- numbers that docs/verification.md quotes -------------------------------------------
+#
+# A test that measures a quoted number records it with ``measured(key, value)``; the
+# page's template (docs/verification.md.in) names the key.  With
+# ``WRINKLE_CASADI_MEASURED=FILE`` only the tests that take this fixture run, and the
+# numbers they recorded are written to FILE (JSON: key -> list of the recorded values, in
+# the order recorded).  scripts/verification_page.py runs that and writes the page.
+
+MEASURED_ENV = "WRINKLE_CASADI_MEASURED"
+_RECORDS: dict[str, list] = {}
+
+
+def _plain(value):
+    """A JSON value of a number, a string, or a (nested) sequence or array of numbers."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)) or hasattr(value, "tolist"):
+        value = value.tolist() if hasattr(value, "tolist") else value
+        if isinstance(value, list):
+            return [_plain(item) for item in value]
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, int):
+        return int(value)
+    return float(value)
+
+
+@pytest.fixture
+def measured():
+    """``measured(key, value)`` records a number for docs/verification.md (see above)."""
+
+    def record(key: str, value) -> None:
+        _RECORDS.setdefault(key, []).append(_plain(value))
+
+    return record
+
+
+def pytest_collection_modifyitems(config, items):
+    if os.environ.get(MEASURED_ENV):
+        chosen = [item for item in items if "measured" in getattr(item, "fixturenames", ())]
+        config.hook.pytest_deselected(items=[item for item in items if item not in chosen])
+        items[:] = chosen
+
+
+def pytest_sessionfinish(session, exitstatus):
+    target = os.environ.get(MEASURED_ENV)
+    if target:
+        with open(target, "w", encoding="utf-8") as handle:
+            json.dump(_RECORDS, handle, indent=1, sort_keys=True)

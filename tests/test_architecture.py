@@ -92,6 +92,8 @@ ALLOWED = {
     "scripts/studies_page.py": {"wrinkle_casadi.studies", "wrinkle_casadi.results.files"},
     # the fold-curve page writes itself with the package's atomic writer, as the studies page
     "scripts/folds_page.py": {"wrinkle_casadi.results.files"},
+    # the verification page likewise (it imports no modelling code at all)
+    "scripts/verification_page.py": {"wrinkle_casadi.results.files"},
     "scripts/benchmark.py": {"wrinkle_casadi.discretisation.buffered", "wrinkle_casadi.discretisation.compiled",
                      "wrinkle_casadi.numpy_model", "wrinkle_casadi.path", "wrinkle_casadi.solvers.continuation"},
     # the maps read the sweeps' datasets: the sweep package's own public names (its load of

@@ -271,13 +271,14 @@ def test_convergence_points_cross_every_boundary():
 
 
 @pytest.mark.parametrize("alpha", [0.0, 0.1, 1.0])
-def test_smooth_switch_converges_at_second_order(alpha):
+def test_smooth_switch_converges_at_second_order(alpha, measured):
     # W_R is C1 and the step is exact outside |indicator| < width, so a consistent blend
     # differs from W_R by (W - Wbar) = O(s^2) = O(width^2) inside the band: order 2.
-    # Measured: orders 2.004, 2.002.  Threshold 1.8.
     widths = (1e-2, 5e-3, 2.5e-3)
     errors = [_max_smooth_error(w, alpha) for w in widths]
     orders = [np.log2(errors[k] / errors[k + 1]) for k in range(len(errors) - 1)]
+    measured(f"smooth_rate.errors[{alpha:g}]", errors)
+    measured(f"smooth_rate.orders[{alpha:g}]", orders)
     assert min(orders) >= 1.8, f"max errors {errors}, observed orders {orders}"
     assert errors[-1] < 1e-4 * (1 + alpha)
 

@@ -1,0 +1,132 @@
+"""The generated verification page (``scripts/verification_page.py``, ``docs/verification.md``).
+
+The page is its template with the numbers that the tests record through the ``measured``
+fixture. Checked here: the rendering (formats, reductions, errors), that the committed page
+is its template with values in the placeholders, that every placeholder is recorded by
+some test and every recorded key is on the template, and one real recording run.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TEMPLATE = ROOT / "docs" / "verification.md.in"
+PAGE = ROOT / "docs" / "verification.md"
+
+
+@pytest.fixture(scope="module")
+def page_module():
+    spec = importlib.util.spec_from_file_location("verification_page", ROOT / "scripts" / "verification_page.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_placeholders_take_formats_and_reductions(page_module):
+    template = ("a {{x}} b {{x|max:.2e}} c {{x|min:.1f}} d {{y|count}} e {{y}} f {{z:.3g}} "
+                "g {{s}} h {{x|maxabs:.0e}}")
+    records = {"x": [[1.5e-10, -3.25e-5]], "y": [2, 3, 4], "z": [0.000123456], "s": ["exactly 0"]}
+    page = page_module.render(template, records)
+    assert page.splitlines()[0] == page_module.HEADER
+    body = page.split("\n\n", 1)[1]
+    assert body == ("a 1.5e-10, -3.25e-5 b 1.50e-10 c -0.0 d 3 e 2, 3, 4 f 0.000123 "
+                    "g exactly 0 h 3e-5")
+
+
+def test_a_missing_or_unused_key_and_a_bad_placeholder_are_named(page_module):
+    with pytest.raises(page_module.PageError, match=r"no test recorded b\b"):
+        page_module.render("{{a}} {{b}}", {"a": [1.0]})
+    with pytest.raises(page_module.PageError, match="does not use the recorded c"):
+        page_module.render("{{a}}", {"a": [1.0], "c": [2.0]})
+    with pytest.raises(page_module.PageError, match="unknown reduction 'mean'"):
+        page_module.render("{{a|mean}}", {"a": [1.0]})
+    with pytest.raises(page_module.PageError, match="format '.2d' cannot write"):
+        page_module.render("{{a:.2d}}", {"a": [1.5]})
+    with pytest.raises(page_module.PageError, match="max needs numbers"):
+        page_module.render("{{a|max}}", {"a": ["text"]})
+
+
+def test_the_committed_page_is_its_template_with_numbers(page_module):
+    template = TEMPLATE.read_text(encoding="utf-8")
+    page = PAGE.read_text(encoding="utf-8")
+    page_module.check_page(template, page)
+    assert "{{" not in page
+    # the check can fail: a changed word outside the placeholders is found, with its line
+    changed = page.replace("Known answers", "Known results", 1)
+    with pytest.raises(page_module.PageError, match="template line"):
+        page_module.check_page(template, changed)
+    with pytest.raises(page_module.PageError, match="header"):
+        page_module.check_page(template, page.split("\n", 2)[2])
+
+
+RECORD_CALL = re.compile(r"""measured\(\s*(f?)(["'])(.+?)\2""")
+
+
+def recorded_key_patterns() -> list[tuple[str, re.Pattern]]:
+    """(test file, pattern) of every ``measured("key", ...)`` call in the tests."""
+    out = []
+    for path in sorted((ROOT / "tests").glob("test_*.py")):
+        if path.name == Path(__file__).name:
+            continue
+        for f_string, _, key in RECORD_CALL.findall(path.read_text(encoding="utf-8")):
+            pattern = re.escape(key)
+            if f_string:
+                pattern = re.sub(r"\\\{.*?\\\}", ".+", pattern)
+            out.append((path.name, re.compile(pattern)))
+    return out
+
+
+def test_every_placeholder_is_recorded_by_a_test_and_every_record_is_on_the_page(page_module):
+    template = TEMPLATE.read_text(encoding="utf-8")
+    keys = {match.group(1) for match in page_module.placeholders(template)}
+    assert len(keys) >= 10
+    patterns = recorded_key_patterns()
+    own = {key for key in keys if key.startswith("run.")}
+    assert own == set(page_module.run_records())
+    unrecorded = sorted(key for key in keys - own if not any(p.fullmatch(key) for _, p in patterns))
+    assert not unrecorded, f"placeholders no test records: {unrecorded}"
+    unused = sorted(f"{name}: {p.pattern}" for name, p in patterns if not any(p.fullmatch(key) for key in keys))
+    assert not unused, f"recorded keys that the template does not use: {unused}"
+
+
+def test_a_recording_run_writes_the_numbers_of_the_tests_that_measure(tmp_path):
+    records = tmp_path / "records.json"
+    test = "tests/test_relaxation.py::test_smooth_switch_converges_at_second_order"
+    other = "tests/test_relaxation.py::test_smooth_step_shape"
+    done = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"{test}[0.0]", other],
+        cwd=ROOT, env=dict(os.environ, WRINKLE_CASADI_MEASURED=str(records)),
+        capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout[-2000:]
+    assert "1 passed, 1 deselected" in done.stdout  # only the test that measures runs
+    numbers = json.loads(records.read_text(encoding="utf-8"))
+    assert set(numbers) == {"smooth_rate.errors[0]", "smooth_rate.orders[0]"}
+    (orders,) = numbers["smooth_rate.orders[0]"]
+    assert len(orders) == 2 and all(1.8 <= order <= 2.3 for order in orders)
+
+
+def test_the_script_renders_a_records_file_and_names_what_is_wrong(page_module, tmp_path, capsys):
+    template = tmp_path / "t.md.in"
+    template.write_text("value {{a:.3f}}\n", encoding="utf-8")
+    records = tmp_path / "r.json"
+    records.write_text(json.dumps({"a": [2.0]}), encoding="utf-8")
+    page = tmp_path / "page.md"
+    page_module.main(["--template", str(template), "--records", str(records), "--page", str(page)])
+    assert page.read_text(encoding="utf-8").endswith("\n\nvalue 2.000\n")
+    page_module.main(["--template", str(template), "--page", str(page), "--quick"])
+    records.write_text(json.dumps({"b": [2.0]}), encoding="utf-8")
+    with pytest.raises(SystemExit) as stop:
+        page_module.main(["--template", str(template), "--records", str(records), "--page", str(page)])
+    assert stop.value.code == 2
+    message = capsys.readouterr().err.strip()
+    assert message == "verification_page.py: no test recorded a (placeholders of the template)"
+    assert page.read_text(encoding="utf-8").endswith("value 2.000\n")  # the earlier page is left whole
