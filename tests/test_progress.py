@@ -22,6 +22,7 @@ from tqdm import tqdm
 import wrinkle_casadi as w
 import wrinkle_casadi.progress as progress
 from wrinkle_casadi.cli import PROG, main
+from wrinkle_casadi.model.controls import CONTROLS
 from wrinkle_casadi.solvers.continuation import watching
 
 PATH = ["path", "--nodes", "21", "--control", "pressure"]
@@ -183,7 +184,7 @@ def test_the_path_bar_runs_to_the_target_and_is_cleared_before_the_summary():
     assert len(drawn) >= 3
     shown = percentages(drawn)
     assert shown == sorted(shown) and shown[0] == 0 and shown[-1] == 100  # the load from 0 to --to 1.0
-    assert re.search(r"step \d+, pressure 1, V/Vpre [\d.]+\]", drawn[-1])
+    assert re.search(r"step \d+, p 1, V/Vpre [\d.]+\]", drawn[-1])
     assert text.endswith("\r") and text[:-1].rsplit("\r", 1)[-1].strip() == ""  # nothing left of the bar
 
 
@@ -345,3 +346,26 @@ def test_the_study_bar_counts_studies_and_their_paths(tmp_path, monkeypatch, cap
     out = capsys.readouterr().out
     assert out.splitlines() == [f"first: wrote {tmp_path / 'first'}", "  paths: 2 traced",
                                 f"second: wrote {tmp_path / 'second'}", "  paths: 1 traced"]
+
+
+@pytest.mark.parametrize("name", sorted(CONTROLS))
+def test_the_path_postfix_names_each_control_s_value_once_beside_p_and_the_volume_ratio(name):
+    control = CONTROLS[name]
+
+    class Bar:
+        n = 0.0
+
+        def update(self, change):
+            self.n += change
+
+        def set_postfix_str(self, text, refresh=True):
+            self.postfix = text
+
+    shown = Bar()
+    show = progress.path_progress(shown, label=control.label, ratio=4.0 if control.ratio else None, max_steps=10)
+    show(0, {"load": 0.0, "pressure": 0.0, "volume_ratio": 1.0, "max_radius": 1.0})
+    show(3, {"load": 0.25 if name == "pressure" else 6.0, "pressure": 0.25, "volume_ratio": 1.5, "max_radius": 1.2})
+    names = [part.rsplit(" ", 1)[0] for part in shown.postfix.split(", ")]
+    assert names == ["step", *dict.fromkeys([control.label, "p", "V/Vpre"])]
+    values = dict(part.rsplit(" ", 1) for part in shown.postfix.split(", "))
+    assert float(values[control.label]) == (0.25 if name == "pressure" else 1.5 if control.ratio else 6.0)

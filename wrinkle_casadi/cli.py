@@ -570,7 +570,8 @@ def cmd_path(args: argparse.Namespace) -> int:
 
     ratio = membrane.prestretch_volume if not parametric and control_of(control).ratio else None
     with _interruptible(), bar(shown(args), total=1, desc="path", bar_format=PATH_FORMAT) as shown_bar:
-        progress = path_progress(shown_bar, control=control, ratio=ratio, to=to,
+        progress = path_progress(shown_bar, label=control if parametric else control_of(control).label,
+                                 ratio=ratio, to=to,
                                  max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius,
                                  max_steps=args.max_steps)
         bounds = dict(max_volume_ratio=args.max_volume_ratio, max_radius=args.max_radius, max_steps=args.max_steps,

@@ -105,7 +105,7 @@ def _move(progress: tqdm, n: float) -> None:
     progress.update(n - progress.n)
 
 
-def path_progress(progress: tqdm, *, control: str, ratio: float | None = None, to: float | None = None,
+def path_progress(progress: tqdm, *, label: str, ratio: float | None = None, to: float | None = None,
                   max_volume_ratio: float | None = None, max_radius: float | None = None,
                   max_steps: int = 200) -> Callable[[int, dict], None]:
     """The ``progress(index, record)`` callback of a path on a bar with ``total=1``.
@@ -113,15 +113,16 @@ def path_progress(progress: tqdm, *, control: str, ratio: float | None = None, t
     The bar's count is the largest fraction of the way, from the start, to any of the
     path's ends: the load to ``to``, ``V/Vpre`` to ``max_volume_ratio``, the largest
     radius to ``max_radius``, the steps to ``max_steps``; the fraction reached is kept
-    when the load turns back.  The postfix shows the step, the control's value and
-    ``p``, ``V/Vpre``.
+    when the load turns back.  The postfix shows the step, the control's value under its
+    ``label``, and ``p`` and ``V/Vpre`` unless the label is one of them.
 
     Parameters
     ----------
     progress : tqdm
         The bar, made with ``total=1``.
-    control : str
-        The control's name (a load, or a case parameter).
+    label : str
+        What the control's value is called: a control's ``label`` (``zw``), or the name of
+        the case parameter a parametric path moves.
     ratio : float, optional
         The pre-stretched volume when the control's value is shown as a ratio to it (the
         volume controls): the load is divided by it in the postfix.
@@ -137,11 +138,16 @@ def path_progress(progress: tqdm, *, control: str, ratio: float | None = None, t
     ...     def update(self, change): self.n += change
     ...     def set_postfix_str(self, text, refresh=True): self.postfix = text
     >>> b = Bar()
-    >>> show = path_progress(b, control="pressure", to=2.0, max_steps=100)
+    >>> show = path_progress(b, label="p", to=2.0, max_steps=100)
     >>> show(0, {"load": 0.0, "pressure": 0.0, "volume_ratio": 1.0, "max_radius": 1.0})
     >>> show(1, {"load": 0.5, "pressure": 0.5, "volume_ratio": 1.2, "max_radius": 1.1})
     >>> b.n, b.postfix
-    (0.25, 'step 1, pressure 0.5, V/Vpre 1.2')
+    (0.25, 'step 1, p 0.5, V/Vpre 1.2')
+    >>> show = path_progress(b, label="zw", max_steps=100)
+    >>> show(0, {"load": 0.0, "pressure": 0.0, "volume_ratio": 1.0, "max_radius": 1.0})
+    >>> show(2, {"load": 3.25, "pressure": 0.4, "volume_ratio": 1.5, "max_radius": 1.2})
+    >>> b.postfix
+    'step 2, zw 3.25, p 0.4, V/Vpre 1.5'
     """
     start: dict = {}
     reached = [0.0]
@@ -158,12 +164,10 @@ def path_progress(progress: tqdm, *, control: str, ratio: float | None = None, t
             if span != 0 and math.isfinite(record[key]):
                 fractions.append((record[key] - start[key]) / span)
         reached[0] = min(1.0, max(reached[0], *fractions))
-        value = record["load"] / ratio if ratio else record["load"]
-        name = {"fluid-volume": "Vf/Vpre"}.get(control, f"{control}/Vpre") if ratio else control
-        parts = [f"step {step}"] + ([] if control == "volume" else [f"{name} {value:.5g}"])
-        if control != "pressure":
-            parts.append(f"p {record['pressure']:.5g}")
-        parts.append(f"V/Vpre {record['volume_ratio']:.5g}")
+        shown = {label: record["load"] / ratio if ratio else record["load"]}
+        shown.setdefault("p", record["pressure"])
+        shown.setdefault("V/Vpre", record["volume_ratio"])
+        parts = [f"step {step}"] + [f"{name} {value:.5g}" for name, value in shown.items()]
         progress.set_postfix_str(", ".join(parts), refresh=False)
         _move(progress, reached[0])
     return show

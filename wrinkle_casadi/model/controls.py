@@ -79,6 +79,9 @@ class Control:
         ``(bound, inclusive, meaning)``: the smallest load value allowed, and what it is.
     failure_hint : str
         What to try when load stepping to a positive value finds no equilibrium.
+    label : str
+        The symbol of the load value as a path shows it (``p``, ``V/Vpre``): the ratio
+        itself for ``ratio`` controls; the name if not given.
     """
 
     name: str
@@ -99,6 +102,11 @@ class Control:
     caps: tuple[float, ...] = (1.0,)
     minimum: tuple[float, bool, str] | None = None
     failure_hint: str = ""
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.label:
+            object.__setattr__(self, "label", self.name)
 
     @property
     def constrained(self) -> bool:
@@ -246,19 +254,19 @@ class Control:
 
 CONTROLS: dict[str, Control] = {
     c.name: c for c in (
-        Control("pressure", "pressure", "pressure", description="gas pressure p",
+        Control("pressure", "pressure", "pressure", description="gas pressure p", label="p",
                 failure_hint="above the limit pressure? try volume control"),
         Control("volume", "volume-ratio", "volume", unknown="pressure", unknown_symbol="p", quantity="volume",
                 held=(("density", 0.0),), ratio=True, ipopt="multiplier", rest=1.0, path_start=1.0,
                 minimum=(0.0, False, "relative to the pre-stretched volume"),
-                description="gas volume V/Vpre; the pressure is an unknown"),
+                description="gas volume V/Vpre; the pressure is an unknown", label="V/Vpre"),
         Control("fluid-level", "fluid-level", "level", fluid=True, minimum=(0.0, True, "height above the bottom end"),
-                description="fluid level zw"),
+                description="fluid level zw", label="zw"),
         Control("fluid-volume", "fluid-volume-ratio", "fluid_volume", unknown="level", unknown_symbol="zw",
                 quantity="fluid_volume", weight="density", fluid=True, ratio=True, ipopt="variable",
                 path_start=1e-3, path_start_solve=True, caps=(1.0, 0.9, 0.5),
                 minimum=(0.0, False, "relative to the pre-stretched volume"),
-                description="fluid volume Vf/Vpre; the level is an unknown"),
+                description="fluid volume Vf/Vpre; the level is an unknown", label="Vf/Vpre"),
     )
 }
 CONTROL_NAMES = tuple(CONTROLS)
