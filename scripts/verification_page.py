@@ -156,18 +156,36 @@ def check_page(template: str, page: str) -> None:
     raise PageError("the page differs from its template: lines added or removed at its end")
 
 
-def run_tests(records_path: str, pytest_args: list[str]) -> None:
-    """Run the tests that measure, recording into ``records_path`` (a failure raises)."""
-    env = dict(os.environ, **{ENV: records_path})
-    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *pytest_args]
+def _pytest(arguments: list[str], env: dict) -> str:
+    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *arguments]
     done = subprocess.run(command, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if done.returncode != 0:
         tail = "\n".join(done.stdout.splitlines()[-30:])
         raise MeasuringFailed(f"the measuring tests failed (pytest exit status {done.returncode}):\n{tail}")
+    return done.stdout
+
+
+def _count(pattern: str, output: str) -> int:
+    found = re.findall(pattern, output)
+    if not found:
+        raise MeasuringFailed(f"pytest printed no count matching {pattern!r}")
+    return int(found[-1])
+
+
+def run_tests(records_path: str, pytest_args: list[str]) -> dict[str, list]:
+    """Run the tests that measure, recording into ``records_path`` (a failure raises).
+
+    Returns the counts the page quotes: the tests of the default suite (``run.suite``,
+    collected without running) and the tests that measured (``run.measuring``).
+    """
+    env = {key: value for key, value in os.environ.items() if key != ENV}
+    suite = _count(r"(\d+)(?:/\d+)? tests? collected", _pytest(["--collect-only", *pytest_args], env))
+    measuring = _count(r"(\d+) passed", _pytest(pytest_args, dict(env, **{ENV: records_path})))
+    return {"run.suite": [suite], "run.measuring": [measuring]}
 
 
 def run_records() -> dict[str, list]:
-    """The versions and platform of this run, as records (``run.*``)."""
+    """The versions and platform of this run, as records (``run.*``; the counts come from :func:`run_tests`)."""
     import casadi
     import numpy
 
@@ -183,7 +201,7 @@ def main(argv=None) -> str:
     parser.add_argument("--records", help="render from this records file instead of running the tests")
     parser.add_argument("--keep-records", help="also write the run's records to this file")
     parser.add_argument("--quick", action="store_true", help="run nothing: check the page against the template")
-    parser.add_argument("pytest_args", nargs="*", default=["tests"], help="what pytest runs (default: tests)")
+    parser.add_argument("pytest_args", nargs="*", default=[], help="what pytest runs (default: the default suite)")
     args = parser.parse_args(argv)
     try:
         template = Path(args.template).read_text(encoding="utf-8")
@@ -196,9 +214,9 @@ def main(argv=None) -> str:
             start = time.perf_counter()
             with tempfile.TemporaryDirectory() as tmp:
                 path = os.path.join(tmp, "records.json")
-                run_tests(path, args.pytest_args)
+                counts = run_tests(path, args.pytest_args)
                 records = json.loads(Path(path).read_text(encoding="utf-8"))
-            records.update(run_records())
+            records.update(run_records(), **counts)
             print(f"measured {len(records)} keys in {time.perf_counter() - start:.0f} s "
                   f"(Python {platform.python_version()})", file=sys.stderr)
             if args.keep_records:

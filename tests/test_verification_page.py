@@ -91,7 +91,7 @@ def test_every_placeholder_is_recorded_by_a_test_and_every_record_is_on_the_page
     assert len(keys) >= 10
     patterns = recorded_key_patterns()
     own = {key for key in keys if key.startswith("run.")}
-    assert own == set(page_module.run_records())
+    assert own == {*page_module.run_records(), "run.suite", "run.measuring"}
     unrecorded = sorted(key for key in keys - own if not any(p.fullmatch(key) for _, p in patterns))
     assert not unrecorded, f"placeholders no test records: {unrecorded}"
     unused = sorted(f"{name}: {p.pattern}" for name, p in patterns if not any(p.fullmatch(key) for key in keys))
