@@ -11,7 +11,8 @@ import pytest
 
 import wrinkle_casadi as w
 from wrinkle_casadi.cli import main
-from wrinkle_casadi.codegen import CONTROLS, export
+from wrinkle_casadi.codegen import export
+from wrinkle_casadi.model.controls import CONTROL_NAMES as CONTROLS
 from wrinkle_casadi.discretisation.compiled import CompilerError, compiler
 
 HAVE_CC = any(shutil.which(c) for c in ("gcc", "cc"))

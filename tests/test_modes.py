@@ -285,7 +285,6 @@ def test_a_path_checks_every_point_and_locates_where_stability_changes(checked_p
     assert critical[0] == 0 and critical[-1] == 0 and np.any(critical > 0)  # loses, then regains
     kinds = [e["kind"] for e in branch.non_axisymmetric_events]
     assert kinds == ["loses", "regains"]
-    analysis = membrane.modes
     for event in branch.non_axisymmetric_events:
         k0, k1 = event["between"]
         assert event["located"] and branch.loads[k0] <= event["load"] <= branch.loads[k1]

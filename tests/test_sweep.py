@@ -393,7 +393,7 @@ def test_locate_takes_the_first_crossing():
 
 
 def test_spec_controls_are_the_path_controls():
-    from wrinkle_casadi.path import CONTROLS as PATH_CONTROLS
+    from wrinkle_casadi.model.controls import CONTROL_NAMES as PATH_CONTROLS
 
     assert CONTROLS == PATH_CONTROLS
 

@@ -30,7 +30,6 @@ import numpy as np
 from .discretisation.compiled import build, compiler, generate
 from .errors import InputError
 from .membrane import Membrane, versions
-from .model.controls import CONTROL_NAMES as CONTROLS  # noqa: F401  (the exportable controls' names)
 from .model.controls import Control, control_of
 
 BUILD_LINE = "gcc -O2 -o check main.c wrinkle.c -lm"

@@ -35,7 +35,6 @@ import numpy as np
 from .errors import ConvergenceError, InputError
 from .discretisation.modes import check_modes
 from .membrane import Membrane, versions
-from .model.controls import CONTROL_NAMES as CONTROLS  # noqa: F401  (the path controls' names)
 from .model.controls import Control, control_of
 from .results.branch import Branch
 from .results.wrinkles import TENSE, classify, state_margin, wrinkled_intervals

@@ -27,6 +27,7 @@ needed; xarray itself is optional: without it the sweep writes ``summary.csv`` a
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import os
 from typing import Any, Sequence
@@ -126,9 +127,7 @@ def write_dataset(path: str, names: Sequence[str], columns: Sequence[str], rows:
                   attrs: dict, parameters: Sequence[dict[str, Any]] | None = None,
                   at: Sequence[tuple[str, float]] = ()) -> str | None:
     """Write ``sweep.nc`` atomically; ``None`` (nothing written) when xarray is not installed."""
-    try:
-        import xarray  # noqa: F401
-    except ImportError:
+    if importlib.util.find_spec("xarray") is None:
         return None
     dataset = to_dataset(names, columns, rows, attrs, parameters, at)
     with atomic_file(path, prefix=".sweep-") as tmp:
