@@ -102,13 +102,14 @@ def test_states_cover_wrinkled_and_tense(problem):
 
 @pytest.mark.parametrize("radius, seed", STATES)
 @pytest.mark.parametrize("control", CONTROLS)
-def test_residual_is_gradient_of_stationary_function(problem, control, radius, seed):
+def test_residual_is_gradient_of_stationary_function(problem, control, radius, seed, measured):
     y, params = unknowns_and_parameters(problem, control, radius, seed)
     assert_states_away_from_boundaries(problem, y, params)
     residual = np.asarray(problem.residual_function(control)(y, params)).ravel()
     f = stationary_function(problem, control)
     fd = central_gradient(lambda v: f(v, params), y)
     assert residual.shape == y.shape
+    measured("derivatives.residual_fd", np.max(np.abs(residual - fd)) / max(1.0, np.max(np.abs(residual))))
     assert np.max(np.abs(residual - fd)) <= 1e-6 * max(1.0, np.max(np.abs(residual)))
     # the residual is not trivially small here, so the comparison means something
     assert np.max(np.abs(residual)) > 1e-2
@@ -116,7 +117,7 @@ def test_residual_is_gradient_of_stationary_function(problem, control, radius, s
 
 @pytest.mark.parametrize("radius, seed", STATES)
 @pytest.mark.parametrize("control", CONTROLS)
-def test_jacobian_is_derivative_of_residual_and_symmetric(problem, control, radius, seed):
+def test_jacobian_is_derivative_of_residual_and_symmetric(problem, control, radius, seed, measured):
     y, params = unknowns_and_parameters(problem, control, radius, seed)
     jac, res = problem.jacobian_function(control)(y, params)
     jacobian = np.array(ca.densify(jac))
@@ -130,6 +131,8 @@ def test_jacobian_is_derivative_of_residual_and_symmetric(problem, control, radi
         fd[:, k] = (np.asarray(residual(y + e, params)).ravel()
                     - np.asarray(residual(y - e, params)).ravel()) / (2 * FD_STEP)
     scale = max(1.0, np.max(np.abs(jacobian)))
+    measured("derivatives.jacobian_fd", np.max(np.abs(jacobian - fd)) / scale)
+    measured("derivatives.jacobian_asymmetry", np.max(np.abs(jacobian - jacobian.T)) / scale)
     assert np.max(np.abs(jacobian - fd)) <= 1e-6 * scale
     assert np.max(np.abs(jacobian - jacobian.T)) <= 1e-12 * scale
     sparsity = jac.sparsity()

@@ -56,11 +56,17 @@ def natural_stretch(tau, h, alpha: float = ALPHA):
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("delta", DELTAS)
 @pytest.mark.parametrize("energy", ["relaxed", "standard"])
-def test_uniform_prestretch_is_the_straight_natural_cylinder(delta, mode, energy):
+def test_uniform_prestretch_is_the_straight_natural_cylinder(delta, mode, energy, measured):
     membrane = w.Membrane(w.Case(nodes=NODES, delta=delta, prestretch=mode, energy=energy))
     result = zero_load_result(membrane)
     r, z = result.nodes["r"], result.nodes["z"]
     grid = result.nodes["Z"]
+    measured("prestretch.uniform.geometry", max(np.max(np.abs(result.elements["lambda1"] - delta)),
+                                                np.max(np.abs(r - delta**-0.5)),
+                                                np.max(np.abs(result.elements["lambda2"] - delta**-0.5)),
+                                                np.max(np.abs(z - delta * grid))))
+    measured("prestretch.uniform.sigma2", np.max(np.abs(result.elements["sigma2"])))
+    measured("prestretch.uniform.residual", result.residual_norm)
     assert np.allclose(result.elements["lambda1"], delta, rtol=0, atol=1e-9)
     assert np.allclose(r, delta**-0.5, rtol=0, atol=1e-9)
     assert np.allclose(result.elements["lambda2"], delta**-0.5, rtol=0, atol=1e-9)
@@ -170,7 +176,7 @@ def test_relaxed_prestretch_default_axial_force_is_two_pi_tau(m_value):
     assert moved.top_position == pytest.approx(1.2 * case.aspect, abs=1e-9)
 
 
-def test_relaxed_prestretch_tension_converges_to_the_continuum_value():
+def test_relaxed_prestretch_tension_converges_to_the_continuum_value(measured):
     """tau solves Integral_0^L l1(tau / h(Z)) dZ = delta L; the discrete sum is a midpoint rule: O(dZ^2)."""
     delta = 1.5
     taus = np.array([w.Membrane(w.Case(nodes=n, delta=delta, thickness=w.LinearThickness(0.5))).prestretch.tension
@@ -183,6 +189,8 @@ def test_relaxed_prestretch_tension_converges_to_the_continuum_value():
     exact = 0.5 * (lo + hi)
     errors = np.abs(taus - exact)
     orders = np.log2(errors[:-1] / errors[1:])
+    measured("prestretch.relaxed.tau", taus)
+    measured("prestretch.relaxed.tau_orders", orders)
     assert np.all((orders > 1.9) & (orders < 2.1)), f"tau {taus}, continuum {exact}, orders {orders}"
 
 
@@ -197,13 +205,15 @@ def test_relaxed_prestretch_radius_is_the_continuum_natural_width():
 
 # ---------------------------------------------------------------------------- standard, non-uniform
 @pytest.mark.parametrize("m_value", [0.5, 1.5])
-def test_standard_prestretch_nonuniform(m_value):
+def test_standard_prestretch_nonuniform(m_value, measured):
     case = w.Case(nodes=NODES, delta=1.2, thickness=w.LinearThickness(m_value), prestretch="standard",
                   energy="standard")
     membrane = w.Membrane(case)
     nodes = membrane.prestretch.nodes
     r, z = nodes[0::2], nodes[1::2]
     bottom, top = membrane.prestretch.bottom_radius, membrane.prestretch.top_radius
+    measured(f"prestretch.standard.bottom_radius[{m_value:g}]", bottom)
+    measured(f"prestretch.standard.top_radius[{m_value:g}]", top)
     # the end radii differ: the thin end contracts more
     assert abs(bottom - top) > 0.05
     assert (bottom < top) == (m_value < 1)
@@ -224,6 +234,7 @@ def test_standard_prestretch_nonuniform(m_value):
     assert np.max(np.abs(solved.nodes["r"] - r)) < 1e-8
     # the standard energy carries compressive hoop stress somewhere: sigma2 changes sign
     sigma2 = at_rest.elements["sigma2"]
+    measured("prestretch.standard.sigma2", [sigma2.min(), sigma2.max()])
     assert sigma2.min() < -1e-3 and sigma2.max() > 1e-3
     assert np.any(np.diff(np.sign(sigma2)) != 0)
     # compression where the relaxed model would wrinkle (hoop criterion l2^2 l1 < 1)

@@ -49,18 +49,18 @@ def fixed_top() -> tuple[w.Membrane, w.Result]:
     return membrane, membrane.solve(LOAD)
 
 
-def test_a_stiff_spring_reproduces_the_fixed_top(fixed_top):
+def test_a_stiff_spring_reproduces_the_fixed_top(fixed_top, measured):
     """K -> inf: the top sinks by F/K, F the disk's force at the fixed top; every difference is first order in F/K.
 
     ``F = dU/dz_N - p dV/dz_N`` is the force a fixed top exerts on its disk (its reaction
     less the pressure's push).  Given ``z_N``, the spring's equilibrium equations are the
     fixed top's at that height, so the top node moves by ``F_K/K`` and every other node by
-    less (tolerance ``F/K``, 1.2e-3 at ``K = 1e4``).  The pressure at ``V/Vpre = 1.5``
-    moves with the top and with ``Vpre`` (the spring's start is ``F_pre/K`` shorter):
+    less (tolerance ``F/K``).  The pressure at ``V/Vpre = 1.5`` moves with the top and
+    with ``Vpre`` (the spring's start is ``F_pre/K`` shorter):
     ``dp = -(dp/dz_N) F_K/K + (dp/dV) 1.5 dVpre``, with both rates of the fixed top from
     finite differences of fixed-top solves; tolerance 1 % of that first-order
-    prediction (the rest is second order: 0.2 % at ``K = 1e3``, 0.02 % at ``1e4``).  The
-    differences fall tenfold from ``K = 1e3`` to ``1e4``.  Stiffer springs meet the
+    prediction (the rest is second order).  The differences fall tenfold from
+    ``K = 1e3`` to ``1e4``.  Stiffer springs meet the
     rounding floor of the residual, about ``K z_N eps`` (``3e-7`` at ``K = 1e8``), above
     the default tolerance ``1e-10``.
     """
@@ -81,19 +81,23 @@ def test_a_stiff_spring_reproduces_the_fixed_top(fixed_top):
         membrane_k = spring(stiffness)
         result = membrane_k.solve(LOAD)
         sink = TOP - result.top_position
+        measured("spring.stiff.sink_percent", 100 * (sink - force / stiffness) / (force / stiffness))
         assert result.axial_force == pytest.approx(stiffness * sink, rel=1e-12)
         assert sink == pytest.approx(force / stiffness, rel=0.02)
         nodes = nodal_difference(result, fixed)
+        measured("spring.stiff.nodes", nodes)
         assert nodes <= force / stiffness and nodes == pytest.approx(sink, rel=1e-9)  # the top moves most
         shorter = membrane_k.prestretch_volume - membrane.prestretch_volume
         predicted = -top_rate * sink + volume_rate * LOAD.value * shorter
+        measured("spring.stiff.pressure_percent", 100 * abs((result.pressure - fixed.pressure - predicted) / predicted))
         assert result.pressure - fixed.pressure == pytest.approx(predicted, rel=0.01)
         differences[stiffness] = (nodes, abs(result.pressure - fixed.pressure))
+    measured("spring.stiff.ratios", [coarse / fine for coarse, fine in zip(differences[1e3], differences[1e4])])
     for coarse, fine in zip(differences[1e3], differences[1e4]):
         assert coarse / fine == pytest.approx(10.0, rel=0.03)
 
 
-def test_a_soft_spring_reproduces_the_closed_tube_at_the_load():
+def test_a_soft_spring_reproduces_the_closed_tube_at_the_load(measured):
     """K -> 0 at a load: the spring is the closed tube (dead force F = 0) plus the force K (z_rest - z_N).
 
     At ``delta = 1`` the closed tube starts from the undeformed state (for ``delta > 1``
@@ -110,18 +114,23 @@ def test_a_soft_spring_reproduces_the_closed_tube_at_the_load():
     node_compliance = nodal_difference(pushed, closed) / eps
     pressure_compliance = abs(pushed.pressure - closed.pressure) / eps
     free = spring(0.0, delta=1.0).solve(LOAD)
+    measured("spring.soft.closed_tube", max(nodal_difference(free, closed), abs(free.pressure - closed.pressure)))
     assert nodal_difference(free, closed) <= 1e-12 and free.pressure == pytest.approx(closed.pressure, abs=1e-12)
     stiffness = 1e-4
     soft = spring(stiffness, delta=1.0).solve(LOAD)
     force = stiffness * (8.0 - soft.top_position)
     assert soft.axial_force == pytest.approx(force, rel=1e-12) and abs(force) > 1e-5
+    measured("spring.soft.nodes", nodal_difference(soft, closed))
+    measured("spring.soft.nodes_predicted", abs(force) * node_compliance)
+    measured("spring.soft.pressure", abs(soft.pressure - closed.pressure))
+    measured("spring.soft.pressure_predicted", abs(force) * pressure_compliance)
     assert nodal_difference(soft, closed) <= 1.1 * abs(force) * node_compliance + 1e-9
     assert abs(soft.pressure - closed.pressure) <= 1.1 * abs(force) * pressure_compliance + 1e-9
     assert nodal_difference(soft, closed) > 0.5 * abs(force) * node_compliance  # the spring is felt
 
 
 @pytest.mark.parametrize("rest", [None, 11.0])
-def test_an_intermediate_spring_balances_the_membrane_on_the_disk(rest):
+def test_an_intermediate_spring_balances_the_membrane_on_the_disk(rest, measured):
     """K = 5: dU/dz_N (the membrane's axial force on the disk) = p dV/dz_N + K (z_rest - z_N)."""
     membrane = spring(5.0) if rest is None else spring(5.0, spring_rest=rest)
     z_rest = TOP if rest is None else rest
@@ -129,6 +138,7 @@ def test_an_intermediate_spring_balances_the_membrane_on_the_disk(rest):
     start = membrane.prestretch
     # the start: the zero-load equilibrium with the spring, between the tube's length and the rest position
     assert 8.0 < start.top_position < z_rest
+    measured("spring.intermediate.start", abs(start.force / (5.0 * (z_rest - start.top_position)) - 1))
     assert start.force == pytest.approx(5.0 * (z_rest - start.top_position), rel=1e-9)
     assert membrane.axial_force == pytest.approx(start.force, rel=1e-9)
     # a shorter straight cylinder of the pre-stretch's radius, every element hoop-wrinkled, uniform tension
@@ -144,23 +154,29 @@ def test_an_intermediate_spring_balances_the_membrane_on_the_disk(rest):
         assert result.axial_force == pytest.approx(spring_force, rel=1e-12)
         params = membrane.parameters(pressure=result.pressure)
         membrane_force = top_force(membrane.problem, interleaved(result), params)
+        balance = result.pressure * disk_volume_rate(result) + spring_force
+        measured("spring.intermediate.balance", abs(membrane_force / balance - 1))
         assert membrane_force == pytest.approx(result.pressure * disk_volume_rate(result) + spring_force, rel=1e-9)
 
 
-def test_newton_and_ipopt_agree_with_the_spring():
+def test_newton_and_ipopt_agree_with_the_spring(measured):
     membrane = spring(5.0)
     for load in (w.Load("pressure", 0.3), LOAD):
         newton, ipopt = membrane.solve(load), membrane.solve(load, solver="ipopt")
+        measured("spring.solvers.nodes", nodal_difference(newton, ipopt))
+        measured("spring.solvers.pressure", abs(newton.pressure - ipopt.pressure))
         assert ipopt.solver == "ipopt" and nodal_difference(newton, ipopt) < 1e-8
         assert newton.pressure == pytest.approx(ipopt.pressure, abs=1e-8)
         assert newton.axial_force == pytest.approx(ipopt.axial_force, abs=1e-7)
 
 
-def test_a_path_with_the_spring_starts_at_its_equilibrium_and_meets_a_solve():
+def test_a_path_with_the_spring_starts_at_its_equilibrium_and_meets_a_solve(measured):
     membrane = spring(5.0, nodes=21)
     branch = follow(membrane, "volume", to=1.6 * membrane.prestretch_volume)
     assert branch.termination == "reached target" and branch.top_position[0] == membrane.prestretch.top_position
     end = membrane.solve(w.Load("volume-ratio", 1.6))
+    measured("spring.path.pressure", abs(branch.pressure[-1] - end.pressure))
+    measured("spring.path.top", abs(branch.top_position[-1] - end.top_position))
     assert branch.pressure[-1] == pytest.approx(end.pressure, abs=1e-8)
     assert branch.top_position[-1] == pytest.approx(end.top_position, abs=1e-8)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -48,17 +50,18 @@ def test_raised_by_powers_of_two_above_the_floor(stiff):
 
 @pytest.mark.parametrize("case", [STIFF, w.Case(nodes=201, aspect=8, delta=1.5, fluid_density=0.2)],
                          ids=["stiff N=400", "neo-Hookean N=200"])
-def test_the_estimate_bounds_the_observed_floor(case):
+def test_the_estimate_bounds_the_observed_floor(case, measured):
     membrane = w.Membrane(case)
     problem = membrane.problem
     control, y, params, _ = membrane.equilibrium(w.Load("fluid-level", 4.0))
     assert control == "fluid-level"
     seen = observed_floor(problem, "fluid-level", y, params)
+    measured("tolerance.floor_ratio", seen / problem.residual_floor)
     assert 0.02 * problem.residual_floor < seen <= problem.residual_floor
 
 
-def test_stiff_mesh_solves_and_paths_that_failed_at_the_bare_tolerance(stiff, monkeypatch):
-    """At the bare 1e-10 the solve stalls (residual 1.2e-10) and the path cannot start."""
+def test_stiff_mesh_solves_and_paths_that_failed_at_the_bare_tolerance(stiff, monkeypatch, measured):
+    """At the bare 1e-10 the solve stalls and the path cannot start."""
     result = stiff.solve(w.Load("fluid-level", 4.0))
     reference = stiff.solve(w.Load("fluid-level", 4.0), solver="ipopt")
     assert result.converged and reference.converged
@@ -67,8 +70,9 @@ def test_stiff_mesh_solves_and_paths_that_failed_at_the_bare_tolerance(stiff, mo
     assert branch.termination == "max steps" and len(branch.loads) == 4
     monkeypatch.setattr(newton, "FLOOR_FACTOR", 0.0)  # the bare tolerance: the check can fail
     fresh = w.Membrane(STIFF)
-    with pytest.raises(w.ConvergenceError, match="tolerance 1.0e-10"):
+    with pytest.raises(w.ConvergenceError, match="tolerance 1.0e-10") as stalled:
         fresh.solve(w.Load("fluid-level", 4.0))
+    measured("tolerance.stalled_residual", float(re.search(r"residual (\S+) > tolerance", str(stalled.value)).group(1)))
 
 
 def test_a_tolerance_the_user_gives_is_kept_exactly(stiff):
