@@ -38,7 +38,7 @@ def test_cubic_extrapolation_is_exact_for_cubics():
     assert np.allclose(extrapolate(s[:2], points[:2], 0.5), points[0] + (points[1] - points[0]) * 0.5 / 0.3)
 
 
-def test_fold_is_passed_and_located():
+def test_fold_is_passed_and_located(measured):
     """y0^2 + load - 1 = 0: a fold (maximum of the load) at load = 1, y0 = 0."""
     toy = system(lambda y, p: ca.vertcat(y[0] ** 2 + p - 1, y[1] - y[0]))
     raw = trace(toy, "toy", np.array([-1.0, -1.0]), 0.0, BASE, DIRECTION, ds=0.1, max_steps=60,
@@ -50,9 +50,11 @@ def test_fold_is_passed_and_located():
     search = ChordSearch(toy, "toy", raw.points[k - 1], raw.points[k + 1], BASE, DIRECTION, arclength_weights(2))
     u = locate_limit(search)
     assert abs(u[-1] - 1.0) < 1e-10 and abs(u[0]) < 1e-5
+    measured("continuation.fold.load", abs(u[-1] - 1.0))
+    measured("continuation.fold.y0", abs(u[0]))
 
 
-def test_pitchfork_is_detected_by_the_determinant_and_located():
+def test_pitchfork_is_detected_by_the_determinant_and_located(measured):
     """y0 (y0^2 - (load - 1)) = 0: the trivial branch loses stability at load = 1 (no turn)."""
     toy = system(lambda y, p: ca.vertcat(y[0] ** 3 - (p - 1) * y[0], y[1] - p))
     raw = trace(toy, "toy", np.array([0.0, 0.0]), 0.0, BASE, DIRECTION, ds=0.1, max_steps=40,
@@ -64,6 +66,8 @@ def test_pitchfork_is_detected_by_the_determinant_and_located():
     search = ChordSearch(toy, "toy", raw.points[k - 1], raw.points[k], BASE, DIRECTION, arclength_weights(2))
     before, after = locate_change(search, lambda u: negative_count(toy, "toy", u, BASE, DIRECTION) % 2)
     assert before[-1] <= 1.0 <= after[-1] and after[-1] - before[-1] <= 2e-8  # 1e-8 (1 + |load|)
+    measured("continuation.pitchfork.bracket", [before[-1], after[-1]])
+    measured("continuation.pitchfork.width", after[-1] - before[-1])
 
 
 def _counted(f):
@@ -120,7 +124,7 @@ def test_bifurcation_located_by_the_pivot_agrees_with_bisection():
     assert p_solves <= 12 < b_solves
 
 
-def test_nan_in_the_residual_ends_the_path_with_a_reason():
+def test_nan_in_the_residual_ends_the_path_with_a_reason(measured):
     """A residual that is NaN past load = 1.5 (1e-300 sqrt(1.5 - load)): all points before are kept."""
     toy = system(lambda y, p: ca.vertcat(y[0] - p + 1e-300 * ca.sqrt(1.5 - p), y[1] + p))
     raw = trace(toy, "toy", np.zeros(2), 0.0, BASE, DIRECTION, ds=0.2, max_steps=200)
@@ -129,6 +133,9 @@ def test_nan_in_the_residual_ends_the_path_with_a_reason():
     assert np.all(np.diff(loads) > 0) and 0.5 < loads[-1] < 1.5 and len(loads) > 2
     assert "NaN or infinity" in raw.message
     assert all(np.all(np.isfinite(p.u)) for p in raw.points)
+    measured("continuation.nan.last_load", loads[-1])
+    measured("continuation.nan.steps", len(loads) - 1)
+    measured("continuation.nan.prediction", float(raw.message.rsplit(" ", 1)[-1]))  # "... near load 1.69"
 
 
 def test_interrupt_keeps_the_points():
@@ -150,11 +157,13 @@ def filled():
     return w.Membrane(w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(1.5), fluid_density=0.2))
 
 
-def test_band_events_fire_where_the_band_changes(filled):
+def test_band_events_fire_where_the_band_changes(filled, measured):
     branch = follow(filled, "fluid-level", max_volume_ratio=3.0)
     kinds = [e["event"] for e in branch.events]
     # the whole-length band splits at the fluid surface; later its upper part vanishes
     assert kinds[:2] == ["splits", "vanishes"] and all(e["located"] for e in branch.events)
+    measured("continuation.band_events.split", branch.events[0]["load"])
+    measured("continuation.band_events.vanishes", branch.events[1]["load"])
     split = branch.events[0]
     # just below the located level the band is whole, just above it is split
     below = filled.solve(w.Load("fluid-level", split["load"] - 1e-4))
@@ -189,12 +198,14 @@ def test_band_events_by_the_indicator_agree_with_bisection(filled):
         assert located["indicator"][1] < located["bisection"][1]
 
 
-def test_restart_reproduces_the_original_path(filled):
+def test_restart_reproduces_the_original_path(filled, measured):
     original = follow(filled, "fluid-level", max_steps=12)
     restarted = follow(filled, "fluid-level", max_steps=6, restart=(original, 6))
     assert len(restarted) == 4 + 6  # three points of history, the restart point, six steps
     np.testing.assert_allclose(restarted.arrays["load"][4:], original.arrays["load"][7:], rtol=0, atol=1e-10)
     np.testing.assert_allclose(restarted.unknowns[4:], original.unknowns[7:], rtol=0, atol=1e-9)
+    measured("continuation.restart.load", np.max(np.abs(restarted.arrays["load"][4:] - original.arrays["load"][7:])))
+    measured("continuation.restart.unknowns", np.max(np.abs(restarted.unknowns[4:] - original.unknowns[7:])))
 
 
 def test_restart_from_a_saved_file(filled, tmp_path):
@@ -210,7 +221,7 @@ def test_restart_from_a_saved_file(filled, tmp_path):
         follow(filled, "fluid-volume", restart=(original, 2))
 
 
-def test_ipopt_sequence_matches_the_newton_path():
+def test_ipopt_sequence_matches_the_newton_path(measured):
     """The paper's two routes through a path: same pressure at the same volume to 1e-7."""
     membrane = w.Membrane(w.Case(nodes=41, aspect=20, delta=1.2, thickness=w.LinearThickness(0.75)))
     branch = follow(membrane, "volume", to=4.5 * membrane.prestretch_volume)
@@ -218,6 +229,10 @@ def test_ipopt_sequence_matches_the_newton_path():
     pressures = ipopt_volume_sequence(membrane, ratios)
     assert np.max(np.abs(pressures - branch.pressure[1:])) < 1e-7
     assert branch.pressure.max() > branch.pressure[-1]  # the sequence passes the pressure maximum
+    measured("continuation.ipopt.difference", np.max(np.abs(pressures - branch.pressure[1:])))
+    measured("continuation.ipopt.volumes", len(ratios))
+    measured("continuation.ipopt.p_max", branch.pressure.max())
+    measured("continuation.ipopt.p_end", branch.pressure[-1])
 
 
 def test_delta_one_path_starts_from_the_undeformed_state():

@@ -36,12 +36,13 @@ def test_fixed_volume_ratio_follows_the_prestretch_volume():
     assert result.pressure == pytest.approx(branch.pressure[-1], abs=1e-9)
 
 
-def test_fold_in_the_prestretch_at_a_fixed_pressure():
+def test_fold_in_the_prestretch_at_a_fixed_pressure(measured):
     """At p = 1.6 a long tube has equilibria only up to a pre-stretch where the branch folds back."""
     membrane = w.Membrane(w.Case(nodes=41, aspect=20, delta=1.0))
     branch = follow_parameter(membrane, "delta", w.Load("pressure", 1.6), to=3.0)
     [fold] = branch.limit_points
     assert fold["kind"] == "maximum" and 1.2 < fold["delta"] < 1.6
+    measured("parametric.fold.delta", fold["delta"])
     beyond = w.Membrane(w.Case(nodes=41, aspect=20, delta=fold["delta"] + 0.02))
     with pytest.raises(w.ConvergenceError):
         beyond.solve(w.Load("pressure", 1.6))

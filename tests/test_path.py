@@ -29,15 +29,19 @@ def pressure_at_volume(tube, ratio):
     return tube.solve(w.Load("volume-ratio", ratio)).pressure
 
 
-def test_pressure_path_passes_its_limit_point(pressure_path):
+def test_pressure_path_passes_its_limit_point(pressure_path, measured):
     assert pressure_path.termination == "bound"
     assert pressure_path.volume_ratio[-1] == pytest.approx(4.0, rel=1e-9)  # ends at the bound, located
     [limit] = pressure_path.limit_points
     assert limit["kind"] == "maximum"
     assert limit["pressure"] >= pressure_path.pressure.max() - 1e-12
+    measured("path.pressure.steps", len(pressure_path) - 1)
+    measured("path.pressure.limit", limit["pressure"])
+    measured("path.pressure.limit_volume", limit["volume_ratio"])
+    measured("path.pressure.largest_sampled", pressure_path.pressure.max())
 
 
-def test_limit_point_located_to_1e8(tube, pressure_path):
+def test_limit_point_located_to_1e8(tube, pressure_path, measured):
     """Golden-section maximisation of p(V) under volume control, independent of the path."""
     limit = pressure_path.limit_points[0]
     a, b = limit["volume_ratio"] - 0.3, limit["volume_ratio"] + 0.3
@@ -55,29 +59,36 @@ def test_limit_point_located_to_1e8(tube, pressure_path):
             pd = pressure_at_volume(tube, d)
     assert abs(max(pc, pd) - limit["pressure"]) < 1e-8
     assert abs(0.5 * (a + b) - limit["volume_ratio"]) < 1e-3
+    measured("path.limit_golden.pressure", abs(max(pc, pd) - limit["pressure"]))
+    measured("path.limit_golden.volume_ratio", abs(0.5 * (a + b) - limit["volume_ratio"]))
 
 
-def test_pressure_control_unstable_after_the_limit(pressure_path):
+def test_pressure_control_unstable_after_the_limit(pressure_path, measured):
     limit_volume = pressure_path.limit_points[0]["volume_ratio"]
     before = pressure_path.negative_eigenvalues[pressure_path.volume_ratio < limit_volume - 1e-3]
     after = pressure_path.negative_eigenvalues[pressure_path.volume_ratio > limit_volume + 1e-3]
     assert np.all(before == 0) and after.size and np.all(after == 1)
+    measured("path.pressure.negative_count_0", np.flatnonzero(pressure_path.negative_eigenvalues == 0))
+    measured("path.pressure.negative_count_1", np.flatnonzero(pressure_path.negative_eigenvalues == 1))
 
 
-def test_volume_control_follows_the_same_curve_and_stays_stable(tube, pressure_path):
+def test_volume_control_follows_the_same_curve_and_stays_stable(tube, pressure_path, measured):
     branch = follow(tube, "volume", to=4.0 * tube.prestretch_volume)
     assert branch.termination == "reached target"
     assert branch.volume_ratio[-1] == pytest.approx(4.0, abs=1e-9)
+    measured("path.volume.target", abs(branch.volume_ratio[-1] - 4.0))
     assert not branch.limit_points and np.all(branch.negative_eigenvalues == 0)
     # same pressure at the same volume, checked by independent solves
     limit_volume = pressure_path.limit_points[0]["volume_ratio"]
     for v, p in list(zip(branch.volume_ratio, branch.pressure))[1::4]:
-        assert p == pytest.approx(pressure_at_volume(tube, v), abs=1e-9)
+        independent = pressure_at_volume(tube, v)
+        assert p == pytest.approx(independent, abs=1e-9)
+        measured("path.volume.pressure", abs(p - independent))
         if v < limit_volume - 0.1:  # the stable part of the pressure-controlled branch
             assert tube.solve(w.Load("pressure", p)).volume_ratio == pytest.approx(v, abs=1e-8)
 
 
-def test_fluid_level_path_passes_a_level_limit_point():
+def test_fluid_level_path_passes_a_level_limit_point(measured):
     membrane = w.Membrane(w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2))
     branch = follow(membrane, "fluid-level", max_volume_ratio=12.0)
     assert branch.termination == "bound"
@@ -86,6 +97,9 @@ def test_fluid_level_path_passes_a_level_limit_point():
     by_volume = follow(membrane, "fluid-volume", max_volume_ratio=12.0)
     sampled = np.nanmax(by_volume.fluid_level)
     assert sampled - 1e-9 <= limit["fluid_level"] < sampled + 1e-2  # the located maximum tops every sample
+    measured("path.fluid_level.limit", limit["fluid_level"])
+    measured("path.fluid_level.limit_volume", limit["volume_ratio"])
+    measured("path.fluid_level.largest_sampled", sampled)
     with pytest.raises(w.ConvergenceError):
         membrane.solve(w.Load("fluid-level", limit["fluid_level"] + 0.05))
     assert membrane.solve(w.Load("fluid-level", limit["fluid_level"] - 0.05)).converged
@@ -168,7 +182,7 @@ def test_cli_path_bad_input(argv, message, capsys):
     assert message in err and err.count("\n") == 1
 
 
-def test_closed_tube_path_follows_the_homogeneous_solution():
+def test_closed_tube_path_follows_the_homogeneous_solution(measured):
     """Closed ends free to slide (F = 0, delta = 1): mid-tube states on the path satisfy both
     p = W2/(l1 l2) and 2 W1 = p l2^2 (Haughton and Ogden 1979) on the way to the limit point."""
     from wrinkle_casadi.model.material import MooneyRivlin
@@ -180,7 +194,7 @@ def test_closed_tube_path_follows_the_homogeneous_solution():
     checked = 0
     for k in range(1, len(branch)):
         # the end effects decay ever more slowly towards the limit (the mode turns long-wave):
-        # measured mid-tube deviation 7e-8 at V/Vpre 2.2, 5e-6 at 2.6, 6e-4 at 3.1 (limit 3.14)
+        # near it the mid-tube state is not yet homogeneous to 1e-6
         if branch.volume_ratio[k] >= 0.75 * limit_volume:
             break
         r, z = branch.r[k], branch.z[k]
@@ -191,10 +205,15 @@ def test_closed_tube_path_follows_the_homogeneous_solution():
         p = branch.pressure[k]
         assert p == pytest.approx(w2 / (l1 * l2), rel=1e-6)
         assert 2 * w1 == pytest.approx(p * l2**2, rel=1e-6)
+        measured("path.closed_tube.deviation", [abs(p - w2 / (l1 * l2)) / abs(w2 / (l1 * l2)),
+                                                abs(2 * w1 - p * l2**2) / abs(p * l2**2)])
         checked += 1
     assert checked >= 5
+    measured("path.closed_tube.checked", checked)
     # the limit of the finite tube lies just above the homogeneous maximum p = 1.75657 (alpha = 0.1)
     assert 1.7565 < branch.limit_points[0]["pressure"] < 1.760
+    measured("path.closed_tube.limit", branch.limit_points[0]["pressure"])
+    measured("path.closed_tube.limit_volume", limit_volume)
 
 
 def test_interrupting_a_path_keeps_and_saves_the_points(tube, tmp_path):
@@ -227,7 +246,7 @@ def test_a_path_that_cannot_start_says_why():
 
 
 @pytest.mark.skipif(not any(__import__("shutil").which(c) for c in ("gcc", "cc")), reason="no C compiler")
-def test_fine_mesh_limit_is_located_and_converges():
+def test_fine_mesh_limit_is_located_and_converges(measured):
     """At N = 1600 the chord searches need more corrector iterations than a path step.
 
     With the path's six they failed on the reference fluid case and the limit point fell
@@ -241,8 +260,10 @@ def test_fine_mesh_limit_is_located_and_converges():
         [limit] = branch.limit_points
         assert limit["located"] and limit["kind"] == "maximum"
         limits[n] = limit
-    assert abs(limits[1600]["fluid_level"] - limits[400]["fluid_level"]) < 5e-4  # second order: 3.1e-4 measured
+    assert abs(limits[1600]["fluid_level"] - limits[400]["fluid_level"]) < 5e-4  # second order
     assert abs(limits[1600]["volume_ratio"] - limits[400]["volume_ratio"]) < 5e-3
+    measured("path.fine_mesh.fluid_level", abs(limits[1600]["fluid_level"] - limits[400]["fluid_level"]))
+    measured("path.fine_mesh.volume_ratio", abs(limits[1600]["volume_ratio"] - limits[400]["volume_ratio"]))
 
 
 def test_path_figure_legend_names_only_what_the_path_has(pressure_path):
