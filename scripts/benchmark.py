@@ -370,6 +370,8 @@ def baselines(n: int, repeats: int, fd: bool) -> dict:
 README_JOB = ["solve", "--M", "0.5", "--delta", "1.5", "--fluid-density", "0.2", "--fluid-level", "8"]
 PATH_COMMAND = ["path", "--json", "--aspect", "20", "--delta", "1.2", "--nodes", "400", "--control", "pressure",
                 "--to", "3.0", "--max-radius", "4"]
+SWEEP_ONE = "sweep, 12 fluid paths (N = 41), 1 worker"
+SWEEP_TWO = "sweep, 12 fluid paths (N = 41), 2 workers"
 SWEEP_SPEC = """[base]
 aspect = 8
 nodes = 41
@@ -430,7 +432,8 @@ def command_timings(repeats: int) -> dict:
                 "--out", os.path.join(work, "reference.npz"), "--plot", os.path.join(work, "reference.png"), "--force"],
             "path, tube N = 400": PATH_COMMAND,
             "path, tube N = 400, --modes 64": PATH_COMMAND + ["--modes", "64"],
-            "sweep, 12 fluid paths (N = 41), 2 workers": ["sweep", spec, "--outdir", "{out}", "--workers", "2"],
+            SWEEP_ONE: ["sweep", spec, "--outdir", "{out}", "--workers", "1"],
+            SWEEP_TWO: ["sweep", spec, "--outdir", "{out}", "--workers", "2"],
         }
         for name, template in jobs.items():
             cold, warm, steps = [], [], []
@@ -796,7 +799,14 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
                   f"(`plain_casadi_path`: the residual expanded to SX, CasADi's `newton` rootfinder, a sparse "
                   f"tangent solve) takes "
                   f"{commands['plain_step_ms']:.2f} ms a step ({commands['plain_iterations_per_step']:.2f} Newton "
-                  "iterations a step).", ""]
+                  "iterations a step)."]
+        if isinstance(commands.get(SWEEP_ONE), dict) and isinstance(commands.get(SWEEP_TWO), dict):
+            lines += ["", f"The sweep on 2 workers against 1 (warm): a speed-up of "
+                      f"{commands[SWEEP_ONE]['warm_s'] / commands[SWEEP_TWO]['warm_s']:.2f}. It stays below the "
+                      "number of workers because the cases differ in cost, so one worker finishes the last long "
+                      "case alone, and each worker process starts its own interpreter and imports CasADi "
+                      "(docs/sweeps.md, section 7)."]
+        lines.append("")
     if locations:
         lines += [f"## Located points of the path command (N = {locations['N']}): corrector solves on the chord", "",
                   "| point | load | solves | solves by bisection | load by bisection | cubic estimate's load error |",
