@@ -9,7 +9,8 @@
 * Stability beyond the pressure maximum: unstable under pressure control, stable under
   volume control (axisymmetric stability).
 
-Numbers measured when these tests were written are quoted in the comments.
+The numbers these tests measure are recorded with the ``measured`` fixture for
+docs/verification.md.
 """
 
 from __future__ import annotations
@@ -89,7 +90,7 @@ def closed_tube_maximum(alpha=ALPHA) -> tuple[float, float]:
     return l2, float(closed_tube_state(l2, alpha)[1])
 
 
-def test_homogeneous_closed_tube_curve_has_a_maximum_for_small_alpha():
+def test_homogeneous_closed_tube_curve_has_a_maximum_for_small_alpha(measured):
     l2 = np.linspace(1.01, 4.0, 300)
     l1, p = closed_tube_state(l2)
     w1, w2 = stresses(l1, l2)
@@ -99,10 +100,15 @@ def test_homogeneous_closed_tube_curve_has_a_maximum_for_small_alpha():
     assert 0 < peak < l2.size - 1
     assert np.all(np.diff(p[: peak + 1]) > 0) and p[-1] < 0.9 * p[peak]
     l2_max, p_max = closed_tube_maximum()
-    # measured: l2 = 1.7081, p = 1.75657, with l1 = 1.1935 there
+    measured("tube.closed.maximum.p", p_max)
+    measured("tube.closed.maximum.l2", l2_max)
+    measured("tube.closed.maximum.l1", float(closed_tube_state(l2_max)[0]))
     assert 1.6 < l2_max < 1.9 and p_max == pytest.approx(p[peak], rel=1e-4)
-    # neo-Hookean has the classical maximum too, at a lower pressure (measured 1.49974 at l2 = 1.577)
-    assert closed_tube_maximum(0.0)[1] < p_max
+    # neo-Hookean has the classical maximum too, at a lower pressure
+    l2_neo, p_neo = closed_tube_maximum(0.0)
+    measured("tube.closed.neo_hookean.p", p_neo)
+    measured("tube.closed.neo_hookean.l2", l2_neo)
+    assert p_neo < p_max
 
 
 @pytest.fixture(scope="module")
@@ -112,8 +118,8 @@ def closed_tube():
 
 
 @pytest.mark.parametrize("pressure", [0.6, 1.2, 1.5])
-def test_long_closed_tube_takes_the_haughton_ogden_state(closed_tube, pressure):
-    """Mid-tube state: both homogeneous relations to 1e-6 (measured <= 4e-13).
+def test_long_closed_tube_takes_the_haughton_ogden_state(closed_tube, pressure, measured):
+    """Mid-tube state: both homogeneous relations to 1e-6.
 
     The discrete equations hold exactly for a uniform cylinder (frustum volumes and the
     midpoint hoop stretch are exact there), so the only error is the end effect, which decays
@@ -122,6 +128,11 @@ def test_long_closed_tube_takes_the_haughton_ogden_state(closed_tube, pressure):
     result = closed_tube.solve(w.Load("pressure", pressure))
     l1, l2, r = mid_state(result)
     w1, w2 = stresses(l1, l2)
+    pressure_error = abs(w2 / (l1 * l2) / pressure - 1)
+    length_error = abs(2 * w1 / (pressure * l2**2) - 1)
+    measured(f"tube.closed.pressure_error[{pressure:g}]", pressure_error)
+    measured(f"tube.closed.length_error[{pressure:g}]", length_error)
+    measured("tube.closed.relation_error", [pressure_error, length_error])
     assert w2 / (l1 * l2) == pytest.approx(pressure, rel=1e-6)
     assert 2 * w1 == pytest.approx(pressure * l2**2, rel=1e-6)
     assert l2 == pytest.approx(r, abs=1e-8)
@@ -136,36 +147,41 @@ def test_long_closed_tube_takes_the_haughton_ogden_state(closed_tube, pressure):
     assert result.stability["negative_eigenvalues"] == 0
 
 
-def test_long_closed_tube_limit_pressure_is_the_homogeneous_maximum(closed_tube):
+def test_long_closed_tube_limit_pressure_is_the_homogeneous_maximum(closed_tube, measured):
     """Volume control up to the maximum: the finite tube's peak pressure is the H&O maximum.
 
-    Measured: peak 1.75698 at V/Vpre = 3.2 (steps of 0.05) against the homogeneous maximum
-    1.75657 (+2.3e-4: the end disks of radius 1 stiffen the finite tube a little; the
-    peak is sampled, not located).  Past V/Vpre ~ 3.265 Newton load stepping stalls: the
-    smallest eigenvalue of the bordered Jacobian goes to 0 there (the volume-controlled path
-    of a long tube snaps back as the bulge localises), so the samples stop at 3.25.
+    The sampled peak (steps of 0.05) lies a little above the homogeneous maximum: the end
+    disks of radius 1 stiffen the finite tube; the peak is sampled, not located.  Past
+    V/Vpre ~ 3.265 Newton load stepping stalls: the smallest eigenvalue of the bordered
+    Jacobian goes to 0 there (the volume-controlled path of a long tube snaps back as the
+    bulge localises), so the samples stop at 3.25.
     """
     _, p_max = closed_tube_maximum()
     ratios = np.arange(2.8, 3.251, 0.05)
     pressures = np.array([closed_tube.solve(w.Load("volume-ratio", v)).pressure for v in ratios])
     peak = int(np.argmax(pressures))
+    measured("tube.closed.peak.p", pressures[peak])
+    measured("tube.closed.peak.ratio", ratios[peak])
+    measured("tube.closed.peak.excess", pressures[peak] / p_max - 1)
     assert 0 < peak < ratios.size - 1  # a genuine interior maximum in V
     assert pressures[peak] == pytest.approx(p_max, rel=1e-3)
 
 
 @pytest.mark.parametrize("pressure", [0.5, 1.0, 1.5])
-def test_long_clamped_tube_homogeneous_middle(pressure):
+def test_long_clamped_tube_homogeneous_middle(pressure, measured):
     """Clamped tube (L = 40, delta = 1.2): p = W2/(l1 l2) at the middle, l1 close to delta.
 
-    Measured relative error of p: 2e-14, 9e-13, 3e-10 (tolerance 1e-6: the uniform cylinder
-    solves the discrete equations exactly; end effects are exponentially small 20 radii in).
-    lambda1 differs from delta by -6.0e-4, -8.7e-4, +2.0e-3: the end regions, curved, use up
-    (or give) some of the fixed length delta L; that is an O(1/L) effect, hence 5e-3.
+    Tolerance 1e-6 on p: the uniform cylinder solves the discrete equations exactly; end
+    effects are exponentially small 20 radii in.  lambda1 differs from delta because the end
+    regions, curved, use up (or give) some of the fixed length delta L; that is an O(1/L)
+    effect, hence 5e-3.
     """
     membrane = w.Membrane(w.Case(aspect=40, delta=1.2, nodes=161))
     result = membrane.solve(w.Load("pressure", pressure))
     l1, l2, r = mid_state(result)
     _, w2 = stresses(l1, l2)
+    measured(f"tube.clamped.pressure_error[{pressure:g}]", abs(w2 / (l1 * l2) / pressure - 1))
+    measured(f"tube.clamped.l1_minus_delta[{pressure:g}]", l1 - 1.2)
     assert w2 / (l1 * l2) == pytest.approx(pressure, rel=1e-6)
     assert l2 == pytest.approx(r, abs=1e-8)
     assert l1 == pytest.approx(1.2, abs=5e-3)
@@ -206,9 +222,13 @@ def newton_and_ipopt():
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test_newton_and_ipopt_find_the_same_equilibrium(newton_and_ipopt, name):
-    """Measured agreement: <= 1.5e-13 in node positions, <= 4e-14 in pressure, 9e-13 in level."""
+def test_newton_and_ipopt_find_the_same_equilibrium(newton_and_ipopt, name, measured):
     newton, ipopt = newton_and_ipopt[name]
+    measured("newton_ipopt.nodes", max(np.max(np.abs(newton.nodes["r"] - ipopt.nodes["r"])),
+                                       np.max(np.abs(newton.nodes["z"] - ipopt.nodes["z"]))))
+    measured("newton_ipopt.pressure", abs(newton.pressure - ipopt.pressure))
+    if newton.fluid_level is not None:
+        measured("newton_ipopt.level", abs(newton.fluid_level - ipopt.fluid_level))
     assert newton.solver == "newton" and ipopt.solver == "ipopt"
     assert np.max(np.abs(newton.nodes["r"] - ipopt.nodes["r"])) < 1e-8
     assert np.max(np.abs(newton.nodes["z"] - ipopt.nodes["z"])) < 1e-8
@@ -222,21 +242,24 @@ def test_newton_and_ipopt_find_the_same_equilibrium(newton_and_ipopt, name):
     assert np.max(np.abs(newton.nodes["r"] - newton.nodes["r"][0])) > 1e-2
 
 
-def test_some_compared_case_is_wrinkled(newton_and_ipopt):
+def test_some_compared_case_is_wrinkled(newton_and_ipopt, measured):
     wrinkled = [name for name, (newton, _) in newton_and_ipopt.items() if newton.wrinkled]
-    assert "fluid-level-M0.5" in wrinkled  # a hoop band from Z/L = 0.45 to the top
+    assert "fluid-level-M0.5" in wrinkled  # a hoop band up to the top
     band = newton_and_ipopt["fluid-level-M0.5"][0].wrinkled[0]
+    measured("newton_ipopt.band_start", band["start"])
     assert band["kind"] == "hoop" and 0.3 < band["start"] < 0.6 and band["end"] == 1.0
 
 
 # ------------------------------------------------------------------ volume controls
 @pytest.mark.parametrize("solver", ["newton", "ipopt"])
 @pytest.mark.parametrize("m_value", [1.0, 0.5])
-def test_volume_control_multiplier_is_the_pressure(solver, m_value):
+def test_volume_control_multiplier_is_the_pressure(solver, m_value, measured):
     membrane = w.Membrane(w.Case(nodes=41, delta=1.2, thickness=w.LinearThickness(m_value)))
     for pressure in (0.3, 1.0):
         by_pressure = membrane.solve(w.Load("pressure", pressure), solver=solver)
         by_volume = membrane.solve(w.Load("volume-ratio", by_pressure.volume_ratio), solver=solver)
+        measured("volume_control.gas", [abs(by_volume.pressure - pressure),
+                                        np.max(np.abs(by_volume.nodes["r"] - by_pressure.nodes["r"]))])
         assert by_volume.pressure == pytest.approx(pressure, abs=1e-9)
         assert by_volume.volume_ratio == pytest.approx(by_pressure.volume_ratio, abs=1e-12)
         assert np.max(np.abs(by_volume.nodes["r"] - by_pressure.nodes["r"])) < 1e-8
@@ -244,12 +267,13 @@ def test_volume_control_multiplier_is_the_pressure(solver, m_value):
 
 
 @pytest.mark.parametrize("solver", ["newton", "ipopt"])
-def test_fluid_volume_control_gives_back_the_level(solver):
+def test_fluid_volume_control_gives_back_the_level(solver, measured):
     case = w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
     membrane = w.Membrane(case)
     for level in (3.0, 6.0, 9.0):  # top at z = 12; past ~9.7 the level barely rises with the fluid volume (Vf/Vpre = 6.8 at 9.7), Newton stalls at 9.8
         by_level = membrane.solve(w.Load("fluid-level", level), solver=solver)
         by_volume = membrane.solve(w.Load("fluid-volume-ratio", by_level.fluid_volume_ratio), solver=solver)
+        measured("volume_control.fluid", abs(by_volume.fluid_level - level))
         assert by_volume.fluid_level == pytest.approx(level, abs=1e-9)
         assert by_volume.fluid_volume == pytest.approx(by_level.fluid_volume, abs=1e-10)
         assert np.max(np.abs(by_volume.nodes["r"] - by_level.nodes["r"])) < 1e-8
@@ -270,37 +294,35 @@ def _series(case_of, load, nodes=CONVERGENCE_NODES):
 
 
 CLEAN_CONVERGENCE = {
-    # measured Richardson orders over 41-81-161-321 nodes: volume / r(L/2)
-    "gas-uniform": (lambda n: w.Case(nodes=n, delta=1.2), w.Load("pressure", 0.5)),  # 1.99 2.00 / 1.85 1.96
-    "gas-M1.5-standard-prestretch": (  # 2.006 2.002 / 2.03 2.01
+    "gas-uniform": (lambda n: w.Case(nodes=n, delta=1.2), w.Load("pressure", 0.5)),
+    "gas-M1.5-standard-prestretch": (
         lambda n: w.Case(nodes=n, delta=1.2, thickness=w.LinearThickness(1.5), prestretch="standard"),
         w.Load("pressure", 0.3)),
-    "fluid-uniform": (  # 2.06 2.01 / 1.97 1.91 (the surface crosses elements)
+    "fluid-uniform": (  # the surface crosses elements
         lambda n: w.Case(nodes=n, delta=1.2, fluid_density=0.2), w.Load("fluid-level", 5.0)),
 }
 
 
 @pytest.mark.parametrize("name", list(CLEAN_CONVERGENCE))
-def test_second_order_convergence_in_n(name):
+def test_second_order_convergence_in_n(name, measured):
     case_of, load = CLEAN_CONVERGENCE[name]
     volumes, radii, results = _series(case_of, load)
     assert all(not r.wrinkled for r in results)  # smooth solutions: no state boundary inside
     for label, values in (("volume", volumes), ("r(L/2)", radii)):
         orders = richardson_orders(values)
+        quantity = "volume" if label == "volume" else "r"
+        measured(f"convergence.orders.{quantity}[{name}]", orders)
         assert np.all((orders > 1.8) & (orders < 2.3)), f"{name} {label}: {values}, orders {orders}"
 
 
-def test_convergence_with_a_wrinkled_band():
-    """Fluid, M = 1.5, delta = 1.5, standard pre-stretch, level 4: a hoop band Z/L ~ 0.457-0.885.
+def test_convergence_with_a_wrinkled_band(measured):
+    """Fluid, M = 1.5, delta = 1.5, standard pre-stretch, level 4: a hoop band in the middle.
 
-    Measured (41, 81, 161, 321 against 641 nodes): errors of the volume 1.56e-3, 5.64e-4,
-    1.60e-4, 2.84e-5 (mean order 1.93, local orders 1.47, 1.82, 2.49: not monotone, the
+    Errors of 41, 81, 161, 321 nodes against 641.  The local orders are not monotone: the
     energy's second derivatives jump inside the element that holds a band edge, and where
-    that edge sits in its element changes with N); errors of r(L/2) 6.9e-5, 1.1e-5, 6.0e-6,
-    1.2e-6 (mean 1.97, local 2.65, 0.88, 2.37).  Band start errors 1.3e-3, 1.4e-4, 3.6e-4,
-    1.4e-4 and end errors 9.7e-4, 6.9e-4, 1.7e-4, 5.9e-5 (in Z/L; up to 0.05 of an element
-    length at 41 nodes, no clean order: mean 1.10 and 1.35).  On 641 nodes the first element
-    is hoop-wrinkled as well (a band 0 - 0.0012), hence the filter on the band length.
+    that edge sits in its element changes with N.  The band edges show no clean order.  On
+    641 nodes the first element is hoop-wrinkled as well (a short band at the bottom), hence
+    the filter on the band length.
     Asserted: the mean order over the three refinements is at least 1.7 (over the first two at
     least 1.4) and every band edge is
     within one element length of the finest mesh's.
@@ -317,24 +339,29 @@ def test_convergence_with_a_wrinkled_band():
         errors = np.abs(values[:-1] - values[-1])
         mean_order = np.log2(errors[0] / errors[-2]) / 2  # 41 -> 161, both well above the finest's error
         overall = np.log2(errors[0] / errors[-1]) / 3
+        quantity = "volume" if label == "volume" else "r"
+        measured(f"convergence.band_fluid.order.{quantity}", overall)
+        if quantity == "volume":
+            measured("convergence.band_fluid.local_orders.volume", np.log2(errors[:-1] / errors[1:]))
         assert mean_order > 1.4 and overall > 1.7, f"{label}: errors {errors}"
     finest = bands[-1][0]
+    measured("convergence.band_fluid.start", finest["start"])
+    measured("convergence.band_fluid.end", finest["end"])
     for n, band in zip(nodes[:-1], bands[:-1]):
         element = 1.0 / (n - 1)
+        measured("convergence.band_fluid.edge_offset", [abs(band[0]["start"] - finest["start"]) / element,
+                                                        abs(band[0]["end"] - finest["end"]) / element])
         assert abs(band[0]["start"] - finest["start"]) < element
         assert abs(band[0]["end"] - finest["end"]) < element
 
 
-def test_convergence_nonuniform_relaxed_prestretch_with_a_band():
-    """Gas, M = 0.5, delta = 1.2, p = 0.3, fixed ends: a hoop band from Z/L ~ 0.933 to the top.
+def test_convergence_nonuniform_relaxed_prestretch_with_a_band(measured):
+    """Gas, M = 0.5, delta = 1.2, p = 0.3, fixed ends: a hoop band near the top, up to it.
 
-    Measured against 641 nodes (41, 81, 161, 321): volume errors 2.42e-3, 4.36e-4, 1.24e-4,
-    2.22e-5 (local orders 2.47, 1.82, 2.48; Richardson 2.67, 1.62, 2.20); r(L/2) errors
-    7.0e-7, 1.3e-7, 4.0e-8, 7.1e-9 (2.44, 1.71, 2.48); band start 0.92935, 0.93248, 0.93290,
-    0.93320 against 0.93326 (local 2.33, 1.10, 2.58).  The local orders scatter because the
-    band edge moves through the grid; the mean order over 41 -> 161 is 2.14 (volume), 2.07
-    (r) and 1.71 (band start).  (Before the package took Af at the thin end node, this case
-    converged at first order: orders 1.00, 0.87, 1.01.)
+    Errors of 41, 81, 161, 321 nodes against 641.  The local orders scatter because the band
+    edge moves through the grid, hence the mean order over 41 -> 161.  (Before the package
+    took Af at the thin end node, this case converged at first order: orders 1.00, 0.87,
+    1.01.)
     """
     nodes = CONVERGENCE_NODES + (641,)
     volumes, radii, results = _series(lambda n: w.Case(nodes=n, delta=1.2, thickness=w.LinearThickness(0.5)),
@@ -343,10 +370,14 @@ def test_convergence_nonuniform_relaxed_prestretch_with_a_band():
         errors = np.abs(values[:-1] - values[-1])
         mean_order = np.log2(errors[0] / errors[2]) / 2
         overall = np.log2(errors[0] / errors[3]) / 3
+        quantity = "volume" if label == "volume" else "r"
+        measured(f"convergence.band_gas.mean_order.{quantity}", mean_order)
         assert 1.8 < mean_order < 2.3 and overall > 1.8, f"{label}: errors {errors}"
     starts = np.array([r.wrinkled[0]["start"] for r in results])
     assert all(r.wrinkled[0]["kind"] == "hoop" and r.wrinkled[0]["end"] == 1.0 for r in results)
     errors = np.abs(starts[:-1] - starts[-1])
+    measured("convergence.band_gas.start", starts[-1])
+    measured("convergence.band_gas.mean_order.start", np.log2(errors[0] / errors[2]) / 2)
     assert np.all(errors < 1.0 / (np.array(nodes[:-1]) - 1))  # within one element
     assert errors[-1] < errors[0] / 8  # converging, at least first order on average
 
@@ -369,13 +400,10 @@ def _indicator_distance(result: w.Result) -> float:
 
 
 @pytest.mark.parametrize("name", list(SMOOTH_CASES))
-def test_smooth_switching_tends_to_exact_switching(name):
+def test_smooth_switching_tends_to_exact_switching(name, measured):
     """Differences smooth - exact at eps = 0.02, 0.01, 0.005, 0.0025 (all cases hoop-banded).
 
-    Measured |dV|: fluid 81 nodes 8.3e-4, 4.4e-4, 3.8e-4, 3.7e-4; fluid 161 2.9e-4, 3.5e-5,
-    1.2e-4, 1.1e-4; gas 81 8.3e-4, 6.9e-5, 1.7e-4, 4.8e-6.  max|dr|: fluid 81 1.3e-4, 4.2e-5,
-    2.1e-5, 2.0e-5; fluid 161 8.1e-5, 1.4e-5, 6.7e-6, 6.1e-6; gas 81 1.6e-4, 3.0e-5, 3.8e-5,
-    1.1e-6.  On a fixed mesh the difference comes only from the few elements whose indicator
+    On a fixed mesh the difference comes only from the few elements whose indicator
     lies within eps of a switching surface, so it is not a power of eps (it drops to exactly
     0 once no element is that close): no rate is asserted, only that the 0.0025 difference is
     well below the 0.02 one, and that the smooth solution is the exact one when eps is below
@@ -393,6 +421,7 @@ def test_smooth_switching_tends_to_exact_switching(name):
         dr_max.append(np.max(np.abs(smooth.nodes["r"] - exact.nodes["r"])))
         dr_mid.append(abs(mid_state(smooth)[2] - mid_state(exact)[2]))
     dv, dr_max, dr_mid = map(np.array, (dv, dr_max, dr_mid))
+    measured(f"smooth_exact.dv[{name}]", dv)
     assert dv[-1] < 0.5 * dv[0], f"volume differences {dv}"
     assert dr_max[-1] < 0.25 * dr_max[0], f"max radius differences {dr_max}"
     assert dr_mid[-1] < dr_mid[0], f"r(L/2) differences {dr_mid}"
@@ -402,6 +431,9 @@ def test_smooth_switching_tends_to_exact_switching(name):
     width = 0.5 * _indicator_distance(exact)
     assert width > 1e-5
     smooth = w.Membrane(w.Case(switching="smooth", smooth_width=width, **kwargs)).solve(load)
+    measured(f"smooth_exact.below_width[{name}]", width)
+    measured("smooth_exact.below_dv", abs(smooth.volume - exact.volume))
+    measured("smooth_exact.below_dr", np.max(np.abs(smooth.nodes["r"] - exact.nodes["r"])))
     assert np.max(np.abs(smooth.nodes["r"] - exact.nodes["r"])) < 1e-9
     assert smooth.volume == pytest.approx(exact.volume, abs=1e-9)
 
@@ -439,18 +471,23 @@ def clamped_volume_path():
     return membrane, ratios, results
 
 
-def test_pressure_maximum_of_the_clamped_tube(clamped_volume_path):
-    """Measured: p rises to 1.73149 at V/Vpre = 3.25 and falls to 1.68943 at 4 (81 nodes; 161
-    nodes agree to 1e-4); a parabola through the top three points gives p_max = 1.7332 at
-    V/Vpre = 3.35.  The homogeneous clamped tube has no maximum (W2/(l1 l2) at l1 = 1.2 rises
-    to 1.907), so the limit point comes from the bulge forming in the middle."""
+def test_pressure_maximum_of_the_clamped_tube(clamped_volume_path, measured):
+    """p rises to a maximum and falls (81 nodes; 161 nodes agree to 1e-4); a parabola through
+    the top three points places the maximum.  The homogeneous clamped tube has no maximum
+    (W2/(l1 l2) at l1 = 1.2 rises to 1.907), so the limit point comes from the bulge forming
+    in the middle."""
     _, ratios, results = clamped_volume_path
     p = np.array([r.pressure for r in results])
     peak = int(np.argmax(p))
+    measured("stability.clamped.peak.p", p[peak])
+    measured("stability.clamped.peak.ratio", ratios[peak])
+    measured("stability.clamped.last.p", p[-1])
     assert 0 < peak < p.size - 1
     assert np.all(np.diff(p[: peak + 1]) > 0) and np.all(np.diff(p[peak:]) < 0)
     coeffs = np.polyfit(ratios[peak - 1 : peak + 2], p[peak - 1 : peak + 2], 2)
     p_max = np.polyval(coeffs, -coeffs[1] / (2 * coeffs[0]))
+    measured("stability.clamped.parabola.p", p_max)
+    measured("stability.clamped.parabola.ratio", -coeffs[1] / (2 * coeffs[0]))
     assert 1.70 < p_max < 1.76
     # below the homogeneous asymptote 2 (1 + alpha delta^2) / delta
     assert p_max < 2 * (1 + ALPHA * 1.2**2) / 1.2
@@ -460,14 +497,13 @@ def test_pressure_maximum_of_the_clamped_tube(clamped_volume_path):
     assert np.min(np.diff(radii[peak:])) > np.max(np.diff(radii[: peak - 1]))
 
 
-def test_stability_past_the_limit_point(clamped_volume_path):
+def test_stability_past_the_limit_point(clamped_volume_path, measured):
     """Under volume control the whole path is (axisymmetrically) stable; under pressure
     control the states past the maximum (dp/dV < 0) have exactly one negative eigenvalue.
 
     This is Haynsworth's inertia relation for the bordered Hessian: n(H) = n(H on V' = 0) + 1
     exactly when dV/dp = V'^T H^-1 V' < 0, and along the equilibrium path dV/dp has the
-    sign of dp/dV.  Measured: volume-control counts all 0; pressure-control counts 0 up to
-    V/Vpre = 3.25, 1 from 3.5 on.
+    sign of dp/dV.
     """
     membrane, ratios, results = clamped_volume_path
     p = np.array([r.pressure for r in results])
@@ -475,6 +511,11 @@ def test_stability_past_the_limit_point(clamped_volume_path):
     pressure_counts = [membrane.negative_eigenvalues("pressure", unknowns(membrane, r),
                                                      membrane.parameters(pressure=r.pressure))
                        for r in results]
+    # pressure counts 0 up to a ratio and 1 from the next on (nan if they are not that pattern)
+    switch = next((i for i, count in enumerate(pressure_counts) if count != 0), len(results))
+    pattern = 0 < switch < len(results) and set(pressure_counts[switch:]) == {1}
+    measured("stability.clamped.pressure_stable_to", ratios[switch - 1] if pattern else float("nan"))
+    measured("stability.clamped.pressure_unstable_from", ratios[switch] if pattern else float("nan"))
     assert volume_counts == [0] * len(results)
     for i in range(1, len(results) - 1):
         rising = p[i - 1] < p[i] < p[i + 1]
