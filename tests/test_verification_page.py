@@ -88,7 +88,7 @@ def recorded_key_patterns() -> list[tuple[str, re.Pattern]]:
 def test_every_placeholder_is_recorded_by_a_test_and_every_record_is_on_the_page(page_module):
     template = TEMPLATE.read_text(encoding="utf-8")
     keys = {match.group(1) for match in page_module.placeholders(template)}
-    assert len(keys) >= 10
+    assert len(keys) >= 100
     patterns = recorded_key_patterns()
     own = {key for key in keys if key.startswith("run.")}
     assert own == {*page_module.run_records(), "run.suite", "run.measuring"}
