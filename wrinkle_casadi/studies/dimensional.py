@@ -21,8 +21,9 @@ scales are: pressure ``C1 H0/A0 = 0.5 kPa``, volume ``A0^3 = 1 ml``, fluid weigh
 
 Numerical choices
 -----------------
-* Mesh 81 nodes by default (band edges within about 0.1 of an element length, 0.1 mm,
-  of the 641-node ones: see the ``mesh_convergence`` study).
+* Mesh 81 nodes by default: the band edges of the reference case lie within a fraction
+  of an element length (1 mm of the undeformed membrane at 81 nodes) of the 641-node
+  ones (the ``mesh_convergence`` section of ``docs/studies.md`` gives the differences).
 * The fill table: one Newton solve under level control per fill level, every 5 mm, up to
   the level maximum.  Filling is really volume-controlled (water is poured in), and the
   level has a maximum (a limit point of the level-controlled path): beyond it the level

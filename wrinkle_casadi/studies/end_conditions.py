@@ -8,38 +8,41 @@ position?
 
 Setup
 -----
-The reference tube ``L = 8``, ``M = 0.5``, ``delta = 1.5`` (relaxed pre-stretch,
-``Af = 0.686``), ``alpha = 0.1``, inflated by **gas**, with the top disk
+The reference tube ``L = 8``, ``M = 0.5``, ``delta = 1.5`` (relaxed pre-stretch, disks of
+the pre-stretched radius ``Af``), ``alpha = 0.1``, inflated by **gas**, with the top disk
 
 * ``fixed``: ``z_N = delta L = 12``;
-* ``dead force``: free to slide under the dead pre-stretch force ``F = 2 pi tau = 12.54``
-  (``end="axial-force"``, the default force), so the pre-stretched state is still an
-  equilibrium at ``p = 0``;
+* ``dead force``: free to slide under the dead pre-stretch force ``F = 2 pi tau``
+  (``end="axial-force"``, the default force; ``docs/studies.md`` gives its value), so the
+  pre-stretched state is still an equilibrium at ``p = 0``;
 * ``closed, F = 0``: free to slide with no axial force, pushed only by the pressure on the
   disk (``end="axial-force", axial_force=0``).
 
 Why gas: the end condition acts on the top disk, which gas loads with ``p pi r_N^2``; a
 fluid loads it only once the surface reaches the top, and on the reference fluid path the
-level turns at ``z_w ~ 9.7 < 12`` (a level maximum), so with fluid the three end
-conditions would differ only through the membrane's own axial force.
+level turns at a level maximum below the top disk (``z_N = 12``; the ``dimensional``
+study, with a nearly equal fluid weight, locates it), so with fluid the three end conditions would differ only through the
+membrane's own axial force.
 
 The closed tube with ``F = 0`` cannot start from the pre-stretched state: with the
-pre-stretch force removed that state is not an equilibrium (the residual is 0.46 at
-``p = 0``; continuation from it fails at the first step).  The released tube recoils to
-``z_N ~ 7.76`` with hoop-wrinkled bands at both disks, and at ``p = 0`` the relaxed
-model is degenerate there (slack parts have no stiffness).  So this path starts from an
-equilibrium at a small pressure ``p0 = 0.02`` found by Ipopt energy minimisation (checked:
-stable, residual at rounding level), and is continued from there (``follow(...,
-restart=...)`` with a one-point seed branch).
+pre-stretch force removed that state is not an equilibrium (its residual at ``p = 0`` is
+far from zero; continuation from it fails at the first step).  The released tube
+recoils, with hoop-wrinkled bands at both disks, and at ``p = 0`` the relaxed model is
+degenerate there (slack parts have no stiffness).  So this path starts from an
+equilibrium at a small pressure ``p0 = 0.02`` found by Ipopt energy minimisation (its
+stability and residual are checked; ``docs/studies.md`` gives them, with the top position
+of the released tube), and is continued from there (``follow(..., restart=...)`` with a
+one-point seed branch).
 
 Numerical choices
 -----------------
-* Pressure control up to ``V/Vpre = 6``: it locates the pressure maximum of the closed
-  tube (``V/Vpre ~ 3.5``) and its loss of stability; the fixed and dead-force paths have
-  no maximum in this range.
+* Pressure control up to ``V/Vpre = 6``: the bound lies beyond the pressure maximum of
+  the closed tube, so the path locates it and its loss of stability; ``docs/studies.md``
+  gives the maxima found on the three paths.
 * Profiles at equal volume ``V/Vpre = 2.5`` (volume-controlled solves; for ``F = 0`` a
   volume-controlled path from the seed that ends exactly there).
-* 81 nodes; the closed tube's limit pressure is 1.4846 at 81 nodes (1.4851 at 41, 1.4873 at 21).
+* 81 nodes: the closed tube's limit pressure changes little from 41 to 81 nodes;
+  ``docs/studies.md`` quotes the value of the run.
 """
 
 from __future__ import annotations

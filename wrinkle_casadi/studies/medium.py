@@ -13,7 +13,7 @@ linear thickness ``M = 0.5`` (``h = 0.5`` at the bottom, 1.5 at the top), Mooney
 ``alpha = 0.1``, pre-stretch ``delta = 1.5`` (relaxed), fixed ends, fluid weight
 ``rho g A0^2/(C1 H0) = 0.2``.  After the relaxed pre-stretch the whole membrane except
 its thinnest (bottom) section is hoop-wrinkled: the thicker sections stretch less and
-would be wider than the disks of radius ``Af = 0.686``.
+would be wider than the disks, of the pre-stretched radius ``Af``.
 
 Two paths from the pre-stretched state, each controlled by the volume of the medium,
 so both pass any limit point of their load: gas volume ``V/Vpre`` from 1 to 4, and fluid
@@ -25,10 +25,10 @@ stepping) and drawn to scale.
 
 Numerical choices
 -----------------
-* 81 nodes (80 elements): the band starts at ``V/Vpre = Vf/Vpre = 2`` agree with 41 nodes
-  to 2e-3 in ``Z/L`` (gas 0.9335/0.9319, fluid 0.6453/0.6447); the path steps adapt (35 gas,
-  62 fluid steps at 81 nodes), and direct solves on a grid of 40 volumes up to 2 fill in
-  the band map where the steps are long.
+* 81 nodes (80 elements): the band starts at equal volume change little from 41 to 81
+  nodes, far less than the gap between gas and fluid.  The path steps adapt and grow
+  long where little changes, so direct solves on a grid of 40 volumes up to 2 fill in the
+  band map where the band moves most.
 * The fluid path starts at ``Vf = 1e-3 Vpre`` (zero fluid is a corner of the level
   equation); the gas path at ``V = Vpre``.
 * The fluid surface is also reported in the material coordinate ``Z_w`` (the point of the

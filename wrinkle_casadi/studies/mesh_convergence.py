@@ -29,10 +29,12 @@ Numerical choices
 * Meshes: the finest (``--nodes``, default 641) is the reference; the compared meshes are
   its halvings, at most four and none below 11 nodes: 321, 161, 81, 41 by default, and
   41, 21, 11 with ``--nodes 81``.  With ``--nodes 21`` only the 11-node mesh remains and
-  no order can be formed.  A 641-node solve takes seconds (the whole study about 20 s),
-  a 1281-node one would take a minute.
+  no order can be formed.  A finest mesh of 641 nodes keeps the study short
+  (``docs/studies.md`` gives the run's time); each further halving of the element length
+  multiplies the cost of the finest solves.
 * Newton load stepping from the pre-stretched state on every mesh, residual ``<= 1e-10``;
-  the discretisation error at 321 nodes is ``1e-7`` or more, far above it.
+  the discretisation errors, even at 321 nodes, lie far above it (``docs/studies.md``
+  tables them).
 * Observed order: the least-squares slope of ``log e`` against ``log h`` over the compared
   meshes, beside the local orders ``log2(e_k / e_{k+1})`` and the reference-free
   Richardson order ``log2(|q1 - q2| / |q2 - q3|)`` of the three finest meshes.  The

@@ -21,9 +21,11 @@ fluid surface (fluid) or when any does (gas: the pressure acts everywhere).
 
 Numerical choices
 -----------------
-* 81 nodes: the critical wave numbers of the reference gas state change by one or two
-  from 81 to 401 nodes (``tests/test_modes.py``), and ``n = 64`` resolves a wavelength of
-  about ten elements' circumference at the band.
+* 81 nodes, as in the other path studies; the critical wave numbers on
+  ``docs/studies.md`` are those of the run's mesh.
+* ``n = 64`` (``MODES``, the package's ``DEFAULT_MODES``): checking it is cheap (one banded
+  factorisation per ``n``) and catches the local instability of a gas-carrying band in
+  the reference geometry (``docs/theory.md`` section 13.5).
 * A point is unstable when ``K_n`` is not positive definite for some ``n <= 64``; the
   changes between stable and unstable are located by bisection along the path.
 """

@@ -18,7 +18,8 @@ Each path is traced under *pressure* control by arclength continuation from the
 pre-stretched state (``p = 0``, ``V/Vpre = 1``) until ``V/Vpre >= 25``.  Arclength
 continuation passes the pressure maximum (where ``dp/dV = 0``) and the path then runs on
 with ``p`` falling; the maximum and a later minimum are located as limit points of the
-load (the package bisects on the load rate to ``1e-8``).  Pressure control, rather than
+load (the package drives the load rate along the chord to zero with a bracketed root
+search, ``docs/theory.md`` section 12.7).  Pressure control, rather than
 volume control, is used because it locates the limit points directly and because its
 stability count (negative eigenvalues of the Hessian: 0 before the maximum, 1 after) is
 the one of a gas-inflated experiment with a pressure supply.  Every point is checked
@@ -26,15 +27,16 @@ against the wave numbers ``n = 1..64`` too (folds; ``docs/theory.md`` section 13
 
 Numerical choices
 -----------------
-* Bound ``V/Vpre = 25``: at ``delta = 1.5`` the maximum of the ``M = 0.5`` tube lies at
-  ``V/Vpre = 21.5`` (61 nodes) and the uniform tube's minimum at ``delta = 1`` at 14.4; a
-  bound of 15 would miss the first and put the second at the edge.  Beyond ``V/Vpre ~ 26`` the ``M = 0.5`` paths enter the propagating-bulge
-  plateau (``p ~ 1.354``) and show small mesh-dependent wiggles (extra maxima/minima a few
-  1e-3 apart in ``p``, several at 41 nodes); below 25 there are none.
-* 61 nodes by default (18 paths, some of 200 steps with the limit points and band events
-  located, in under a minute): the limit pressures at 61 and 81 nodes agree to 7e-4
-  relative (81 nodes: 1.9651 uniform, 1.5752 for ``M = 0.5`` at ``delta = 1``), at 41 nodes
-  to 2.5e-3 (1.9659, 1.5789) and at 21 nodes to 1e-2 (1.9686, 1.5883).
+* Bound ``V/Vpre = 25``: the maximum of the ``M = 0.5`` tube at ``delta = 1.5`` and the
+  minimum of the uniform tube at ``delta = 1`` both lie at large volumes, and a much
+  smaller bound would miss the first and cut the path near the second
+  (``docs/studies.md`` gives where the maxima lie).  Not far beyond the bound the
+  ``M = 0.5`` paths enter the propagating-bulge plateau and show small mesh-dependent
+  wiggles (extra maxima and minima close together in ``p``, more of them on coarser
+  meshes); below the bound there are none.
+* 61 nodes by default (18 paths, each with its limit points and band events located;
+  ``docs/studies.md`` gives the run's time): the limit pressures change little from 61 to
+  81 nodes, while the coarser meshes of 41 and 21 nodes move them more.
 * "No maximum" means none up to the bound ``V/Vpre = 25``; the claim says so.
 """
 

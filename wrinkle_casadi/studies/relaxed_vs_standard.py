@@ -13,14 +13,15 @@ Setup
 The reference case ``L = 8``, ``M = 0.5``, ``delta = 1.5``, ``alpha = 0.1``, fixed ends,
 fluid ``rho = 0.2`` (the COMSOL water-filling model), computed twice: ``energy="relaxed"``
 and ``energy="standard"``.  Both start from the same relaxed pre-stretch construction
-(disks of radius ``Af = 0.686``, top at ``delta L = 12``); for the standard energy that
-state is re-equilibrated at zero load with the same disks (``docs/theory.md`` section 8), and it is not
-straight: the hoop-compressed thick part bulges out.
+(disks of the pre-stretched radius ``Af``, top at ``delta L = 12``); for the standard
+energy that state is re-equilibrated at zero load with the same disks (``docs/theory.md``
+section 8), and it is not straight: the hoop-compressed thick part bulges out.
 
 The load is the **fluid level** ``z_w`` (the same absolute load for both models), at
-``z_w = 6`` (half the height) for the detailed comparison and at ``z_w = 0.5, 1, ..., 9``
-for the trend.  A volume ratio would not be the same load: the standard model's
-pre-stretched volume is 39% larger (24.64 against 17.73).
+``z_w = 6`` (half the height) for the detailed comparison and at ``z_w = 0, 0.5, ..., 9``
+(``LEVELS``) for the trend.  A volume ratio would not be the same load: the standard
+model's pre-stretched volume is larger than the relaxed one (``docs/studies.md`` gives
+both).
 
 Measures
 --------
@@ -37,9 +38,10 @@ Measures
 
 Numerical choices
 -----------------
-81 nodes (the band start at ``z_w = 6`` moves by 7e-4 in ``Z/L`` from 41 nodes); each
-equilibrium by Newton load stepping in the level from the pre-stretched state; levels
-stop at 9 because the relaxed level path turns (a level maximum) near ``z_w ~ 9.7``.
+81 nodes (the band start at ``z_w = 6`` changes little from 41 nodes); each equilibrium
+by Newton load stepping in the level from the pre-stretched state; levels stop at 9,
+below the level maximum of the relaxed path, which load stepping in the level cannot
+pass (``docs/theory.md`` section 11.1).
 """
 
 from __future__ import annotations

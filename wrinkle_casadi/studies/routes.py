@@ -25,8 +25,8 @@ Numerical choices
   pressure (multiplier) or level.
 * Cost: total Newton iterations over all load steps against Ipopt iterations, and the
   solver's own wall time (``solver_stats["seconds"]``), median of 5 repeats after a first
-  call that also builds the solver (its time is kept apart).  Times are of this machine
-  (2 shared cores) and go in the data and docs only, never in tests.
+  call that also builds the solver (its time is kept apart).  Times are of the machine
+  that runs the study and go in the data and docs only, never in tests.
 * Reliability: both routes on a sweep of 14 gas volume ratios (1.5 to 8) and 16 fluid
   volume ratios (0.5 to 8), started from the pre-stretched state.  An answer is
   ``spurious`` if it passes the residual check but has a radius ``r <= 0`` (the meridian

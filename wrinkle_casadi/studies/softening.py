@@ -23,29 +23,30 @@ maximum):
 
 * gas, ``V/Vpre`` from 1 to 8; stiffness ``k = dp/d(V/Vpre)``;
 * fluid of weight ``rho = 0.2``, ``Vf/Vpre`` up to 8 for ``M = 0.5`` and up to 2.3 for the
-  uniform membrane (whose surface reaches the top disk, at ``z = 12``, near
-  ``Vf/Vpre = 2.5``); stiffness ``k = d(rho zw)/d(Vf/Vpre)``, the rate of the bottom
+  uniform membrane (whose surface reaches the top disk, at ``z = delta L = 12``, soon
+  after); stiffness ``k = d(rho zw)/d(Vf/Vpre)``, the rate of the bottom
   pressure.  A rigid tube of the pre-stretched radius gives ``k = rho delta L = 2.4``,
   so ``k/2.4`` is the stiffness relative to a rigid container.
 
 Numerical choices
 -----------------
-* Default mesh 81 nodes.  At this mesh the reference case's band edges are within 9e-4
-  (in ``Z/L``) of their 161-node values (``mesh_convergence`` study), far below the
-  changes of the extent studied here.
+* Default mesh 81 nodes.  At this mesh the reference case's band edges lie within a
+  fraction of an element of their values on finer meshes (the ``mesh_convergence``
+  section of ``docs/studies.md`` gives the differences), far less than the changes of the
+  extent studied here.
 * Derivatives: finite differences along dense path points.  The paths are traced by
   arclength continuation with the corrector's target effort lowered from 4 Newton
-  iterations (the default) to 3, which packs the points where the path bends: about 200
-  points on the ``M = 0.5`` gas path instead of 36.  With the default target, the
-  points are up to 0.4 apart in ``V/Vpre`` and the differentiated stiffness misses the
-  dense one by up to 0.22 where the band retreats (measured at 81 nodes); with the
-  tighter target the gap falls to 0.03.  The stiffness is ``numpy.gradient`` on the
+  iterations (the default) to 3 (``STEP_TARGET``), which packs the points where the path
+  bends (``docs/studies.md`` gives the number of points of the ``M = 0.5`` gas path).
+  With the default target the points lie far apart where the band retreats, and the
+  stiffness differentiated on them departs there from the one on the dense points; the
+  tighter target removes most of that gap.  The stiffness is ``numpy.gradient`` on the
   non-uniform points (second order).  It is checked against central differences of
   independent volume-controlled solves (half-width 0.002 in the volume ratio) at three
   volumes per path; the largest relative gap is reported as ``derivative_check``.
   Dense independent solves were the other option, but each one steps the load from the
-  pre-stretched state again: 34 s for 100 points of the ``M = 0.5`` fluid path against
-  about 5 s for the continuation.
+  pre-stretched state again, so a dense set of them costs many times the one
+  continuation that passes through all the points.
 * The discrete stiffness has small steps where an element changes state (the
   relaxed energy's Hessian jumps there); they shrink with the mesh and are not smoothed.
 * Relation measures: Spearman rank correlation of ``k`` and the extent, separately

@@ -21,12 +21,12 @@ consecutive points where the intervals overlap.
 Numerical choices
 -----------------
 * 81 nodes: the band ends are located inside the elements by interpolating
-  ``lambda2 - lambda1^-1/2``, and agree with 41 nodes to 3e-3 in ``Z/L`` (gas, ``M = 0.5``:
-  0.9511/0.9486 at ``V/Vpre = 4``), except for bands about one element wide: the
-  ``M = 1.25`` fluid band ``[0, 0.011]`` at ``Vf/Vpre = 4`` is absent on 41 nodes.
-* ``V/Vpre = 4`` is past the stage where the bands change (at 81 nodes the gas bands are
-  settled by ``V/Vpre = 2``; the last fluid event, the upper band of ``M = 1.5`` vanishing,
-  is at ``Vf/Vpre ~ 1.1``).
+  ``lambda2 - lambda1^-1/2``, and on 41 nodes they lie close to the 81-node ends, except
+  for bands about one element wide, which the coarser mesh can miss altogether (such as
+  a short wet band at a thick bottom under fluid).
+* ``V/Vpre = 4`` is past the stage where the bands change: the gas bands settle well
+  before it, and the last fluid event, the upper band of a thick-bottom tube vanishing,
+  comes early on the fluid path (``docs/studies.md`` gives where the two bands exist).
 * The pre-stretched state itself is drawn as the first point of each map: for ``M != 1``
   the whole membrane except its thinnest end is hoop-wrinkled there (the relaxed
   pre-stretch, ``docs/theory.md`` section 8).
