@@ -320,9 +320,9 @@ def section(result: dict, figures: str = "figures") -> str:
         f"{{{', '.join(f'{d:g}' for d in shown)}}} (drawn) and also "
         f"{', '.join(f'{d:g}' for d in scan if d not in shown)} (for the limit curve): {result['paths']} paths on "
         f"{nodes} nodes.",
-        "Pressure control finds the limit points directly (located by bisection on the load rate) and its",
-        "stability count is that of a pressure-supplied experiment. The module docstring gives the",
-        "reasons for the bound and the mesh, with their checks.",
+        "Pressure control finds the limit points directly (located by a bracketed root search on the",
+        "load rate, `docs/theory.md` section 12.7) and its stability count is that of a",
+        "pressure-supplied experiment. The module docstring gives the reasons for the bound and the mesh.",
         common.run_line(result, NAME), "",
         common.image(figures, "prestretch_paths.png", "Equilibrium paths for five pre-stretches"), "",
         "*Gas pressure against the volume ratio (log scale) for five pre-stretches, each point",

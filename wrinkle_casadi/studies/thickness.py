@@ -243,7 +243,7 @@ def section(result: dict, figures: str = "figures") -> str:
              "volume control makes the load grow monotonically even where pressure or level has a",
              "maximum, so each band map has a single-valued horizontal axis. The band ends are placed",
              "inside elements (interpolation of `lambda2 - lambda1^-1/2`); the module docstring gives",
-             "their mesh check.",
+             "the reason for the mesh.",
              common.run_line(result, NAME), "",
              common.image(figures, "thickness_bands.png", "Band maps, one panel per M"), "",
              "*The wrinkled intervals (`Z/L`, 0 = bottom) along each path, filled between consecutive",
