@@ -370,11 +370,11 @@ def baselines(n: int, repeats: int, fd: bool) -> dict:
 README_JOB = ["solve", "--M", "0.5", "--delta", "1.5", "--fluid-density", "0.2", "--fluid-level", "8"]
 PATH_COMMAND = ["path", "--json", "--aspect", "20", "--delta", "1.2", "--nodes", "400", "--control", "pressure",
                 "--to", "3.0", "--max-radius", "4"]
-SWEEP_ONE = "sweep, 12 fluid paths (N = 41), 1 worker"
-SWEEP_TWO = "sweep, 12 fluid paths (N = 41), 2 workers"
+SWEEP_ONE = "sweep, 12 fluid paths (N = 101), 1 worker"
+SWEEP_TWO = "sweep, 12 fluid paths (N = 101), 2 workers"
 SWEEP_SPEC = """[base]
 aspect = 8
-nodes = 41
+nodes = 101
 fluid_density = 0.2
 
 [grid]
@@ -802,10 +802,10 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
                   "iterations a step)."]
         if isinstance(commands.get(SWEEP_ONE), dict) and isinstance(commands.get(SWEEP_TWO), dict):
             lines += ["", f"The sweep on 2 workers against 1 (warm): a speed-up of "
-                      f"{commands[SWEEP_ONE]['warm_s'] / commands[SWEEP_TWO]['warm_s']:.2f}. It stays below the "
-                      "number of workers because the cases differ in cost, so one worker finishes the last long "
-                      "case alone, and each worker process starts its own interpreter and imports CasADi "
-                      "(docs/sweeps.md, section 7)."]
+                      f"{commands[SWEEP_ONE]['warm_s'] / commands[SWEEP_TWO]['warm_s']:.2f}. Each worker "
+                      "process starts its own interpreter and imports CasADi, which cheap cases do not pay "
+                      "back, and the cases differ in cost, so one worker finishes the last long case alone: "
+                      "the speed-up stays below the number of workers (docs/sweeps.md, section 7)."]
         lines.append("")
     if locations:
         lines += [f"## Located points of the path command (N = {locations['N']}): corrector solves on the chord", "",
