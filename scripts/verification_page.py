@@ -8,19 +8,21 @@ their numbers, so the page cannot quote a number that the code no longer gives.
 
     python scripts/verification_page.py --page docs/verification.md
     python scripts/verification_page.py --records run.json --page build/verification.md
-    python scripts/verification_page.py --quick   # check the page against the template
+    python scripts/verification_page.py --quick   # check the page against its records
 
 Placeholders: ``{{key}}``, ``{{key:spec}}``, ``{{key|reduce}}`` or ``{{key|reduce:spec}}``.
 ``key`` is what the test recorded; ``spec`` a Python format specification for each number
 (default ``.4g``; exponents are written ``1.2e-5``); ``reduce`` one of ``min``, ``max``,
 ``maxabs`` (the largest magnitude) or ``count`` (how many values the tests recorded). Without
-``reduce`` the values are written in the order recorded, separated by commas. A
-placeholder that no test filled, or a recorded key that the template does not use, is an
-error.
+``reduce`` the values are written in the order recorded, separated by commas; integers
+are written whole unless a ``spec`` says otherwise. A placeholder that no test filled, a
+recorded key that the template does not use, a value that is not finite and a
+placeholder the pattern does not read are errors.
 
-``--records`` renders from a file an earlier run wrote (``--keep-records``) instead of
-running the tests. ``--quick`` runs nothing and checks only that the page is its template
-with numbers in the places of the placeholders. The page is written atomically.
+Beside the page the script writes the records it was made from (``verification.md`` ->
+``verification.records.json``). ``--records`` renders from a records file instead of
+running the tests. ``--quick`` runs nothing and checks that the page is exactly its
+template rendered with the records beside it. Both files are written atomically.
 :func:`main` takes the same arguments as a list and returns the page's path.
 """
 
@@ -79,7 +81,7 @@ def _flat(values) -> list:
     return out
 
 
-def _text(value, spec: str) -> str:
+def _text(value, spec: str | None) -> str:
     if isinstance(value, list):
         return ", ".join(_text(item, spec) for item in value)
     if isinstance(value, str):
@@ -87,8 +89,8 @@ def _text(value, spec: str) -> str:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise PageError(f"a recorded value must be a number, a string or a list of them, not {value!r}")
     if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    return _number(value, spec)
+        raise PageError(f"the recorded value {value!r} is not finite")
+    return _number(value, spec or ("d" if isinstance(value, int) else DEFAULT_SPEC))
 
 
 def value_text(key: str, values: list, reduce: str | None, spec: str | None) -> str:
@@ -97,14 +99,18 @@ def value_text(key: str, values: list, reduce: str | None, spec: str | None) -> 
         raise PageError(f"placeholder {key!r}: unknown reduction {reduce!r}; allowed: {', '.join(REDUCERS)}")
     if reduce == "count":
         return _number(len(values), spec or "d")
-    spec = spec if spec else DEFAULT_SPEC
-    if reduce is None:
-        return _text(values if len(values) > 1 else values[0], spec)
-    numbers = _flat(values)
-    if not numbers or any(isinstance(x, (str, bool)) for x in numbers):
-        raise PageError(f"placeholder {key!r}: {reduce} needs numbers, the tests recorded {values!r}")
-    pick = {"min": min(numbers), "max": max(numbers), "maxabs": max(numbers, key=abs)}[reduce]
-    return _text(abs(pick) if reduce == "maxabs" else pick, spec)
+    try:
+        if reduce is None:
+            return _text(values if len(values) > 1 else values[0], spec)
+        numbers = _flat(values)
+        if not numbers or any(isinstance(x, (str, bool)) for x in numbers):
+            raise PageError(f"{reduce} needs numbers, the tests recorded {values!r}")
+        for number in numbers:
+            _text(number, spec)  # a value that is not finite is named, not reduced past
+        pick = {"min": min(numbers), "max": max(numbers), "maxabs": max(numbers, key=abs)}[reduce]
+        return _text(abs(pick) if reduce == "maxabs" else pick, spec)
+    except PageError as exc:
+        raise PageError(f"placeholder {key!r}: {exc}") from None
 
 
 def render(template: str, records: dict[str, list]) -> str:
@@ -130,7 +136,27 @@ def render(template: str, records: dict[str, list]) -> str:
         pieces += [template[last:match.start()], value_text(key, records[key], reduce, spec)]
         last = match.end()
     pieces.append(template[last:])
-    return HEADER + "\n\n" + "".join(pieces)
+    page = "".join(pieces)
+    if "{{" in page or "}}" in page:
+        line = page[: max(page.find("{{"), page.find("}}"))].count("\n") + 1
+        raise PageError(f"a placeholder the pattern does not read is left on page line {line}")
+    return HEADER + "\n\n" + page
+
+
+def records_path(page: str) -> str:
+    """The records file beside ``page`` (``verification.md`` -> ``verification.records.json``)."""
+    return str(Path(page).with_suffix(".records.json"))
+
+
+def check_rendered(template: str, page: str, records: dict[str, list]) -> None:
+    """Raise :class:`PageError` unless ``page`` is ``template`` rendered with ``records``."""
+    check_page(template, page)
+    expected = render(template, records).splitlines()
+    for number, (a, b) in enumerate(zip(expected, page.splitlines()), start=1):
+        if a != b:
+            raise PageError(f"page line {number} differs from its records: {b[:80]!r}, the records give {a[:80]!r}")
+    if len(expected) != len(page.splitlines()):
+        raise PageError("the page differs from its records at its end")
 
 
 def _pattern(text: str) -> str:
@@ -172,16 +198,20 @@ def _count(pattern: str, output: str) -> int:
     return int(found[-1])
 
 
-def run_tests(records_path: str, pytest_args: list[str]) -> dict[str, list]:
-    """Run the tests that measure, recording into ``records_path`` (a failure raises).
+def run_tests(records_file: str, pytest_args: list[str]) -> dict[str, list]:
+    """Run the tests that measure, recording into ``records_file`` (a failure or a skip raises).
 
     Returns the counts the page quotes: the tests of the default suite (``run.suite``,
     collected without running) and the tests that measured (``run.measuring``).
     """
     env = {key: value for key, value in os.environ.items() if key != ENV}
     suite = _count(r"(\d+)(?:/\d+)? tests? collected", _pytest(["--collect-only", *pytest_args], env))
-    measuring = _count(r"(\d+) passed", _pytest(pytest_args, dict(env, **{ENV: records_path})))
-    return {"run.suite": [suite], "run.measuring": [measuring]}
+    output = _pytest(["-rs", *pytest_args], dict(env, **{ENV: records_file}))
+    skipped = [line for line in output.splitlines() if line.startswith("SKIPPED")]
+    if skipped:
+        raise MeasuringFailed(f"{len(skipped)} measuring tests were skipped, so the page would lack their "
+                              f"numbers: {skipped[0]}")
+    return {"run.suite": [suite], "run.measuring": [_count(r"(\d+) passed", output)]}
 
 
 def run_records() -> dict[str, list]:
@@ -199,14 +229,15 @@ def main(argv=None) -> str:
     parser.add_argument("--template", default=str(TEMPLATE), help="the page's template (default: %(default)s)")
     parser.add_argument("--page", default=str(PAGE), help="the page to write (default: %(default)s)")
     parser.add_argument("--records", help="render from this records file instead of running the tests")
-    parser.add_argument("--keep-records", help="also write the run's records to this file")
-    parser.add_argument("--quick", action="store_true", help="run nothing: check the page against the template")
+    parser.add_argument("--quick", action="store_true",
+                        help="run nothing: check the page against its template and the records beside it")
     parser.add_argument("pytest_args", nargs="*", default=[], help="what pytest runs (default: the default suite)")
     args = parser.parse_args(argv)
     try:
         template = Path(args.template).read_text(encoding="utf-8")
         if args.quick:
-            check_page(template, Path(args.page).read_text(encoding="utf-8"))
+            records = json.loads(Path(records_path(args.page)).read_text(encoding="utf-8"))
+            check_rendered(template, Path(args.page).read_text(encoding="utf-8"), records)
             return args.page
         if args.records:
             records = json.loads(Path(args.records).read_text(encoding="utf-8"))
@@ -219,9 +250,10 @@ def main(argv=None) -> str:
             records.update(run_records(), **counts)
             print(f"measured {len(records)} keys in {time.perf_counter() - start:.0f} s "
                   f"(Python {platform.python_version()})", file=sys.stderr)
-            if args.keep_records:
-                write_text(args.keep_records, json.dumps(records, indent=1, sort_keys=True) + "\n")
-        write_text(args.page, render(template, records), prefix=".verification-")
+        page = render(template, records)
+        write_text(records_path(args.page), json.dumps(records, indent=1, sort_keys=True) + "\n",
+                   prefix=".verification-")
+        write_text(args.page, page, prefix=".verification-")
     except MeasuringFailed as exc:
         print(f"verification_page.py: {exc}", file=sys.stderr)
         raise SystemExit(1) from None

@@ -31,6 +31,7 @@ def fluid_result(fluid_membrane):
 
 MEASURED_ENV = "WRINKLE_CASADI_MEASURED"
 _RECORDS: dict[str, list] = {}
+_TARGET = pytest.StashKey[str]()
 
 
 def _plain(value):
@@ -38,7 +39,7 @@ def _plain(value):
     if isinstance(value, str):
         return value
     if isinstance(value, (list, tuple)) or hasattr(value, "tolist"):
-        value = value.tolist() if hasattr(value, "tolist") else value
+        value = value.tolist() if hasattr(value, "tolist") else list(value)
         if isinstance(value, list):
             return [_plain(item) for item in value]
     if isinstance(value, bool):
@@ -58,15 +59,24 @@ def measured():
     return record
 
 
+def pytest_configure(config):
+    target = os.environ.get(MEASURED_ENV)
+    if target:
+        if getattr(config.option, "numprocesses", None):
+            raise pytest.UsageError(f"{MEASURED_ENV} records in one process: run without -n")
+        config.stash[_TARGET] = os.path.abspath(target)  # as given, from where pytest started
+
+
 def pytest_collection_modifyitems(config, items):
     if os.environ.get(MEASURED_ENV):
         chosen = [item for item in items if "measured" in getattr(item, "fixturenames", ())]
-        config.hook.pytest_deselected(items=[item for item in items if item not in chosen])
+        kept = set(map(id, chosen))
+        config.hook.pytest_deselected(items=[item for item in items if id(item) not in kept])
         items[:] = chosen
 
 
 def pytest_sessionfinish(session, exitstatus):
-    target = os.environ.get(MEASURED_ENV)
+    target = session.config.stash.get(_TARGET, None)
     if target:
         with open(target, "w", encoding="utf-8") as handle:
             json.dump(_RECORDS, handle, indent=1, sort_keys=True)

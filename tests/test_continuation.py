@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -135,7 +137,9 @@ def test_nan_in_the_residual_ends_the_path_with_a_reason(measured):
     assert all(np.all(np.isfinite(p.u)) for p in raw.points)
     measured("continuation.nan.last_load", loads[-1])
     measured("continuation.nan.steps", len(loads) - 1)
-    measured("continuation.nan.prediction", float(raw.message.rsplit(" ", 1)[-1]))  # "... near load 1.69"
+    near = re.search(r"near load (\S+)$", raw.message)  # the message names the prediction's load
+    assert near, raw.message
+    measured("continuation.nan.prediction", float(near.group(1)))
 
 
 def test_interrupt_keeps_the_points():

@@ -151,8 +151,8 @@ def test_long_closed_tube_limit_pressure_is_the_homogeneous_maximum(closed_tube,
     """Volume control up to the maximum: the finite tube's peak pressure is the H&O maximum.
 
     The sampled peak (steps of 0.05) lies a little above the homogeneous maximum: the end
-    disks of radius 1 stiffen the finite tube; the peak is sampled, not located.  Past
-    V/Vpre ~ 3.265 Newton load stepping stalls: the smallest eigenvalue of the bordered
+    disks of radius 1 stiffen the finite tube; the peak is sampled, not located.  Just
+    past the samples Newton load stepping stalls: the smallest eigenvalue of the bordered
     Jacobian goes to 0 there (the volume-controlled path of a long tube snaps back as the
     bulge localises), so the samples stop at 3.25.
     """
@@ -258,8 +258,8 @@ def test_volume_control_multiplier_is_the_pressure(solver, m_value, measured):
     for pressure in (0.3, 1.0):
         by_pressure = membrane.solve(w.Load("pressure", pressure), solver=solver)
         by_volume = membrane.solve(w.Load("volume-ratio", by_pressure.volume_ratio), solver=solver)
-        measured("volume_control.gas", [abs(by_volume.pressure - pressure),
-                                        np.max(np.abs(by_volume.nodes["r"] - by_pressure.nodes["r"]))])
+        measured("volume_control.gas.pressure", abs(by_volume.pressure - pressure))
+        measured("volume_control.gas.nodes", np.max(np.abs(by_volume.nodes["r"] - by_pressure.nodes["r"])))
         assert by_volume.pressure == pytest.approx(pressure, abs=1e-9)
         assert by_volume.volume_ratio == pytest.approx(by_pressure.volume_ratio, abs=1e-12)
         assert np.max(np.abs(by_volume.nodes["r"] - by_pressure.nodes["r"])) < 1e-8
@@ -270,7 +270,7 @@ def test_volume_control_multiplier_is_the_pressure(solver, m_value, measured):
 def test_fluid_volume_control_gives_back_the_level(solver, measured):
     case = w.Case(nodes=41, delta=1.5, thickness=w.LinearThickness(0.5), fluid_density=0.2)
     membrane = w.Membrane(case)
-    for level in (3.0, 6.0, 9.0):  # top at z = 12; past ~9.7 the level barely rises with the fluid volume (Vf/Vpre = 6.8 at 9.7), Newton stalls at 9.8
+    for level in (3.0, 6.0, 9.0):  # top at z = 12; near the level maximum the level barely rises with the fluid volume
         by_level = membrane.solve(w.Load("fluid-level", level), solver=solver)
         by_volume = membrane.solve(w.Load("fluid-volume-ratio", by_level.fluid_volume_ratio), solver=solver)
         measured("volume_control.fluid", abs(by_volume.fluid_level - level))
@@ -359,9 +359,7 @@ def test_convergence_nonuniform_relaxed_prestretch_with_a_band(measured):
     """Gas, M = 0.5, delta = 1.2, p = 0.3, fixed ends: a hoop band near the top, up to it.
 
     Errors of 41, 81, 161, 321 nodes against 641.  The local orders scatter because the band
-    edge moves through the grid, hence the mean order over 41 -> 161.  (Before the package
-    took Af at the thin end node, this case converged at first order: orders 1.00, 0.87,
-    1.01.)
+    edge moves through the grid, hence the mean order over 41 -> 161.
     """
     nodes = CONVERGENCE_NODES + (641,)
     volumes, radii, results = _series(lambda n: w.Case(nodes=n, delta=1.2, thickness=w.LinearThickness(0.5)),

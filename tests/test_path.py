@@ -210,7 +210,7 @@ def test_closed_tube_path_follows_the_homogeneous_solution(measured):
         checked += 1
     assert checked >= 5
     measured("path.closed_tube.checked", checked)
-    # the limit of the finite tube lies just above the homogeneous maximum p = 1.75657 (alpha = 0.1)
+    # the limit of the finite tube lies just above the homogeneous maximum (alpha = 0.1, section 3.2 of the page)
     assert 1.7565 < branch.limit_points[0]["pressure"] < 1.760
     measured("path.closed_tube.limit", branch.limit_points[0]["pressure"])
     measured("path.closed_tube.limit_volume", limit_volume)

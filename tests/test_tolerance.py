@@ -72,7 +72,9 @@ def test_stiff_mesh_solves_and_paths_that_failed_at_the_bare_tolerance(stiff, mo
     fresh = w.Membrane(STIFF)
     with pytest.raises(w.ConvergenceError, match="tolerance 1.0e-10") as stalled:
         fresh.solve(w.Load("fluid-level", 4.0))
-    measured("tolerance.stalled_residual", float(re.search(r"residual (\S+) > tolerance", str(stalled.value)).group(1)))
+    reached = re.search(r"residual (\S+) > tolerance", str(stalled.value))  # the message names the residual
+    assert reached, str(stalled.value)
+    measured("tolerance.stalled_residual", float(reached.group(1)))
 
 
 def test_a_tolerance_the_user_gives_is_kept_exactly(stiff):

@@ -21,6 +21,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 TEMPLATE = ROOT / "docs" / "verification.md.in"
 PAGE = ROOT / "docs" / "verification.md"
+RECORDS = ROOT / "docs" / "verification.records.json"
 
 
 @pytest.fixture(scope="module")
@@ -34,11 +35,11 @@ def page_module():
 def test_placeholders_take_formats_and_reductions(page_module):
     template = ("a {{x}} b {{x|max:.2e}} c {{x|min:.1f}} d {{y|count}} e {{y}} f {{z:.3g}} "
                 "g {{s}} h {{x|maxabs:.0e}}")
-    records = {"x": [[1.5e-10, -3.25e-5]], "y": [2, 3, 4], "z": [0.000123456], "s": ["exactly 0"]}
+    records = {"x": [[1.5e-10, -3.25e-5]], "y": [2, 3, 12345], "z": [0.000123456], "s": ["exactly 0"]}
     page = page_module.render(template, records)
     assert page.splitlines()[0] == page_module.HEADER
     body = page.split("\n\n", 1)[1]
-    assert body == ("a 1.5e-10, -3.25e-5 b 1.50e-10 c -0.0 d 3 e 2, 3, 4 f 0.000123 "
+    assert body == ("a 1.5e-10, -3.25e-5 b 1.50e-10 c -0.0 d 3 e 2, 3, 12345 f 0.000123 "
                     "g exactly 0 h 3e-5")
 
 
@@ -53,17 +54,27 @@ def test_a_missing_or_unused_key_and_a_bad_placeholder_are_named(page_module):
         page_module.render("{{a:.2d}}", {"a": [1.5]})
     with pytest.raises(page_module.PageError, match="max needs numbers"):
         page_module.render("{{a|max}}", {"a": ["text"]})
+    with pytest.raises(page_module.PageError, match=r"placeholder 'a': the recorded value nan is not finite"):
+        page_module.render("{{a|max}}", {"a": [[1.0, float("nan")]]})
+    with pytest.raises(page_module.PageError, match="does not read is left on page line 2"):
+        page_module.render("{{a}}\n{{a|Max}}", {"a": [1.0]})
 
 
-def test_the_committed_page_is_its_template_with_numbers(page_module):
+def test_the_committed_page_is_its_template_rendered_with_its_records(page_module):
     template = TEMPLATE.read_text(encoding="utf-8")
     page = PAGE.read_text(encoding="utf-8")
-    page_module.check_page(template, page)
-    assert "{{" not in page
-    # the check can fail: a changed word outside the placeholders is found, with its line
+    records = json.loads(RECORDS.read_text(encoding="utf-8"))
+    assert page == page_module.render(template, records)
+    page_module.check_rendered(template, page, records)
+    # the checks can fail: a changed word outside the placeholders is found, with its line;
+    # so is a changed number, and a missing header
     changed = page.replace("Known answers", "Known results", 1)
     with pytest.raises(page_module.PageError, match="template line"):
-        page_module.check_page(template, changed)
+        page_module.check_rendered(template, changed, records)
+    number = records["path.pressure.limit"][0]
+    assert f"{number:.10f}" in page
+    with pytest.raises(page_module.PageError, match="differs from its records"):
+        page_module.check_rendered(template, page.replace(f"{number:.10f}", f"{number + 1e-9:.10f}"), records)
     with pytest.raises(page_module.PageError, match="header"):
         page_module.check_page(template, page.split("\n", 2)[2])
 
@@ -122,11 +133,17 @@ def test_the_script_renders_a_records_file_and_names_what_is_wrong(page_module, 
     page = tmp_path / "page.md"
     page_module.main(["--template", str(template), "--records", str(records), "--page", str(page)])
     assert page.read_text(encoding="utf-8").endswith("\n\nvalue 2.000\n")
+    assert json.loads((tmp_path / "page.records.json").read_text(encoding="utf-8")) == {"a": [2.0]}
     page_module.main(["--template", str(template), "--page", str(page), "--quick"])
+    page.write_text(page.read_text(encoding="utf-8").replace("2.000", "2.001"), encoding="utf-8")
+    with pytest.raises(SystemExit) as stop:
+        page_module.main(["--template", str(template), "--page", str(page), "--quick"])
+    assert stop.value.code == 2
+    assert "page line 3 differs from its records" in capsys.readouterr().err
     records.write_text(json.dumps({"b": [2.0]}), encoding="utf-8")
     with pytest.raises(SystemExit) as stop:
         page_module.main(["--template", str(template), "--records", str(records), "--page", str(page)])
     assert stop.value.code == 2
     message = capsys.readouterr().err.strip()
     assert message == "verification_page.py: no test recorded a (placeholders of the template)"
-    assert page.read_text(encoding="utf-8").endswith("value 2.000\n")  # the earlier page is left whole
+    assert page.read_text(encoding="utf-8").endswith("value 2.001\n")  # the earlier page is left whole
