@@ -62,7 +62,7 @@ from .solvers.options import ContinuationOptions, IpoptOptions
 
 
 
-TINY_EXTREMUM = 1e-4  # relative size below which an extremum is flagged: limit pressures at 61 and 81 nodes differ by 7e-4
+TINY_EXTREMUM = 1e-4  # an extremum whose load changes by less than this times (1 + |load|) is flagged tiny (theory 12.7)
 TURN_SAMPLES = 8  # chord points sampled between two turns of the same kind
 
 
