@@ -253,6 +253,45 @@ def test_output_files_are_checked_before_any_computation(tmp_path, capsys, comma
     assert len(err) == 1 and words in err[0] and captured.out == ""  # nothing was computed or printed
 
 
+REFUSING = "/proc"  # a folder that exists and refuses new files, whatever the user (the superuser too)
+
+
+@pytest.mark.skipif(not os.path.isdir(REFUSING), reason="needs Linux's /proc")
+@pytest.mark.parametrize("command, flag, name", [
+    ("solve", "--plot", "x.png"), ("solve", "--plot3d", "x.png"), ("solve", "--plot-modes", "x.svg"),
+    ("solve", "--out", "x.npz"), ("solve", "--vtk", "x.vtu"), ("solve", "--csv", "x.csv"),
+    ("path", "--plot", "x.png"), ("path", "--out", "x.npz"), ("path", "--vtk", ""),
+])
+def test_a_folder_that_refuses_files_is_one_line_before_any_output(tmp_path, capsys, command, flag, name):
+    load = ["--pressure", "0.2"] if command == "solve" else ["--to", "0.2"]
+    written = tmp_path / "first.npz"  # named before the refused file: it must not be written either
+    target = os.path.join(REFUSING, name) if name else REFUSING
+    flags = [flag, target] if flag == "--out" else ["--out", str(written), flag, target]
+    message = one_line_error(capsys, [command, "--nodes", "21", *load, *flags])
+    assert flag in message and REFUSING in message and "not writable" in message
+    assert not written.exists()
+
+
+def test_a_figure_whose_writing_fails_leaves_no_file(tmp_path, monkeypatch):
+    from matplotlib.figure import Figure
+
+    from wrinkle_casadi import plotting
+
+    fig = Figure()
+    fig.subplots().plot([0, 1], [0, 1])
+    path = tmp_path / "f.png"
+    plotting.save(fig, str(path))
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("the disk is full")
+
+    monkeypatch.setattr(fig, "savefig", broken)
+    with pytest.raises(RuntimeError, match="the disk is full"):
+        plotting.save(fig, str(tmp_path / "g.png"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png"]
+
+
 def test_two_figures_cannot_share_a_file(tmp_path, capsys):
     figure = str(tmp_path / "f.png")
     assert main(["solve", "--nodes", "21", "--pressure", "0.2", "--plot", figure, "--plot-modes", figure]) == 2

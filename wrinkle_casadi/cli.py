@@ -35,6 +35,7 @@ from .model.controls import CONTROL_NAMES, control_of, default_control
 from .model.names import DEFAULT_MODES, MAX_MODES, MAX_NODES
 from .model.material import material_names
 from .model.supports import SUPPORTS
+from .results.files import unwritable
 
 PROG = "wrinkle-casadi"
 LOAD_CONTROLS = CONTROL_NAMES
@@ -369,8 +370,9 @@ def _check_writable(path: str | None, force: bool, flag: str) -> None:
             os.makedirs(folder, exist_ok=True)
         except OSError as exc:
             raise InputError(f"{flag} folder {folder!r} cannot be created: {exc.strerror}") from None
-    if not os.access(folder, os.W_OK):
-        raise InputError(f"{flag} folder {folder!r} is not writable")
+    reason = unwritable(folder)
+    if reason is not None:
+        raise InputError(f"{flag} folder {folder!r} is not writable ({reason})")
     if flag == "--out" and os.path.exists(path if path.endswith(".npz") else path + ".npz") and not force:
         raise InputError(f"--out file {path!r} exists; add --force to overwrite it")
 
@@ -549,10 +551,12 @@ def cmd_path(args: argparse.Namespace) -> int:
     _check_outputs(out=args.out, plot=args.plot)
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
+    if args.vtk and os.path.exists(args.vtk) and not os.path.isdir(args.vtk):
+        raise InputError(f"--vtk: {args.vtk!r} is a file: give a folder for the path's files")
     if args.vtk and not os.path.isdir(args.vtk):
         raise InputError(f"--vtk: folder {args.vtk!r} does not exist (give an existing folder)")
-    if args.vtk and not os.access(args.vtk, os.W_OK):
-        raise InputError(f"--vtk: folder {args.vtk!r} is not writable")
+    if args.vtk and unwritable(args.vtk) is not None:
+        raise InputError(f"--vtk: folder {args.vtk!r} is not writable ({unwritable(args.vtk)})")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     from .membrane import Membrane

@@ -24,6 +24,7 @@ function                draws
 
 from __future__ import annotations
 
+import os
 from typing import Any, Sequence
 
 import numpy as np
@@ -109,8 +110,21 @@ def _finish(fig: Any, own: bool, heading: str, path: str | None) -> Any:
         fig.suptitle(heading, fontsize=10)
         fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=DPI)
+        save(fig, path)
     return fig
+
+
+def save(fig: Any, path: str) -> str:
+    """Write ``fig`` to ``path`` (the suffix gives the format; PNG at ``DPI``), complete or not at all.
+
+    Through a temporary file beside ``path`` (:func:`~wrinkle_casadi.results.files.atomic_file`),
+    so a failed write leaves no half-written figure.
+    """
+    from .results.files import atomic_file
+
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, dpi=DPI, format=os.path.splitext(path)[1].lstrip(".").lower() or "png")
+    return path
 
 
 def _shape(case: dict) -> str:
@@ -746,7 +760,7 @@ def plot_fit(found: Any, branch: Branch, path: str | None = None, title: str | N
     fig.suptitle(heading, fontsize=10)
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=DPI)
+        save(fig, path)
     return fig
 
 

@@ -78,6 +78,22 @@ def atomic_file(path: str, prefix: str = ""):
         raise
 
 
+def unwritable(folder: str) -> str | None:
+    """Why a file cannot be created in the existing ``folder`` (``None`` when one can).
+
+    A real probe (a temporary file made and removed), not a permission test: the
+    superuser passes every permission test, and pseudo-file systems (``/proc``,
+    ``/sys``) refuse new files whatever their modes say.
+    """
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".probe-", suffix=".tmp")
+    except OSError as exc:
+        return exc.strerror or type(exc).__name__
+    os.close(fd)
+    os.unlink(probe)
+    return None
+
+
 def write_text(path: str, text: str, prefix: str = "") -> str:
     """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_file`, its temporary file named ``prefix...``)."""
     with atomic_file(path, prefix) as tmp:

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .files import write_text
+from .files import unwritable, write_text
 
 CELL_FIELDS = ("lambda1", "lambda2", "T1", "T2", "sigma1", "sigma2", "thickness", "state")
 ANGLES = 64  # points around the circumference by default
@@ -78,8 +78,9 @@ def check_target(path: str, suffix: str, flag: str) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise InputError(f"{flag}: folder {folder!r} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise InputError(f"{flag}: folder {folder!r} is not writable")
+    reason = unwritable(folder)
+    if reason is not None:
+        raise InputError(f"{flag}: folder {folder!r} is not writable ({reason})")
 
 
 def surface_fields(result: Any, angles: int) -> tuple[np.ndarray, np.ndarray, dict, dict]:
