@@ -105,6 +105,9 @@ BAD = [
     (["--fluid-level", "-2", "--fluid-density", "1"], "fluid-level must be >= 0"),
     (["--volume-ratio", "0"], "volume-ratio must be positive"),
     (["--smooth-width", "-1", "--pressure", "1"], "smooth_width must be positive"),
+    (["--smooth-width", "0.05", "--pressure", "1"], "smooth_width = 0.05 sets the width of the smooth switch, but "
+                                                    "switch is exact: give switch smooth (--switch smooth) or leave "
+                                                    "smooth_width out"),
     (["--energy", "soft", "--pressure", "1"], "invalid choice: 'soft'"),
     (["--case", "missing.toml"], "does not exist"),
     (["--M", "0.5", "--thickness-file", "x.csv", "--pressure", "1"], "not both"),

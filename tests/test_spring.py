@@ -254,7 +254,22 @@ BAD = [
      "axial_force = 3 is an option of end axial-force, not of end spring"),
     (["--axial-force", "3", "--end", "fixed"], "axial_force = 3 is an option of end axial-force, not of end fixed"),
     (["--end", "sprung"], "argument --end: invalid choice: 'sprung'"),
+    (["--end", "spring", "--spring-stiffness", "5", "--spring-rest", "-50"],
+     "spring_rest = -50 is at or below the undeformed length L = 8, where the unloaded membrane is slack; "
+     "give spring_rest > 8"),
+    (["--end", "spring", "--spring-stiffness", "5", "--spring-rest", "8", "--aspect", "8"],
+     "spring_rest = 8 is at or below the undeformed length L = 8"),
+    (["--end", "spring", "--spring-stiffness", "5", "--spring-rest", "7.5", "--aspect", "12"],
+     "give spring_rest > 12"),
 ]
+
+
+@pytest.mark.parametrize("rest", [8.001, 9.0])
+def test_a_rest_position_just_above_the_undeformed_length_has_a_tense_unloaded_state(rest):
+    membrane = w.Membrane(w.Case(**CASE, end="spring", spring_stiffness=5.0, spring_rest=rest))
+    result = membrane.solve(w.Load("pressure", 0.0))
+    # the disk settles between L and the rest position, where the spring pushes up what the membrane pulls down
+    assert result.converged and 8.0 < result.top_position < rest
 
 
 @pytest.mark.parametrize("argv, message", BAD)

@@ -132,7 +132,7 @@ class Case:
                 raise InputError(f"nodes must be {NODES_ALLOWED}, got {_short(self.nodes)}")
         if not 5 <= self.nodes <= MAX_NODES:
             raise InputError(f"nodes must be {NODES_ALLOWED}, got {_short(self.nodes)}")
-        self._check_support_options(support)
+        self._check_support_options(support, aspect)
         if self.fluid_density is not None:
             rho = check_finite("fluid_density", self.fluid_density)
             if rho <= 0:
@@ -148,8 +148,9 @@ class Case:
         object.__setattr__(self, "delta", delta)
         object.__setattr__(self, "smooth_width", width)
 
-    def _check_support_options(self, support: Any) -> None:
-        """Each given support option is allowed and belongs to ``end``; the required ones are given."""
+    def _check_support_options(self, support: Any, aspect: float) -> None:
+        """Each given support option is allowed and belongs to ``end``; the required ones are given;
+        together they admit a tense unloaded state (:meth:`~wrinkle_casadi.model.supports.Support.case_conflict`)."""
         for key, (owner, option) in SUPPORT_OPTIONS.items():
             if getattr(self, key) is None:
                 continue
@@ -161,6 +162,11 @@ class Case:
         for option in support.options:
             if option.default is None and getattr(self, option.key) is None:
                 raise InputError(f"end {self.end} needs {option.key} ({option.meaning})")
+        given = {option.key: getattr(self, option.key) for option in support.options
+                 if getattr(self, option.key) is not None}
+        conflict = support.case_conflict(given, aspect)
+        if conflict is not None:
+            raise InputError(conflict)
 
     @property
     def elements(self) -> int:

@@ -211,7 +211,11 @@ def build_case(options: dict[str, Any]) -> tuple[Case, list[str]]:
                 *SUPPORT_OPTIONS, "fluid_density"):
         if options.get(key) is not None:
             fields[renames.get(key, key)] = options[key]
-    return Case(**fields), notes  # Case validates every field, nodes included
+    case = Case(**fields)  # Case validates every field, nodes included
+    if options.get("smooth_width") is not None and case.switching != "smooth":
+        raise InputError(f"smooth_width = {case.smooth_width:g} sets the width of the smooth switch, but switch is "
+                         f"{case.switching}: give switch smooth (--switch smooth) or leave smooth_width out")
+    return case, notes
 
 
 def build_load(options: dict[str, Any]) -> Load:

@@ -170,6 +170,11 @@ class Support:
         """Why the membrane's start is not an equilibrium with ``values`` (``None`` if it is)."""
         return None
 
+    def case_conflict(self, given: Mapping[str, float], aspect: float) -> str | None:
+        """Why the options ``given`` (key -> value, only those set) admit no tense unloaded state
+        of a tube of undeformed length ``aspect`` (``None`` if they do)."""
+        return None
+
 
 SUPPORTS: dict[str, Any] = {}
 
@@ -289,6 +294,15 @@ class SpringEnd(Support):
         if stiffness == 0:
             return None
         return {"spring_rest": top_position + prestretch_force / stiffness}
+
+    def case_conflict(self, given: Mapping[str, float], aspect: float) -> str | None:
+        # at or below L the spring holds the disk where the membrane is not stretched: the
+        # unloaded membrane is slack (below 0, inverted), and every solve and path starts there
+        rest = given.get("spring_rest")
+        if rest is not None and rest <= aspect:
+            return (f"spring_rest = {rest:g} is at or below the undeformed length L = {aspect:g}, where the "
+                    f"unloaded membrane is slack; give spring_rest > {aspect:g}")
+        return None
 
     def start_conflict(self, values: Mapping[str, float], prestretch_force: float) -> str | None:
         # K = 0 is the closed tube released from the pre-stretch force: no unique unloaded state
