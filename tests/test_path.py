@@ -395,3 +395,13 @@ def test_a_dimensional_path_reports_its_points_in_kpa_and_ml(capsys):
     assert limit["pressure_kpa"] == pytest.approx(summary["limit_points"][0]["pressure"] * 0.5, rel=1e-12)
     assert main(argv) == 0
     assert "kPa" in capsys.readouterr().out
+
+
+def test_a_path_that_runs_into_the_axis_says_so():
+    # unbounded inflation of a short mesh: the bulge grows until the meridian reaches r = 0
+    membrane = w.Membrane(w.Case(nodes=21))
+    branch = w.follow(membrane, "pressure", max_steps=400)
+    assert branch.termination == "step too small"
+    assert "the meridian reaches the axis (r <= 0)" in branch.message
+    radii = branch.arrays["r"][-1]
+    assert np.all(radii > 0) and radii.min() < 1e-3 * radii.max()  # the last accepted point is nearly there

@@ -87,6 +87,7 @@ class Corrector:
         self.solve_call = BufferedCall(self.solver)
         self.residual_call = BufferedCall(self.residual)
         self.step_call = BufferedCall(self.step) if self.step is not None else None
+        self.crossed_axis = False  # whether the last solve's answer met the tolerance but crossed the axis
 
     def data(self, base: np.ndarray, direction: np.ndarray, anchor: np.ndarray, tangent: np.ndarray,
              weights: np.ndarray, ds: float) -> np.ndarray:
@@ -191,9 +192,11 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
     The residual must be at most the corrector's tolerance (the one its rootfinder stops
     at: the user's, or the default raised above the rounding floor of a fine mesh).  A
     failed step has a finite norm (the caller halves it); a NaN norm means no finite
-    residual was found.
+    residual was found.  An answer within the tolerance whose meridian reaches or crosses
+    the axis is a failure too, and sets ``corrector.crossed_axis``.
     """
     residual = None
+    corrector.crossed_axis = False
     fast = banded_steps(corrector, guess, data) if corrector.step_call is not None else None
     try:
         if fast is not None:  # converged by the banded step: judged below like any answer
@@ -220,6 +223,7 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
         return None, iterations, norm
     if norm <= corrector.tolerance and corrector.radius_indices is not None \
             and not np.all(u[corrector.radius_indices] > 0):
+        corrector.crossed_axis = True
         return None, iterations, norm  # crossed the axis: not a membrane, cut the step
     return (u if norm <= corrector.tolerance else None), iterations, norm
 

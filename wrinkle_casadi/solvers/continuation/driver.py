@@ -87,7 +87,11 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
                 ds *= 0.5
                 if ds < ds_min:
                     termination = "step too small"
-                    message = f"corrector failed (residual {norm:.2e}) with ds below {ds_min:g}"
+                    if corrector.crossed_axis:
+                        message = (f"the meridian reaches the axis (r <= 0) near load {last.u[-1]:.6g}: every "
+                                   f"step down to ds = {ds_min:g} crosses it")
+                    else:
+                        message = f"corrector failed (residual {norm:.2e}) with ds below {ds_min:g}"
                     break
                 continue
             true_ds = weighted_norm(u - last.u, weights)
