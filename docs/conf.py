@@ -78,7 +78,8 @@ logger = logging.getLogger(__name__)
 # are read, so the numbers of those pages cannot go stale: (script, arguments).  With
 # WRINKLE_CASADI_DOCS_QUICK=1 each gets its
 # small-size flag (``--quick``, else ``--nodes 21``, as its ``--help`` offers), and the
-# pages it rewrites then hold small-size numbers.  scripts/fit_example.py (docs/fit.md) is
+# pages it rewrites then hold small-size numbers; scripts/verification_page.py --quick
+# rewrites nothing: it checks the page against its template and committed records.  scripts/fit_example.py (docs/fit.md) is
 # not among them: its full run takes tens of minutes on two cores, so it is run by hand
 # (docs/fit.md says how); WRINKLE_CASADI_DOCS_FIT=1 adds it to a build.
 GENERATORS = [

@@ -465,6 +465,16 @@ def command_timings(repeats: int) -> dict:
     return out
 
 
+def sweep_sentence(speed_up: float, workers: int = 2) -> str:
+    """The report's sentence on the sweep's speed-up on ``workers`` against one, with the reasons when below ``workers``."""
+    text = f"The sweep on {workers} workers against 1 (warm): a speed-up of {speed_up:.2f}."
+    if speed_up < workers:
+        text += (" Each worker process starts its own interpreter and imports CasADi, which cheap cases do not "
+                 "pay back, and the cases differ in cost, so one worker finishes the last long case alone "
+                 "(docs/sweeps.md, section 7).")
+    return text
+
+
 def plain_casadi_path(membrane: w.Membrane, control: str, steps: np.ndarray) -> dict:
     """A plain CasADi arclength script: what a user writes on top of CasADi alone.
 
@@ -801,11 +811,7 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
                   f"{commands['plain_step_ms']:.2f} ms a step ({commands['plain_iterations_per_step']:.2f} Newton "
                   "iterations a step)."]
         if isinstance(commands.get(SWEEP_ONE), dict) and isinstance(commands.get(SWEEP_TWO), dict):
-            lines += ["", f"The sweep on 2 workers against 1 (warm): a speed-up of "
-                      f"{commands[SWEEP_ONE]['warm_s'] / commands[SWEEP_TWO]['warm_s']:.2f}. Each worker "
-                      "process starts its own interpreter and imports CasADi, which cheap cases do not pay "
-                      "back, and the cases differ in cost, so one worker finishes the last long case alone: "
-                      "the speed-up stays below the number of workers (docs/sweeps.md, section 7)."]
+            lines += ["", sweep_sentence(commands[SWEEP_ONE]["warm_s"] / commands[SWEEP_TWO]["warm_s"])]
         lines.append("")
     if locations:
         lines += [f"## Located points of the path command (N = {locations['N']}): corrector solves on the chord", "",

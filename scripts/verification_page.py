@@ -4,7 +4,7 @@ The page lists every check of the test suite. Its template, ``docs/verification.
 holds the text; each number the page quotes from a test's own case is a placeholder that
 the test fills in by calling the ``measured`` fixture (``tests/conftest.py``). This script
 runs the tests that measure (``WRINKLE_CASADI_MEASURED``), then writes the page with
-their numbers, so the page cannot quote a number that the code no longer gives.
+their numbers, so the page quotes only numbers that the code gives.
 
     python scripts/verification_page.py --page docs/verification.md
     python scripts/verification_page.py --records run.json --page build/verification.md
@@ -24,6 +24,10 @@ Beside the page the script writes the records it was made from (``verification.m
 running the tests. ``--quick`` runs nothing and checks that the page is exactly its
 template rendered with the records beside it. Both files are written atomically.
 :func:`main` takes the same arguments as a list and returns the page's path.
+
+Exit status: 0 when the page was written (or, with ``--quick``, matches); 1 when a
+measuring test failed, was skipped or was marked xfail; 2 for a template, records file,
+page or file that is not what it must be (one line naming it).
 """
 
 from __future__ import annotations
@@ -97,9 +101,12 @@ def value_text(key: str, values: list, reduce: str | None, spec: str | None) -> 
     """The text of one placeholder from the values recorded under ``key``."""
     if reduce is not None and reduce not in REDUCERS:
         raise PageError(f"placeholder {key!r}: unknown reduction {reduce!r}; allowed: {', '.join(REDUCERS)}")
-    if reduce == "count":
-        return _number(len(values), spec or "d")
     try:
+        if reduce == "count":
+            for number in _flat(values):
+                if not isinstance(number, (str, bool)):
+                    _text(number, None)  # a value that is not finite is named, not counted past
+            return _number(len(values), spec or "d")
         if reduce is None:
             return _text(values if len(values) > 1 else values[0], spec)
         numbers = _flat(values)
@@ -206,12 +213,25 @@ def run_tests(records_file: str, pytest_args: list[str]) -> dict[str, list]:
     """
     env = {key: value for key, value in os.environ.items() if key != ENV}
     suite = _count(r"(\d+)(?:/\d+)? tests? collected", _pytest(["--collect-only", *pytest_args], env))
-    output = _pytest(["-rs", *pytest_args], dict(env, **{ENV: records_file}))
-    skipped = [line for line in output.splitlines() if line.startswith("SKIPPED")]
-    if skipped:
-        raise MeasuringFailed(f"{len(skipped)} measuring tests were skipped, so the page would lack their "
-                              f"numbers: {skipped[0]}")
+    output = _pytest(["-rsxX", *pytest_args], dict(env, **{ENV: records_file}))
+    lost = [line for line in output.splitlines() if line.startswith(("SKIPPED", "XFAIL", "XPASS"))]
+    if lost:
+        raise MeasuringFailed(f"measuring tests were skipped or marked xfail ({len(lost)} summary lines), so the "
+                              f"page would lack or misquote their numbers: {lost[0]}")
     return {"run.suite": [suite], "run.measuring": [_count(r"(\d+) passed", output)]}
+
+
+def load_records(path: str) -> dict[str, list]:
+    """A records file: a JSON object of keys to non-empty lists of values (else :class:`PageError`)."""
+    records = json.loads(Path(path).read_text(encoding="utf-8"))
+    if not isinstance(records, dict):
+        raise PageError(f"records file {path!r} must hold a JSON object of keys to lists, got a "
+                        f"{type(records).__name__}")
+    for key, values in records.items():
+        if not isinstance(values, list) or not values:
+            raise PageError(f"records file {path!r}: {key!r} must be a non-empty list of the values recorded, "
+                            f"got {values!r}")
+    return records
 
 
 def run_records() -> dict[str, list]:
@@ -236,17 +256,17 @@ def main(argv=None) -> str:
     try:
         template = Path(args.template).read_text(encoding="utf-8")
         if args.quick:
-            records = json.loads(Path(records_path(args.page)).read_text(encoding="utf-8"))
+            records = load_records(records_path(args.page))
             check_rendered(template, Path(args.page).read_text(encoding="utf-8"), records)
             return args.page
         if args.records:
-            records = json.loads(Path(args.records).read_text(encoding="utf-8"))
+            records = load_records(args.records)
         else:
             start = time.perf_counter()
             with tempfile.TemporaryDirectory() as tmp:
                 path = os.path.join(tmp, "records.json")
                 counts = run_tests(path, args.pytest_args)
-                records = json.loads(Path(path).read_text(encoding="utf-8"))
+                records = load_records(path)
             records.update(run_records(), **counts)
             print(f"measured {len(records)} keys in {time.perf_counter() - start:.0f} s "
                   f"(Python {platform.python_version()})", file=sys.stderr)

@@ -93,3 +93,9 @@ def test_targets_table_judges_the_commands(bench):
     assert "| 1.50 ms, 3.50 ms |" in good and "| 13.3x |" in good
     bad = "\n".join(bench.targets_table(tables(1.5, 6.0, 0.2), base(10.0, 0.2), commands=commands(2.5, 3.5, 1.6, 20.0)))
     assert bad.count("| not met |") == 4  # the step, both processes and the speed-up
+
+
+def test_the_sweep_sentence_gives_reasons_only_below_the_worker_count(bench):
+    below = bench.sweep_sentence(1.234)
+    assert below.startswith("The sweep on 2 workers against 1 (warm): a speed-up of 1.23.") and "interpreter" in below
+    assert bench.sweep_sentence(2.0) == "The sweep on 2 workers against 1 (warm): a speed-up of 2.00."

@@ -138,7 +138,7 @@ def test_nan_in_the_residual_ends_the_path_with_a_reason(measured):
     measured("continuation.nan.last_load", loads[-1])
     measured("continuation.nan.steps", len(loads) - 1)
     near = re.search(r"near load (\S+)$", raw.message)  # the message names the prediction's load
-    assert near, raw.message
+    assert near and float(near.group(1)) > 1.5, raw.message  # the prediction that stepped past the NaN
     measured("continuation.nan.prediction", float(near.group(1)))
 
 

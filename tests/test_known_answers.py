@@ -404,9 +404,8 @@ def test_smooth_switching_tends_to_exact_switching(name, measured):
     On a fixed mesh the difference comes only from the few elements whose indicator
     lies within eps of a switching surface, so it is not a power of eps (it drops to exactly
     0 once no element is that close): no rate is asserted, only that the 0.0025 difference is
-    well below the 0.02 one, and that the smooth solution is the exact one when eps is below
-    every element's distance to a switching surface.  (On 321 and 641 nodes, where the band
-    holds 4 to 60 elements, |dV| still scatters: e.g. 2.6e-4, 1.6e-5, 1.0e-5, 1.2e-5.)
+    below half the 0.02 one, and that the smooth solution is the exact one when eps is below
+    every element's distance to a switching surface.
     """
     kwargs, load = SMOOTH_CASES[name]
     exact = w.Membrane(w.Case(**kwargs)).solve(load)

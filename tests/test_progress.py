@@ -364,7 +364,7 @@ def test_the_path_postfix_names_each_control_s_value_once_beside_p_and_the_volum
     shown = Bar()
     show = progress.path_progress(shown, label=control.label, ratio=4.0 if control.ratio else None, max_steps=10)
     show(0, {"load": 0.0, "pressure": 0.0, "volume_ratio": 1.0, "max_radius": 1.0})
-    show(3, {"load": 0.25 if name == "pressure" else 6.0, "pressure": 0.25, "volume_ratio": 1.5, "max_radius": 1.2})
+    show(3, {"load": 0.25 if name == "pressure" else 6.0, "pressure": 0.25, "volume_ratio": 1.7, "max_radius": 1.2})
     names = [part.rsplit(" ", 1)[0] for part in shown.postfix.split(", ")]
     assert names == ["step", *dict.fromkeys([control.label, "p", "V/Vpre"])]
     values = dict(part.rsplit(" ", 1) for part in shown.postfix.split(", "))

@@ -21,7 +21,6 @@ import wrinkle_casadi as w
 from wrinkle_casadi.cli import main
 from wrinkle_casadi.results.branch import Branch
 from wrinkle_casadi.sweep import (
-    CONTROLS,
     case_id,
     load_spec,
     locate,
@@ -392,10 +391,17 @@ def test_locate_takes_the_first_crossing():
     assert locate(np.array([np.nan, np.nan]), 1.0) is None
 
 
-def test_spec_controls_are_the_path_controls():
-    from wrinkle_casadi.model.controls import CONTROL_NAMES as PATH_CONTROLS
+@pytest.mark.parametrize("control", list(w.CONTROLS))
+def test_a_sweep_takes_every_control_a_path_takes(tmp_path, control):
+    spec = write(tmp_path, '[base]\nfluid_density = 0.2\n[grid]\ndelta = [1.2]\n'
+                 f'[run]\nkind = "path"\ncontrol = "{control}"\n')
+    assert load_spec(spec).run["control"] == control
 
-    assert CONTROLS == PATH_CONTROLS
+
+def test_an_unknown_sweep_control_lists_the_path_controls(tmp_path):
+    spec = write(tmp_path, '[grid]\ndelta = [1.2]\n[run]\nkind = "path"\ncontrol = "height"\n')
+    with pytest.raises(w.InputError, match=re.escape(f"must be one of {', '.join(w.CONTROLS)}, got 'height'")):
+        load_spec(spec)
 
 
 def test_thickness_file_is_relative_to_the_sweep_file(tmp_path, monkeypatch):

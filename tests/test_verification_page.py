@@ -58,6 +58,8 @@ def test_a_missing_or_unused_key_and_a_bad_placeholder_are_named(page_module):
         page_module.render("{{a|max}}", {"a": [[1.0, float("nan")]]})
     with pytest.raises(page_module.PageError, match="does not read is left on page line 2"):
         page_module.render("{{a}}\n{{a|Max}}", {"a": [1.0]})
+    with pytest.raises(page_module.PageError, match=r"placeholder 'a': the recorded value inf is not finite"):
+        page_module.render("{{a|count}}", {"a": [1.0, float("inf")]})
 
 
 def test_the_committed_page_is_its_template_rendered_with_its_records(page_module):
@@ -147,3 +149,22 @@ def test_the_script_renders_a_records_file_and_names_what_is_wrong(page_module, 
     message = capsys.readouterr().err.strip()
     assert message == "verification_page.py: no test recorded a (placeholders of the template)"
     assert page.read_text(encoding="utf-8").endswith("value 2.001\n")  # the earlier page is left whole
+
+
+@pytest.mark.parametrize("text, words", [
+    ('{"a": []}', "'a' must be a non-empty list of the values recorded, got []"),
+    ('{"a": 2.0}', "'a' must be a non-empty list of the values recorded, got 2.0"),
+    ('[["a", 2.0]]', "must hold a JSON object of keys to lists, got a list"),
+    ('{"a": [2.0', "Expecting"),
+])
+def test_a_records_file_of_the_wrong_shape_is_one_line_exit_2(page_module, tmp_path, capsys, text, words):
+    template = tmp_path / "t.md.in"
+    template.write_text("value {{a}}\n", encoding="utf-8")
+    records = tmp_path / "r.json"
+    records.write_text(text, encoding="utf-8")
+    with pytest.raises(SystemExit) as stop:
+        page_module.main(["--template", str(template), "--records", str(records), "--page", str(tmp_path / "p.md")])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("verification_page.py: ") and words in err
+    assert not (tmp_path / "p.md").exists()
