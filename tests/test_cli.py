@@ -408,3 +408,38 @@ def test_quiet_hides_the_one_warning_of_interpreted_kernels(tmp_path):
     quiet = subprocess.run([*run, "-q"], capture_output=True, text=True, env=env)
     assert loud.returncode == quiet.returncode == 0
     assert loud.stderr.count("interpreted kernels (slower)") == 1 and quiet.stderr == ""
+
+
+def test_verbose_runs_say_what_they_build_solve_and_step(tmp_path):
+    import subprocess
+    import sys
+
+    env = {**os.environ, "WRINKLE_CASADI_CACHE": str(tmp_path)}  # an empty cache: the kernels are compiled
+    base = [sys.executable, "-m", "wrinkle_casadi.cli"]
+    solve = ["solve", "--nodes", "21", "--pressure", "0.3", "--modes", "1"]
+    info = subprocess.run([*base, "-v", *solve], capture_output=True, text=True, env=env)
+    assert info.returncode == 0
+    assert "membrane of 21 nodes (compiled kernels, end fixed)" in info.stderr
+    assert "compiled residual_pressure" in info.stderr and "newton solve of pressure = 0.3: residual" in info.stderr
+    assert "point 1: load" not in info.stderr  # steps are DEBUG
+    steps = subprocess.run([*base, "-vv", "path", "--nodes", "21", "--to", "0.3"], capture_output=True, text=True,
+                           env=env)
+    assert steps.returncode == 0
+    assert "point 1: load" in steps.stderr and "loaded residual_pressure" in steps.stderr  # from the cache
+    assert "pressure path: " in steps.stderr and "reached target" in steps.stderr
+    plain = subprocess.run([*base, *solve], capture_output=True, text=True, env=env)
+    assert plain.returncode == 0 and plain.stderr == ""
+
+
+def test_settings_of_the_compiler_that_do_not_apply_are_warned_about_once(tmp_path):
+    import subprocess
+    import sys
+
+    env = {**os.environ, "WRINKLE_CASADI_CACHE": str(tmp_path), "CC": "no-such-compiler",
+           "WRINKLE_CASADI_COMPILE": "maybe"}
+    run = subprocess.run([sys.executable, "-m", "wrinkle_casadi.cli", "solve", "--nodes", "21", "--pressure", "0.3",
+                          "--modes", "1"], capture_output=True, text=True, env=env)
+    assert run.returncode == 0
+    assert run.stderr.count("$CC=no-such-compiler is not a command on PATH: trying gcc, then cc") == 1
+    assert run.stderr.count("$WRINKLE_CASADI_COMPILE=maybe is neither off (0/no/false/off) nor on "
+                            "(1/yes/true/on): kernels are compiled") == 1

@@ -180,6 +180,8 @@ class Membrane:
             bottom_radius=self.prestretch.bottom_radius, top_radius=self.prestretch.top_radius,
             top_position=self.prestretch.top_position, **self.support_values)
         self.build_seconds = time.perf_counter() - began
+        log.info("membrane of %d nodes (%s kernels, end %s) built in %.2f s", case.nodes,
+                 "compiled" if self.problem.compiled else "interpreted", case.end, self.build_seconds)
 
     @property
     def prestretch_volume(self) -> float:
@@ -234,6 +236,8 @@ class Membrane:
         result = self.result(control, y, target, solver, solver_stats, load, modes=modes,
                              tolerance=solve_tolerance(opts, self.problem))
         result.timing.update(compiled=bool(self.problem.compiled), build_s=self.build_seconds, solve_s=solve_seconds)
+        log.info("%s solve of %s = %g: residual %.1e in %.3f s", solver, load.kind, load.value, result.residual_norm,
+                 solve_seconds)
         return result
 
     def equilibrium(self, load: Load, solver: str = "newton", options: Any = None

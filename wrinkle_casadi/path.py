@@ -28,6 +28,7 @@ path:
 
 from __future__ import annotations
 
+import logging
 import time
 
 import numpy as np
@@ -58,6 +59,8 @@ from .solvers.continuation import (
 )
 from .solvers.ipopt import ipopt_solve
 from .solvers.newton import newton_solve, solve_tolerance
+
+log = logging.getLogger(__name__)
 from .solvers.options import ContinuationOptions, IpoptOptions
 
 
@@ -528,6 +531,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         arrays["critical_wave_number"] = np.array([q["critical_wave_number"] for q in collected], dtype=int)
     for name in ("pressure", "volume_ratio", "fluid_level", "top_position", "max_radius", "r", "z"):
         arrays[name] = np.array([q[name] for q in collected])
+    log.info("%s path: %d points, %s%s", control.name, len(points), termination, f" ({message})" if message else "")
     return Branch(case=membrane.case.to_dict(), control=control.name, termination=termination, message=message,
                   arrays=arrays, wrinkled=[q["wrinkled"] for q in collected], limit_points=limit_points,
                   bifurcation_points=bifurcations, events=events, modes_checked=modes,

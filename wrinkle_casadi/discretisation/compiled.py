@@ -19,6 +19,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import time
 
 import casadi as ca
 
@@ -27,9 +28,11 @@ from ..errors import WrinkleError
 COMPILE_FLAGS = ("-O2", "-shared", "-fPIC")
 COMPILE_VARIABLE = "WRINKLE_CASADI_COMPILE"  # "0", "no", "false" or "off": interpreted by default
 OFF = ("0", "no", "false", "off")
+ON = ("1", "yes", "true", "on")
 
 log = logging.getLogger(__name__)
 _warned: set[str] = set()
+_noted: set[tuple[str, str]] = set()  # settings already warned about, once a process each
 
 
 class CompilerError(WrinkleError, RuntimeError):
@@ -49,7 +52,11 @@ def compiler() -> str:
     CompilerError
         If there is none.
     """
-    for candidate in (os.environ.get("CC"), "gcc", "cc"):
+    given = os.environ.get("CC")
+    if given and not shutil.which(given) and ("CC", given) not in _noted:
+        _noted.add(("CC", given))
+        log.warning("$CC=%s is not a command on PATH: trying gcc, then cc", given)
+    for candidate in (given, "gcc", "cc"):
         if candidate and shutil.which(candidate):
             return candidate
     raise CompilerError("no C compiler found (tried $CC, gcc, cc): install gcc, or solve without compiled kernels")
@@ -148,9 +155,14 @@ def compiled(functions: list[ca.Function]) -> dict[str, ca.Function]:
     folder = cache_folder()
     library = os.path.join(folder, f"wrinkle_{key}.so")
     if not os.path.exists(library):
+        began = time.perf_counter()
         with tempfile.TemporaryDirectory(dir=folder) as work:
             source = generate(functions, work, f"wrinkle_{key}")
             build(source, library)
+        log.info("compiled %s into %s in %.1f s", ", ".join(f.name() for f in functions), library,
+                 time.perf_counter() - began)
+    else:
+        log.debug("loaded %s from %s", ", ".join(f.name() for f in functions), library)
     return {f.name(): ca.external(f.name(), library) for f in functions}
 
 
@@ -166,6 +178,10 @@ def default_compiled() -> tuple[bool, str | None]:
     value = os.environ.get(COMPILE_VARIABLE, "").strip().lower()
     if value in OFF:
         return False, f"${COMPILE_VARIABLE}={value}"
+    if value not in ("", *ON) and (COMPILE_VARIABLE, value) not in _noted:
+        _noted.add((COMPILE_VARIABLE, value))
+        log.warning("$%s=%s is neither off (%s) nor on (%s): kernels are compiled", COMPILE_VARIABLE, value,
+                    "/".join(OFF), "/".join(ON))
     try:
         compiler()
     except CompilerError as exc:

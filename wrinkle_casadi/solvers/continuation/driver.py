@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import logging
 from contextvars import ContextVar
 from dataclasses import dataclass
 
@@ -12,6 +13,8 @@ from ...discretisation.problem import Problem
 from ..options import ContinuationOptions
 from .corrector import ResidualSystem, build_corrector, first_tangent, solve_on_hyperplane
 from .steps import adapted_step, arclength_weights, extrapolate, weighted_norm
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -220,6 +223,8 @@ def follow_path(problem: Continuation, *, to: float | None = None, increasing: b
         record = problem.record(point.u)
         path.points.append(point)
         path.records.append(record)
+        log.debug("point %d: load %.6g, ds %.3g, %d Newton iterations, residual %.1e", len(path.records) - 1,
+                  point.load, point.ds, point.iterations, point.residual_norm)
         for observer in observers:
             reason = observer(path, point, record) if observer else None
             if reason:
