@@ -139,7 +139,17 @@ def test_bad_case_files(tmp_path, capsys):
 def test_no_equilibrium_above_the_limit_pressure(capsys):
     assert main(["solve", "--delta", "1.2", "--pressure", "5", "--nodes", "21"]) == 1
     err = capsys.readouterr().err
-    assert "no equilibrium" in err and "volume control" in err and "Traceback" not in err
+    assert err.startswith("wrinkle-casadi: no equilibrium at pressure = 5 (if it lies above the limit pressure, "
+                          "volume control follows the path past it): load stepping stalled at ")
+    assert err.count("no equilibrium") == 1 and err.count("\n") == 1
+
+
+def test_a_load_that_fails_from_the_start_gets_no_limit_pressure_hint(capsys):
+    # a dead force pushing the top down by 100: no tense state even at the first load step
+    assert main(["solve", "--nodes", "21", "--end", "axial-force", "--axial-force", "-100", "--pressure", "0.3"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("wrinkle-casadi: no equilibrium at pressure = 0.3: load stepping stalled at 0 of the way")
+    assert "limit pressure" not in err and err.count("\n") == 1
 
 
 def test_console_script_runs_as_installed(tmp_path):

@@ -871,7 +871,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConvergenceError as exc:
         if debug:
             raise
-        print(f"{PROG}: no equilibrium: {exc}", file=sys.stderr)
+        text = str(exc)
+        print(f"{PROG}: {text}" if text.startswith("no equilibrium") else f"{PROG}: no equilibrium: {text}",
+              file=sys.stderr)
         return 1
     except WrinkleError as exc:
         if debug:

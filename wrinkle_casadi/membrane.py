@@ -261,7 +261,9 @@ class Membrane:
                 y, stats = step_to(self.problem, control, start, lambda t: self.load_parameters(load, t),
                                    options=options, first_guess=guess_at if control.constrained else None)
             except ConvergenceError as exc:
-                hint = f" ({control.failure_hint})" if control.failure_hint and load.value > 0 else ""
+                # the hint is for a load that was partly reached: no step at all is a failure of the start
+                reached = getattr(exc, "stalled_at", 0.0) > 0
+                hint = f" ({control.failure_hint})" if control.failure_hint and load.value > 0 and reached else ""
                 raise ConvergenceError(f"no equilibrium at {load.kind} = {load.value:g}{hint}: {exc}") from exc
             return control.name, y, target, stats.to_dict()
         # an unknown level: the first guess, then lower ones.  A guess at the top is where

@@ -255,7 +255,7 @@ class Control:
 CONTROLS: dict[str, Control] = {
     c.name: c for c in (
         Control("pressure", "pressure", "pressure", description="gas pressure p", label="p",
-                failure_hint="above the limit pressure? try volume control"),
+                failure_hint="if it lies above the limit pressure, volume control follows the path past it"),
         Control("volume", "volume-ratio", "volume", unknown="pressure", unknown_symbol="p", quantity="volume",
                 held=(("density", 0.0),), ratio=True, ipopt="multiplier", rest=1.0, path_start=1.0,
                 minimum=(0.0, False, "relative to the pre-stretched volume"),

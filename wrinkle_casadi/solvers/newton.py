@@ -251,9 +251,10 @@ def step_to(problem: Problem, control, start: np.ndarray,
             log.debug("step to t=%.6g failed (%s); step cut to %.3g", target, exc, step)
             if step < min_step:
                 stats.seconds = time.perf_counter() - began
-                raise ConvergenceError(
-                    f"load stepping stalled at {t:.6g} of the way to the target "
-                    f"(step below {min_step:g}): {exc}") from exc
+                stalled = ConvergenceError(f"load stepping stalled at {t:.6g} of the way to the target "
+                                           f"(step below {min_step:g}): {exc}")
+                stalled.stalled_at = t  # the fraction of the load reached
+                raise stalled from exc
             continue
         previous = (t, y)
         t, y = target, y_new
