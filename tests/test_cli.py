@@ -453,3 +453,44 @@ def test_settings_of_the_compiler_that_do_not_apply_are_warned_about_once(tmp_pa
     assert run.stderr.count("$CC=no-such-compiler is not a command on PATH: trying gcc, then cc") == 1
     assert run.stderr.count("$WRINKLE_CASADI_COMPILE=maybe is neither off (0/no/false/off) nor on "
                             "(1/yes/true/on): kernels are compiled") == 1
+
+
+def test_path_summaries_name_the_control_once_and_the_end_in_its_own_terms(capsys):
+    def summary(*argv):
+        assert main(["path", "--nodes", "21", *argv]) == 0
+        lines = [line for line in capsys.readouterr().out.splitlines() if line[:15].strip()]
+        out = {line[:15].strip(): line[15:] for line in lines}
+        out["limit points"] = [line[15:] for line in lines if line.startswith("limit point")]
+        return out
+
+    gas = summary("--to", "2.5")
+    assert gas["end"] == "p = 2.5, V/Vpre = " + gas["end"].split("V/Vpre = ")[1]
+    assert [text.split(" = ")[0] for text in gas["limit points"]] == ["maximum: p", "minimum: p"]
+    assert all("pressure =" not in text for text in gas["limit points"])
+    level = summary("--M", "0.5", "--delta", "1.5", "--fluid-density", "0.2", "--to", "6")
+    assert level["end"].startswith("zw = 6, p = 0, V/Vpre = ") and level["end"].count("zw") == 1
+    filled = summary("--M", "0.5", "--delta", "1.5", "--fluid-density", "0.2", "--control", "fluid-volume",
+                     "--to", "1.5")
+    assert filled["end"].startswith("Vf/Vpre = 1.5, p = 0, V/Vpre = ") and ", zw = " in filled["end"]
+    assert summary("--control", "M", "--pressure", "0.5", "--to", "1.5")["end"].startswith("M = 1.5, p = 0.5, ")
+
+
+def test_a_stability_change_at_the_largest_checked_wave_number_says_so():
+    from types import SimpleNamespace
+
+    from wrinkle_casadi.cli import _path_summary
+
+    event = {"kind": "loses", "wave_number": 32, "located": True, "load": 0.5, "pressure": 0.5, "volume_ratio": 1.2}
+    class TwoPoints(SimpleNamespace):  # what the summary reads of a branch
+        def __len__(self):
+            return 2
+
+    branch = TwoPoints(
+        arrays={"load": [0.0, 0.6], "pressure": [0.0, 0.6], "volume_ratio": [1.0, 1.3], "fluid_level": [None, None]},
+        termination="reached target", message="", timing={"newton_iterations": 9, "path_s": 0.1}, limit_points=[],
+        bifurcation_points=[], events=[], modes_checked=32, non_axisymmetric_events=[event], fixed_load=False,
+        control="pressure", prestretch_volume=25.0)
+    text = _path_summary(branch)
+    assert "loses stability (n = 32, the largest checked; larger n are not checked) at p = 0.5, V/Vpre = 1.2" in text
+    event["wave_number"] = 31
+    assert "loses stability (n = 31) at p = 0.5, V/Vpre = 1.2" in _path_summary(branch)

@@ -65,6 +65,12 @@ def test_bad_parameter_and_target():
         follow_parameter(membrane, "aspect", w.Load("pressure", 0.2))
     with pytest.raises(w.InputError, match="must lie in"):
         follow_parameter(membrane, "M", w.Load("pressure", 0.2), to=2.5)
+    for end in (0.0, 2.0):  # the open ends of the thickness law are no thickness
+        with pytest.raises(w.InputError, match=r"--to for M must lie in \(0, 2\) so that the thickness stays "
+                                               rf"positive, got {end:g}"):
+            follow_parameter(membrane, "M", w.Load("pressure", 0.2), to=end)
+    with pytest.raises(w.InputError, match=r"--to for delta must lie in \[1, inf\], got 0.5"):
+        follow_parameter(membrane, "delta", w.Load("pressure", 0.2), to=0.5)
     with pytest.raises(w.InputError, match="must differ"):
         follow_parameter(membrane, "delta", w.Load("pressure", 0.2), to=1.2)
 

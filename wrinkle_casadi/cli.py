@@ -79,7 +79,9 @@ def _integer(name: str, minimum: int, maximum: int | None = None, allowed: str |
     return parse
 
 
-def _add_case_options(parser: argparse.ArgumentParser) -> None:
+def _add_case_options(parser: argparse.ArgumentParser, loads_title: str | None = "load (exactly one)") -> None:
+    """The case's flags, the dimensional input and the loads (under ``loads_title``; ``None``: the
+    command takes no load, and the load flags, accepted only to be refused by name, are not listed)."""
     g = parser.add_argument_group("case (defaults: docs/theory.md section 1)")
     g.add_argument("--case", metavar="FILE.toml", help="case file with the same keys as these options; flags override it")
     g.add_argument("--aspect", type=float, help="L = L0/A0, undeformed length over radius (default 8)")
@@ -103,11 +105,12 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     d.add_argument("--c2-mpa", type=float, help="Mooney-Rivlin C2 [MPa] (default 0)")
     d.add_argument("--density-kg-m3", type=float, help="fluid density [kg/m^3]")
     d.add_argument("--gravity-m-s2", type=float, help="gravitational acceleration [m/s^2] (default 9.81)")
-    loads = parser.add_argument_group("load (exactly one)")
-    loads.add_argument("--pressure", type=float, help="gas pressure P A0/(C1 H0)")
-    loads.add_argument("--volume-ratio", type=float, help="gas volume over the pre-stretched volume")
-    loads.add_argument("--fluid-level", type=float, help="fluid surface height above the bottom end, z/A0")
-    loads.add_argument("--fluid-volume-ratio", type=float, help="fluid volume over the pre-stretched volume")
+    loads = parser.add_argument_group(loads_title or "load")
+    for flag, meaning in (("--pressure", "gas pressure P A0/(C1 H0)"),
+                          ("--volume-ratio", "gas volume over the pre-stretched volume"),
+                          ("--fluid-level", "fluid surface height above the bottom end, z/A0"),
+                          ("--fluid-volume-ratio", "fluid volume over the pre-stretched volume")):
+        loads.add_argument(flag, type=float, help=meaning if loads_title else argparse.SUPPRESS)
 
 
 def _add_support_options(group: Any) -> None:
@@ -231,7 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     path = sub.add_parser("path", help="follow an equilibrium path by arclength continuation",
                           description="Trace the equilibrium path from the pre-stretched state.")
-    _add_case_options(path)
+    _add_case_options(path, "fixed load of a path in a case parameter (--control delta, M, alpha, ...; exactly one)")
     run = path.add_argument_group("path")
     run.add_argument("--control", metavar="NAME", default=None,
                      help="continuation parameter: a load, one of " + ", ".join(LOAD_CONTROLS) + " (default "
@@ -260,7 +263,7 @@ def build_parser() -> argparse.ArgumentParser:
                                          "pressure_kpa (dimensional); or fluid_volume_ratio, fluid_level; "
                                          "optionally weight.")
     fitting.add_argument("data", metavar="DATA.csv", help="the measured points")
-    _add_case_options(fitting)
+    _add_case_options(fitting, None)
     run = fitting.add_argument_group("fit")
     run.add_argument("--free", metavar="P1,P2,...", required=True,
                      help="the free parameters: material constants (alpha, jm, mu_1, ...), M, delta, "
@@ -279,7 +282,7 @@ def build_parser() -> argparse.ArgumentParser:
     codegen = sub.add_parser("codegen", help="export C code of the residual, its Jacobian and the energy",
                              description="Generate C code (CasADi) of one control's residual, banded Jacobian "
                              "and energy, with a manifest and a small check program.")
-    _add_case_options(codegen)
+    _add_case_options(codegen, None)
     run = codegen.add_argument_group("export")
     run.add_argument("--control", choices=LOAD_CONTROLS, default="pressure",
                      help="which residual to export (default pressure)")
@@ -291,8 +294,10 @@ def build_parser() -> argparse.ArgumentParser:
     study = sub.add_parser("study", help="run one of the paper's studies (or all)",
                            description="Recompute a study of the paper (docs/studies.md): data, figures and numbers.")
     study.add_argument("name", help="study name or 'all' (see --list)", nargs="?")
-    study.add_argument("--outdir", default="results/studies", help="output folder (a subfolder per study)")
-    study.add_argument("--nodes", type=_NODES, help="mesh nodes (fewer for a quick run)")
+    study.add_argument("--outdir", default="results/studies",
+                       help="output folder, a subfolder per study (default %(default)s)")
+    study.add_argument("--nodes", type=_NODES, help="mesh nodes (default: each study's own, given in its section of "
+                       "docs/studies.md; fewer for a quick run)")
     study.add_argument("--list", action="store_true", help="list the studies and their questions")
     study.add_argument("--debug", action="store_true", help="show tracebacks")
     sweep = sub.add_parser("sweep", help="run a grid or list of cases (a path or a solve each) in parallel",
@@ -824,18 +829,37 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 1 if report.failed else 0
 
 
+def _control_value(branch: Any, load: float, digits: int) -> list[str]:
+    """``["label = value"]`` of a path's control at ``load``, or ``[]`` when the control is ``p`` or
+    ``V/Vpre``, which the summary lines show anyway."""
+    if branch.fixed_load:  # a case parameter
+        return [f"{branch.control} = {load:.{digits}g}"]
+    control = control_of(branch.control)
+    if control.label in ("p", "V/Vpre"):
+        return []
+    value = load / branch.prestretch_volume if control.ratio else load
+    return [f"{control.label} = {value:.{digits}g}"]
+
+
 def _path_summary(branch: Any) -> str:
     a = branch.arrays
+    end = [*_control_value(branch, a["load"][-1], 6), f"p = {a['pressure'][-1]:.6g}",
+           f"V/Vpre = {a['volume_ratio'][-1]:.6g}"]
+    level = a["fluid_level"][-1]
+    if level is not None and math.isfinite(level) and branch.control != "fluid-level":
+        end.append(f"zw = {level:.6g}")
     lines = [f"termination    {branch.termination}" + (f" ({branch.message})" if branch.message else ""),
              f"steps          {len(branch) - 1}   Newton iterations {branch.timing['newton_iterations']}"
              f"   {branch.timing['path_s']:.3g} s",
-             f"end            p = {a['pressure'][-1]:.6g}, V/Vpre = {a['volume_ratio'][-1]:.6g}"]
+             "end            " + ", ".join(end)]
     for lp in branch.limit_points:
-        level = "" if lp["fluid_level"] is None else f", zw = {lp['fluid_level']:.10g}"
+        level = "" if lp["fluid_level"] is None or branch.control == "fluid-level" else \
+            f", zw = {lp['fluid_level']:.10g}"
         tiny = (f"  (tiny: {lp['size']:.2g} from its neighbours, below the discretisation error)"
                 if lp.get("tiny") else "")
-        lines.append(f"limit point    {lp['kind']}: {branch.control} = {lp['load']:.10g}, p = {lp['pressure']:.10g}, "
-                     f"V/Vpre = {lp['volume_ratio']:.6g}{level}{tiny}")
+        values = [*_control_value(branch, lp["load"], 10), f"p = {lp['pressure']:.10g}",
+                  f"V/Vpre = {lp['volume_ratio']:.6g}"]
+        lines.append(f"limit point    {lp['kind']}: {', '.join(values)}{level}{tiny}")
     for bp in branch.bifurcation_points:
         lines.append(f"bifurcation    near p = {bp['pressure']:.6g}, V/Vpre = {bp['volume_ratio']:.6g}")
     for ev in branch.events:
@@ -846,9 +870,11 @@ def _path_summary(branch: Any) -> str:
         lines.append(f"wave numbers   n = 1..{branch.modes_checked} checked at every point")
         for ev in branch.non_axisymmetric_events:
             where = "at" if ev.get("located") else "near"
-            lines.append(f"               {ev['kind']} stability (n = {ev['wave_number']}) {where} "
-                         f"{branch.control} = {ev['load']:.8g}, p = {ev['pressure']:.6g}, "
-                         f"V/Vpre = {ev['volume_ratio']:.6g}")
+            top = ", the largest checked; larger n are not checked" if ev["wave_number"] == branch.modes_checked else ""
+            values = [*_control_value(branch, ev["load"], 8), f"p = {ev['pressure']:.6g}",
+                      f"V/Vpre = {ev['volume_ratio']:.6g}"]
+            lines.append(f"               {ev['kind']} stability (n = {ev['wave_number']}{top}) {where} "
+                         + ", ".join(values))
     else:
         lines.append("wave numbers   not checked (points are checked axisymmetrically only; --modes N_MAX)")
     return "\n".join(lines)

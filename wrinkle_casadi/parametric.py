@@ -89,9 +89,13 @@ def allowed(case: Case, parameter: str, value: float) -> bool:
 
 def check_target(case: Case, parameter: str, to: float, low: float, high: float, flag: str = "--to") -> None:
     """Raise :class:`InputError` if a target value lies outside ``[low, high]`` or makes the case invalid."""
-    if not low <= to <= high:
+    if parameter == "M":  # the thickness law needs 0 < M < 2: the ends are not thicknesses
+        if not low < to < high:
+            raise InputError(f"{flag} for M must lie in ({low:g}, {high:g}) so that the thickness stays positive, "
+                             f"got {to:g}")
+    elif not low <= to <= high:
         raise InputError(f"{flag} for {parameter} must lie in [{low:g}, {high:g}], got {to:g}")
-    if parameter != "M":  # the thickness law's open ends are bounds of the range, as above
+    else:
         try:
             case_at(case, parameter, to)
         except InputError as exc:
