@@ -25,3 +25,19 @@ def test_the_citation_file_has_the_package_version_and_the_paper():
 
 def test_the_changelog_names_the_current_version():
     assert f"## {PROJECT['version']}" in (ROOT / "CHANGELOG.md").read_text()
+
+
+def test_the_readme_makes_the_data_file_its_fit_command_reads(tmp_path):
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    import wrinkle_casadi as w
+
+    code = re.search(r'^python -c "(import wrinkle_casadi as w; w\.synthetic_data\(.*\))"$',
+                     (ROOT / "README.md").read_text(), re.M).group(1)
+    subprocess.run([sys.executable, "-c", code], cwd=tmp_path, check=True)
+    data = w.FitData.read(str(tmp_path / "data.csv"))
+    assert data.kind == "gas" and data.points == 6 and np.all(np.diff(data.load) > 0)
+    assert np.all(data.measured > 0)  # pressures of an inflating tube
