@@ -202,6 +202,8 @@ def test_study_command(tmp_path, capsys):
     assert {".json", ".png"} <= produced
     assert main(["study", "nonsense", "--outdir", str(tmp_path)]) == 2
     assert "study must be one of" in capsys.readouterr().err
+    assert one_line_error(capsys, ["study"]).startswith("wrinkle-casadi: error: study needs a name: one of "
+                                                        "prestretch, ")
 
 
 def test_thickness_file_that_crosses_zero_or_misses_an_end(tmp_path, capsys):

@@ -89,7 +89,7 @@ def test_data_file_round_trip(tmp_path, noisy):
     ("volume_ratio,pressure\n1.5,abc\n", "line 2: pressure is not a number: 'abc'"),
     ("volume_ratio,pressure\n1.5,nan\n", "line 2: pressure must be a finite number, got 'nan'"),
     ("volume_ratio,pressure\n1.5\n", "line 2: expected 2 fields"),
-    ("volume_ratio,pressure,weight\n1.5,0.3,0\n", "weight must be positive, got 0.0 in row 1"),
+    ("volume_ratio,pressure,weight\n1.5,0.3,0\n", "weight must be positive, got 0.0 in data row 1"),
     ("volume_ratio,pressure\n1.5,0.3\n1.5,0.4\n", "volume_ratio 1.5 appears twice"),
     ("1.5,0.3\n", "the first line must name the columns"),
     ("", "is empty"),

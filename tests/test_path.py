@@ -405,3 +405,13 @@ def test_a_path_that_runs_into_the_axis_says_so():
     assert "the meridian reaches the axis (r <= 0)" in branch.message
     radii = branch.arrays["r"][-1]
     assert np.all(radii > 0) and radii.min() < 1e-3 * radii.max()  # the last accepted point is nearly there
+
+
+@pytest.mark.parametrize("name", ["follow", "follow_parameter", "follow_fold"])
+def test_the_path_functions_take_a_membrane_and_say_so(name):
+    case = w.Case(nodes=21)
+    arguments = {"follow_parameter": ("delta", w.Load("pressure", 0.2))}.get(name, ())
+    with pytest.raises(w.InputError, match=rf"^{name} takes a Membrane \(w.Membrane\(case\)\), got Case$"):
+        getattr(w, name)(case, *arguments)
+    with pytest.raises(w.InputError, match=rf"^{name} takes a Membrane, got str$"):
+        getattr(w, name)("case", *arguments)

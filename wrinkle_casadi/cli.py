@@ -778,10 +778,13 @@ def cmd_codegen(args: argparse.Namespace) -> int:
 def cmd_study(args: argparse.Namespace) -> int:
     from . import studies
 
-    if args.list or args.name is None:
+    if args.name is None and not args.list:
+        raise InputError(f"study needs a name: one of {', '.join(studies.NAMES)}, or all (--list gives their "
+                         "questions)")
+    if args.list:
         for name in studies.NAMES:
             print(f"{name:22s} {studies.load(name).QUESTION}")
-        return 0 if args.list else 2
+        return 0
     names = studies.NAMES if args.name == "all" else (args.name,)
     modules = [studies.load(name) for name in names]
     _check_writable(os.path.join(args.outdir, "x"), True, "--outdir")

@@ -43,7 +43,7 @@ import numpy as np
 
 from .case import Load
 from .errors import ConvergenceError, InputError
-from .membrane import Membrane, versions
+from .membrane import Membrane, require_membrane, versions
 from .parametric import ParametricSystem, allowed, case_parameters, check_target, parameter_range
 from .path import follow, load_direction
 from .results.branch import Branch
@@ -286,6 +286,7 @@ def follow_fold(membrane: Membrane, parameter: str = "delta", *, to: float | Non
     ``samples`` the fold is solved exactly wherever the curve crosses it (twice near a
     cusp); ``curve.samples`` lists them in the order of the curve.
     """
+    require_membrane(membrane, "follow_fold")
     case = membrane.case
     names = case_parameters(case)
     if parameter not in names:

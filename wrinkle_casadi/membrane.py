@@ -374,6 +374,13 @@ class Membrane:
         return result
 
 
+def require_membrane(value: Any, what: str) -> None:
+    """Raise :class:`InputError` unless ``value`` is a :class:`Membrane` (``what`` names the function)."""
+    if not isinstance(value, Membrane):
+        hint = " (w.Membrane(case))" if isinstance(value, Case) else ""
+        raise InputError(f"{what} takes a Membrane{hint}, got {type(value).__name__}")
+
+
 def solve(case: Case, load: Load, solver: str = "newton", options: Any = None, modes: int = DEFAULT_MODES) -> Result:
     """Build ``case`` and solve it under ``load``: ``Membrane(case).solve(load, solver, options, modes)``."""
     return Membrane(case).solve(load, solver, options, modes)

@@ -32,7 +32,7 @@ import numpy as np
 from .case import Case, Load
 from .discretisation.prestretch import uniform_tension_stretches
 from .errors import InputError
-from .membrane import Membrane, versions
+from .membrane import Membrane, require_membrane, versions
 from .model.controls import control_of
 from .model.material import uniaxial_energy
 from .model.thickness import LinearThickness, UniformThickness
@@ -184,6 +184,7 @@ def follow_parameter(membrane: Membrane, parameter: str, load: Load, *, to: floa
     a material parameter's declared minimum) or the case becomes invalid (:func:`allowed`:
     a material's own checks, a pre-stretch at the lock of a locking material).
     """
+    require_membrane(membrane, "follow_parameter")
     names = case_parameters(membrane.case)
     if parameter not in names:
         raise InputError(f"case parameter must be one of {', '.join(names)}, got {parameter!r}")

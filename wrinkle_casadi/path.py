@@ -35,7 +35,7 @@ import numpy as np
 
 from .errors import ConvergenceError, InputError
 from .discretisation.modes import check_modes
-from .membrane import Membrane, versions
+from .membrane import Membrane, require_membrane, versions
 from .model.controls import Control, control_of
 from .results.branch import Branch
 from .results.wrinkles import TENSE, classify, state_margin, wrinkled_intervals
@@ -331,6 +331,7 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     the steps; ``path_s`` the steps, each point's record included; ``total_s`` all of
     it with the stability counts and the located points.
     """
+    require_membrane(membrane, "follow")
     control = control_of(control)
     options = ContinuationOptions.of(options)
     modes = check_modes(modes)

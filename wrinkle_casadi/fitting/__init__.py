@@ -188,7 +188,8 @@ def setup(case: Case, data: FitData | str | dict, free: list[str], initial: dict
     elif not data.fluid and np.any(data.load <= 1.0):  # a fluid volume is any part of Vpre and more
         load_name = data.columns[0]
         row = int(np.flatnonzero(data.load <= 1.0)[0])
-        raise InputError(f"{load_name} must be above 1 (above the pre-stretched volume), got {float(data.load[row])!r}")
+        raise InputError(f"{data.source}: {load_name} must be above 1 (above the pre-stretched volume), got "
+                         f"{float(data.load[row])!r}")
     states = initial_states(mapping, theta, q)
     return mapping, q, states
 

@@ -103,7 +103,7 @@ class FitData:
             bad = np.flatnonzero(~np.isfinite(array))
             if bad.size:
                 raise InputError(f"{source}: column {name!r} must hold finite numbers, got {float(array[bad[0]])!r} "
-                                 f"in row {bad[0] + 1}")
+                                 f"in data row {bad[0] + 1}")
             values[name] = array
         lengths = {name: a.size for name, a in values.items()}
         if len(set(lengths.values())) != 1:
@@ -115,10 +115,10 @@ class FitData:
         weight = values.get(WEIGHT, np.ones(load.size))
         if np.any(weight <= 0):
             row = int(np.flatnonzero(weight <= 0)[0])
-            raise InputError(f"{source}: weight must be positive, got {float(weight[row])!r} in row {row + 1}")
+            raise InputError(f"{source}: weight must be positive, got {float(weight[row])!r} in data row {row + 1}")
         if np.any(load <= 0):
             row = int(np.flatnonzero(load <= 0)[0])
-            raise InputError(f"{source}: {load_name} must be positive, got {float(load[row])!r} in row {row + 1}")
+            raise InputError(f"{source}: {load_name} must be positive, got {float(load[row])!r} in data row {row + 1}")
         order = np.argsort(load, kind="stable")
         load, measured, weight = load[order], measured[order], weight[order]
         if np.any(np.diff(load) == 0):

@@ -23,7 +23,7 @@ from ..errors import InputError, check_finite
 def _require_positive(name: str, values: np.ndarray, where: np.ndarray) -> None:
     if not np.all(np.isfinite(values)):
         bad = int(np.flatnonzero(~np.isfinite(values))[0])
-        raise InputError(f"{name} must be finite everywhere, got {values[bad]!r} at Z/L = {where[bad]:g}")
+        raise InputError(f"{name} must be finite everywhere, got {float(values[bad])!r} at Z/L = {where[bad]:g}")
     if np.any(values <= 0):
         bad = int(np.argmin(values))
         raise InputError(
