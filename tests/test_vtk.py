@@ -146,6 +146,13 @@ def test_the_3d_view_colours_each_strip_by_its_state(filled, tmp_path, capsys):
     # some faces are of the hoop band's colour (shaded), and the legend names the states present
     assert [t.get_text().split(" ")[0] for t in ax.get_legend().get_texts()] == ["tense", "hoop-wrinkled"]
     assert np.any(np.all(np.abs(colours - hoop * colours.max(axis=1, keepdims=True) / hoop.max()) < 0.2, axis=1))
+    r, z = filled.nodes["r"], filled.nodes["z"]  # the view has no axes: its title gives the scale
+    assert ax.get_title().splitlines()[1] == (f"height {z.max() - z.min():.3g}, largest radius {r.max():.3g} "
+                                              "(units of A0)")
+    from wrinkle_casadi.plotting import load_heading
+
+    assert load_heading(filled) == (f"zw = {filled.loading['value']:.4g}, p = {filled.pressure:.4g}, "
+                                    f"V/Vpre = {filled.volume_ratio:.4g}")
     figure = tmp_path / "surface.png"
     assert main(["solve", "--nodes", "21", "--pressure", "0.3", "--plot3d", str(figure)]) == 0
     assert figure.stat().st_size > 10000

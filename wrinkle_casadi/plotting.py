@@ -556,8 +556,12 @@ def plot_wave_eigenvalues(result: Result, ax: Any = None) -> Any:
         ax.plot(n[unstable], value[unstable], "o", ms=3.5, color="tab:red", label="unstable")
     critical = stability["critical_wave_number"]
     if critical is not None:
+        # on the side of the zero line away from the stable points just before, which the curve crosses from
+        before = value[n == critical - 1]
+        below = bool(before.size == 0 or before[0] > 0)
         ax.annotate(f"critical n = {critical}", (critical, value[n == critical][0]), textcoords="offset points",
-                    xytext=(-10, 12), ha="right", fontsize=8)
+                    xytext=(-14, -24 if below else 20), ha="right", va="top" if below else "bottom", fontsize=8,
+                    arrowprops={"arrowstyle": "-", "color": "0.3", "lw": 0.8})
     ax.set_xlabel("circumferential wave number $n$")
     ax.set_ylabel(r"lowest eigenvalue of $(K_n, M)$")
     ax.set_title(f"stability per wave number (n = 1..{stability['modes_checked']})", fontsize=10)
@@ -804,8 +808,9 @@ def plot_surface(result: Result, ax: Any = None, angles: int = 73) -> Any:
     ax.set_box_aspect((np.ptp(x), np.ptp(y), np.ptp(height)))
     present = sorted(set(state.tolist()))
     ax.legend(handles=[Patch(color=palette[s], label="tense" if s == 0 else KIND_LABELS[STATE_KINDS[s]])
-                       for s in present], fontsize=8, loc="upper left")
-    ax.set_title("deformed membrane, coloured by state", fontsize=10)
+                       for s in present], fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 0.02), frameon=False)
+    ax.set_title(f"deformed membrane, coloured by state\nheight {np.ptp(z):.3g}, largest radius {np.max(r):.3g} "
+                 "(units of A0)", fontsize=9)
     ax.set_axis_off()
     return ax
 
@@ -813,7 +818,19 @@ def plot_surface(result: Result, ax: Any = None, angles: int = 73) -> Any:
 def plot_surface3d(result: Result, path: str | None = None, title: str | None = None) -> Any:
     """:func:`plot_surface` on a figure of its own, with the load as heading, written to ``path``."""
     ax = plot_surface(result)
+    return _finish(ax.figure, True, title or load_heading(result), path)
+
+
+def load_heading(result: Result) -> str:
+    """The load of ``result`` under its control's label, then ``p`` and ``V/Vpre`` where that is not one of them.
+
+    >>> import wrinkle_casadi as w
+    >>> load_heading(w.solve(w.Case(nodes=21), w.Load("pressure", 0.3), modes=0))
+    'p = 0.3, V/Vpre = 1.073'
+    """
     load = result.loading or {}
-    given = f"{load['kind']} {load['value']:g}: " if "kind" in load else ""
-    heading = title or f"{given}p = {result.pressure:.4g}, V/Vpre = {result.volume_ratio:.4g}"
-    return _finish(ax.figure, True, heading, path)
+    parts = {"p": f"{result.pressure:.4g}", "V/Vpre": f"{result.volume_ratio:.4g}"}
+    if "kind" in load:
+        label = control_of(load["kind"]).label
+        parts = {label: f"{load['value']:.4g}", **{k: v for k, v in parts.items() if k != label}}
+    return ", ".join(f"{k} = {v}" for k, v in parts.items())
