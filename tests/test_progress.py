@@ -154,13 +154,14 @@ def test_the_fit_bar_starts_again_for_each_route():
 def test_a_path_reports_its_start_then_each_point_and_watchers_see_every_path():
     membrane = w.Membrane(w.Case(nodes=21))
     reported, watched = [], []
-    with watching(lambda path, point, record: watched.append((id(path), len(path.records)))):
+    # the paths themselves are kept: the id of a path freed before the second starts could be reused
+    with watching(lambda path, point, record: watched.append((path, len(path.records)))):
         branch = w.follow(membrane, "pressure", max_steps=3, progress=lambda k, record: reported.append((k, record)))
         w.follow(membrane, "pressure", max_steps=2)
     w.follow(membrane, "pressure", max_steps=2)  # no watcher outside the block
     assert [k for k, _ in reported] == [0, 1, 2, 3] and len(branch) == 4
     assert reported[0][1]["volume_ratio"] == pytest.approx(1.0) and reported[0][1]["pressure"] == pytest.approx(0.0)
-    assert len(watched) == 5 and len({path for path, _ in watched}) == 2
+    assert len(watched) == 5 and len({id(path) for path, _ in watched}) == 2
     assert [n for _, n in watched] == [2, 3, 4, 2, 3]
 
 

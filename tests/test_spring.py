@@ -255,13 +255,26 @@ BAD = [
     (["--axial-force", "3", "--end", "fixed"], "axial_force = 3 is an option of end axial-force, not of end fixed"),
     (["--end", "sprung"], "argument --end: invalid choice: 'sprung'"),
     (["--end", "spring", "--spring-stiffness", "5", "--spring-rest", "-50"],
-     "spring_rest = -50 is at or below the undeformed length L = 8, where the unloaded membrane is slack; "
-     "give spring_rest > 8"),
-    (["--end", "spring", "--spring-stiffness", "5", "--spring-rest", "8", "--aspect", "8"],
-     "spring_rest = 8 is at or below the undeformed length L = 8"),
+     "spring_rest = -50 is below the undeformed length L = 8, where the unloaded membrane is slack; "
+     "give spring_rest >= 8"),
+    (["--end", "spring", "--spring-stiffness", "5", "--spring-rest", "8", "--aspect", "8", "--delta", "1.5"],
+     "spring_rest = 8 is the undeformed length L, where the membrane pre-stretched by delta = 1.5 would unload "
+     "to the slack corner; give spring_rest > 8, or delta = 1"),
     (["--end", "spring", "--spring-stiffness", "5", "--spring-rest", "7.5", "--aspect", "12"],
-     "give spring_rest > 12"),
+     "give spring_rest >= 12"),
 ]
+
+
+def test_a_rest_position_at_the_undeformed_length_without_pre_stretch_is_the_default_one():
+    """At delta = 1 the default rest position is L: giving it explicitly is the same membrane,
+    started from the stress-free tube, and it solves as the default does."""
+    case = dict(CASE, delta=1.0, end="spring", spring_stiffness=5.0)
+    given, default = w.Membrane(w.Case(**case, spring_rest=8.0)), w.Membrane(w.Case(**case))
+    assert given.support_values == default.support_values == {"spring_stiffness": 5.0, "spring_rest": 8.0}
+    assert given.prestretch.top_position == pytest.approx(8.0, abs=1e-12)
+    one, two = (m.solve(w.Load("pressure", 0.2)) for m in (given, default))
+    assert one.converged and 8.0 < one.top_position
+    assert one.top_position == pytest.approx(two.top_position, abs=1e-12)
 
 
 @pytest.mark.parametrize("rest", [8.001, 9.0])

@@ -22,7 +22,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from .errors import InputError, check_finite
+from .errors import InputError, check_finite, shown
 from .model.controls import LOAD_KINDS, Control, control_of
 from .model.material import Material, MooneyRivlin, material_from_dict
 from .model.names import ENERGIES, MAX_NODES, SWITCHES
@@ -129,10 +129,10 @@ class Case:
             if isinstance(self.nodes, float) and self.nodes.is_integer():
                 object.__setattr__(self, "nodes", int(self.nodes))
             else:
-                raise InputError(f"nodes must be {NODES_ALLOWED}, got {_short(self.nodes)}")
+                raise InputError(f"nodes must be {NODES_ALLOWED}, got {shown(self.nodes)}")
         if not 5 <= self.nodes <= MAX_NODES:
             raise InputError(f"nodes must be {NODES_ALLOWED}, got {_short(self.nodes)}")
-        self._check_support_options(support, aspect)
+        self._check_support_options(support, aspect, delta)
         if self.fluid_density is not None:
             rho = check_finite("fluid_density", self.fluid_density)
             if rho <= 0:
@@ -148,7 +148,7 @@ class Case:
         object.__setattr__(self, "delta", delta)
         object.__setattr__(self, "smooth_width", width)
 
-    def _check_support_options(self, support: Any, aspect: float) -> None:
+    def _check_support_options(self, support: Any, aspect: float, delta: float) -> None:
         """Each given support option is allowed and belongs to ``end``; the required ones are given;
         together they admit a tense unloaded state (:meth:`~wrinkle_casadi.model.supports.Support.case_conflict`)."""
         for key, (owner, option) in SUPPORT_OPTIONS.items():
@@ -164,7 +164,7 @@ class Case:
                 raise InputError(f"end {self.end} needs {option.key} ({option.meaning})")
         given = {option.key: getattr(self, option.key) for option in support.options
                  if getattr(self, option.key) is not None}
-        conflict = support.case_conflict(given, aspect)
+        conflict = support.case_conflict(given, aspect, delta)
         if conflict is not None:
             raise InputError(conflict)
 

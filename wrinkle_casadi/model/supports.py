@@ -170,9 +170,10 @@ class Support:
         """Why the membrane's start is not an equilibrium with ``values`` (``None`` if it is)."""
         return None
 
-    def case_conflict(self, given: Mapping[str, float], aspect: float) -> str | None:
-        """Why the options ``given`` (key -> value, only those set) admit no tense unloaded state
-        of a tube of undeformed length ``aspect`` (``None`` if they do)."""
+    def case_conflict(self, given: Mapping[str, float], aspect: float, delta: float) -> str | None:
+        """Why the options ``given`` (key -> value, only those set) admit no unloaded state to
+        start from, for a tube of undeformed length ``aspect`` pre-stretched by ``delta``
+        (``None`` if they do)."""
         return None
 
 
@@ -295,13 +296,22 @@ class SpringEnd(Support):
             return None
         return {"spring_rest": top_position + prestretch_force / stiffness}
 
-    def case_conflict(self, given: Mapping[str, float], aspect: float) -> str | None:
-        # at or below L the spring holds the disk where the membrane is not stretched: the
-        # unloaded membrane is slack (below 0, inverted), and every solve and path starts there
+    def case_conflict(self, given: Mapping[str, float], aspect: float, delta: float) -> str | None:
+        # below L the spring holds the disk where the membrane is axially compressed: the
+        # unloaded membrane is slack (below 0, inverted), and every solve and path starts there.
+        # At L the unloaded membrane is the stress-free tube at the slack corner: the start of
+        # delta = 1 (the default rest position there), out of reach of the load stepping from a
+        # pre-stretched state, whose Jacobian turns singular on the way
         rest = given.get("spring_rest")
-        if rest is not None and rest <= aspect:
-            return (f"spring_rest = {rest:g} is at or below the undeformed length L = {aspect:g}, where the "
-                    f"unloaded membrane is slack; give spring_rest > {aspect:g}")
+        if rest is None:
+            return None
+        if rest < aspect:
+            return (f"spring_rest = {rest:g} is below the undeformed length L = {aspect:g}, where the "
+                    f"unloaded membrane is slack; give spring_rest >= {aspect:g}")
+        if rest == aspect and delta > 1:
+            return (f"spring_rest = {rest:g} is the undeformed length L, where the membrane pre-stretched by "
+                    f"delta = {delta:g} would unload to the slack corner; give spring_rest > {aspect:g}, "
+                    "or delta = 1")
         return None
 
     def start_conflict(self, values: Mapping[str, float], prestretch_force: float) -> str | None:
