@@ -153,6 +153,12 @@ def test_the_3d_view_colours_each_strip_by_its_state(filled, tmp_path, capsys):
 
     assert load_heading(filled) == (f"zw = {filled.loading['value']:.4g}, p = {filled.pressure:.4g}, "
                                     f"V/Vpre = {filled.volume_ratio:.4g}")
+    # a result made from a state alone names its control but no value: the heading gives p and V/Vpre
+    membrane = w.Membrane(w.Case(nodes=21))
+    control, y, parameters, stats = membrane.equilibrium(w.Load("pressure", 0.3), solver="ipopt")
+    bare = membrane.result(control, y, parameters, "ipopt", stats)
+    assert "value" not in bare.loading
+    assert load_heading(bare) == f"p = {bare.pressure:.4g}, V/Vpre = {bare.volume_ratio:.4g}"
     figure = tmp_path / "surface.png"
     assert main(["solve", "--nodes", "21", "--pressure", "0.3", "--plot3d", str(figure)]) == 0
     assert figure.stat().st_size > 10000

@@ -389,13 +389,16 @@ def plot_band_map(branch: Branch, ax: Any = None) -> Any:
                 following = along[k + 1][i]
                 ax.fill([x[k], x[k + 1], x[k + 1], x[k]], [band["start"], following["start"], following["end"],
                         band["end"]], color=colour, alpha=0.35, lw=0)
-    ax.set_ylim(0, 1)
+    ax.set_ylim(0, 1.1)  # the strip above Z/L = 1 holds the legend, clear of every band
+    ax.set_yticks(np.linspace(0.0, 1.0, 6))
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"wrinkled part, undeformed position $Z/L$")
     ax.set_title("wrinkled bands along the path", fontsize=10)
     ax.grid(alpha=0.3)
+    ax.axhline(1.0, color="0.5", lw=0.8)
     if seen:
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper center", ncol=len(seen), frameon=False, borderaxespad=0.1,
+                  handlelength=1.5)
     else:  # an empty panel would look like a failed plot
         ax.text(0.5, 0.5, "no wrinkled element on this path", transform=ax.transAxes, ha="center", va="center",
                 fontsize=9, color="0.4")
@@ -830,7 +833,7 @@ def load_heading(result: Result) -> str:
     """
     load = result.loading or {}
     parts = {"p": f"{result.pressure:.4g}", "V/Vpre": f"{result.volume_ratio:.4g}"}
-    if "kind" in load:
+    if "kind" in load and "value" in load:  # a result made from a state alone names no value
         label = control_of(load["kind"]).label
         parts = {label: f"{load['value']:.4g}", **{k: v for k, v in parts.items() if k != label}}
     return ", ".join(f"{k} = {v}" for k, v in parts.items())

@@ -225,7 +225,7 @@ def main(argv=None) -> dict:
                      fontsize=10)
         ax.grid(alpha=0.3, which="both")
     axes[0].set_ylabel(r"gas pressure $p\,A_0/(C_1 H_0)$")
-    axes[1].legend(fontsize=8, loc="lower right")
+    axes[0].legend(fontsize=8, loc="lower right")  # the uniform tube's paths leave that corner free
     fig.suptitle(r"Gas inflation with fixed ends, $L = 8$, $\alpha = 0.1$: equilibrium paths for five pre-stretches",
                  fontsize=10)
     common.save_figure(fig, os.path.join(args.outdir, NAME + "_paths.png"))
