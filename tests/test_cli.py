@@ -111,6 +111,9 @@ BAD = [
     (["--energy", "soft", "--pressure", "1"], "invalid choice: 'soft'"),
     (["--case", "missing.toml"], "does not exist"),
     (["--M", "0.5", "--thickness-file", "x.csv", "--pressure", "1"], "not both"),
+    (["--pressure", "0.3", "--pressure", "0.4"], "--pressure is given twice; give it once"),
+    (["--nodes=41", "--pressure", "0.3", "--nodes", "61"], "--nodes is given twice; give it once"),
+    (["--nodes", "41", "--nod", "61", "--pressure", "0.3"], "unrecognized arguments: --nod 61"),  # no prefixes
 ]
 
 
@@ -134,6 +137,13 @@ def test_bad_case_files(tmp_path, capsys):
     bad.write_text('aspect = "long"\npressure = 1\n')
     assert main(["solve", "--case", str(bad)]) == 2
     assert "aspect must be a number, got 'long'" in capsys.readouterr().err
+    bad.write_text('nodes = "21"\npressure = 1\n')  # quoted: TOML text, which looks like the number
+    assert main(["solve", "--case", str(bad)]) == 2
+    assert ("nodes must be an integer from 5 to 100001 (4 to 100000 elements), got '21' (text, not a number: "
+            "write it without quotes)") in capsys.readouterr().err
+    bad.write_text('aspect = "8"\npressure = 1\n')
+    assert main(["solve", "--case", str(bad)]) == 2
+    assert "aspect must be a number, got '8' (text, not a number: write it without quotes)" in capsys.readouterr().err
 
 
 def test_no_equilibrium_above_the_limit_pressure(capsys):
@@ -283,7 +293,7 @@ def test_a_folder_that_refuses_files_is_one_line_before_any_output(tmp_path, cap
     target = os.path.join(REFUSING, name) if name else REFUSING
     flags = [flag, target] if flag == "--out" else ["--out", str(written), flag, target]
     message = one_line_error(capsys, [command, "--nodes", "21", *load, *flags])
-    assert flag in message and REFUSING in message and "not writable" in message
+    assert flag in message and REFUSING in message and "is not writable (creating a file there fails: " in message
     assert not written.exists()
 
 
@@ -454,7 +464,7 @@ def test_settings_of_the_compiler_that_do_not_apply_are_warned_about_once(tmp_pa
     assert run.returncode == 0
     assert run.stderr.count("$CC=no-such-compiler is not a command on PATH: trying gcc, then cc") == 1
     assert run.stderr.count("$WRINKLE_CASADI_COMPILE=maybe is neither off (0/no/false/off) nor on "
-                            "(1/yes/true/on): kernels are compiled") == 1
+                            "(1/yes/true/on): taken as on") == 1
 
 
 def test_path_summaries_name_the_control_once_and_the_end_in_its_own_terms(capsys):

@@ -233,7 +233,38 @@ def test_cli_text_summary_lists_band_events(capsys):
     assert main(["path", "--M", "1.5", "--delta", "1.5", "--fluid-density", "0.2", "--nodes", "41",
                  "--max-volume-ratio", "3"]) == 0
     out = capsys.readouterr().out
-    assert "band splits (hoop -> hoop, hoop) at fluid-level = " in out
+    assert "band splits (hoop -> hoop, hoop) at zw = " in out
+
+
+def test_cli_band_events_give_the_volume_ratio_of_a_volume_path(capsys):
+    """A volume path's events are told in V/Vpre, as its other lines, not in the volume itself."""
+    from wrinkle_casadi.cli import main
+
+    assert main(["path", "--M", "0.5", "--delta", "1.2", "--nodes", "41", "--control", "volume", "--to", "3",
+                 "--json"]) == 0
+    events = json.loads(capsys.readouterr().out)["events"]
+    assert events and all(1.0 < ev["volume_ratio"] < 3.0 for ev in events)
+    assert main(["path", "--M", "0.5", "--delta", "1.2", "--nodes", "41", "--control", "volume", "--to", "3"]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("event")]
+    assert len(lines) == len(events)
+    for line, ev in zip(lines, events):
+        assert line.endswith(f"at p = {ev['pressure']:.6g}, V/Vpre = {ev['volume_ratio']:.6g}"), line
+
+
+def test_cli_band_events_of_a_fluid_volume_path_give_the_level(capsys):
+    from wrinkle_casadi.cli import main
+
+    argv = ["path", "--M", "1.5", "--delta", "1.5", "--fluid-density", "0.2", "--nodes", "41",
+            "--control", "fluid-volume", "--to", "2"]
+    assert main([*argv, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    events, vpre = out["events"], out["prestretch_volume"]
+    assert [ev["event"] for ev in events] == ["splits", "vanishes"]
+    assert main(argv) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("event")]
+    for line, ev in zip(lines, events, strict=True):
+        assert line.endswith(f"at Vf/Vpre = {ev['load'] / vpre:.8g}, p = {ev['pressure']:.6g}, "
+                             f"V/Vpre = {ev['volume_ratio']:.6g}, zw = {ev['fluid_level']:.6g}"), line
 
 
 def test_a_path_that_cannot_start_says_why():

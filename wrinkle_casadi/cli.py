@@ -49,10 +49,37 @@ def _cut(text: str) -> str:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (exit status 2)."""
+    """argparse with one-line errors (exit status 2), whole flag names only (``--nod`` is not
+    ``--nodes``) and every flag that takes a value at most once."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise InputError(message)
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        if args is not None:
+            self._refuse_repeats(list(args))
+        return super().parse_known_args(args, namespace)
+
+    def _refuse_repeats(self, args: list[str]) -> None:
+        """A flag that takes a value given twice is an error: argparse would keep the last silently.
+
+        Only this parser's own flags are checked; a subcommand's parser checks its own.
+        """
+        given: dict[str, str] = {}
+        for token in args:
+            if token == "--":
+                break
+            action = self._option_string_actions.get(token.split("=", 1)[0]) if token.startswith("--") else None
+            if not isinstance(action, argparse._StoreAction):
+                continue
+            name = token.split("=", 1)[0]
+            if action.dest in given:
+                raise InputError(f"{name} is given twice; give it once")
+            given[action.dest] = name
 
 
 def _integer(name: str, minimum: int, maximum: int | None = None, allowed: str | None = None):
@@ -858,7 +885,7 @@ def _path_summary(branch: Any) -> str:
     for lp in branch.limit_points:
         level = "" if lp["fluid_level"] is None or branch.control == "fluid-level" else \
             f", zw = {lp['fluid_level']:.10g}"
-        tiny = (f"  (tiny: {lp['size']:.2g} from its neighbours, below the discretisation error)"
+        tiny = (f"  (tiny: {lp['size']:.2g} from its neighbours, a wiggle of the discretised path)"
                 if lp.get("tiny") else "")
         values = [*_control_value(branch, lp["load"], 10), f"p = {lp['pressure']:.10g}",
                   f"V/Vpre = {lp['volume_ratio']:.6g}"]
@@ -867,8 +894,12 @@ def _path_summary(branch: Any) -> str:
         lines.append(f"bifurcation    near p = {bp['pressure']:.6g}, V/Vpre = {bp['volume_ratio']:.6g}")
     for ev in branch.events:
         where = "at" if ev.get("located") else "near"
+        values = [*_control_value(branch, ev["load"], 8), f"p = {ev['pressure']:.6g}",
+                  f"V/Vpre = {ev['volume_ratio']:.6g}"]
+        if ev.get("fluid_level") is not None and branch.control != "fluid-level":
+            values.append(f"zw = {ev['fluid_level']:.6g}")
         lines.append(f"event          band {ev['event']} ({', '.join(ev['from']) or 'none'} -> "
-                     f"{', '.join(ev['to']) or 'none'}) {where} {branch.control} = {ev['load']:.8g}")
+                     f"{', '.join(ev['to']) or 'none'}) {where} " + ", ".join(values))
     if branch.modes_checked:
         lines.append(f"wave numbers   n = 1..{branch.modes_checked} checked at every point")
         for ev in branch.non_axisymmetric_events:

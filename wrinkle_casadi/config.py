@@ -22,7 +22,7 @@ import tomllib
 from typing import Any
 
 from .case import SUPPORT_OPTIONS, Case, Dimensions, Load
-from .errors import InputError
+from .errors import InputError, shown
 from .model.controls import CONTROLS
 from .model.material import ALIASES, MATERIALS, MooneyRivlin, Parameter, material_class, material_from_dict
 from .model.thickness import LinearThickness, UniformThickness, read_thickness_csv
@@ -99,7 +99,7 @@ def read_case_file(path: str) -> dict[str, Any]:
 def _number(options: dict[str, Any], key: str) -> Any:
     value = options[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{key} must be a number, got {value!r}")
+        raise InputError(f"{key} must be a number, got {shown(value)}")
     return value
 
 

@@ -7,6 +7,8 @@ into a message and exit status 2.
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class WrinkleError(Exception):
     """Base class of every exception raised on purpose by ``wrinkle_casadi``."""
@@ -22,6 +24,20 @@ class ConvergenceError(WrinkleError, RuntimeError):
 
 class ResultFileError(WrinkleError, OSError):
     """A result file that cannot be read or written."""
+
+
+def shown(value: Any, limit: int = 60) -> str:
+    """``repr(value)`` for an error line, cut to ``limit`` characters, with a note when it is
+    text that reads as a number (``nodes = "21"`` in a TOML file is text)."""
+    text = repr(value)
+    text = text if len(text) <= limit else text[:limit - 3] + "..."
+    if isinstance(value, str):
+        try:
+            float(value)
+        except ValueError:
+            return text
+        return f"{text} (text, not a number: write it without quotes)"
+    return text
 
 
 def check_finite(name: str, value: float) -> float:

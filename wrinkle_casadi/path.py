@@ -16,8 +16,8 @@ path:
 * limit points alternate (maximum, minimum, ...): where two of the same kind follow each
   other, the turn between them is located on their chord (:func:`alternating`), and an
   extremum whose ``size`` (its rise or drop to the neighbouring ones) is below
-  ``TINY_EXTREMUM`` of the load is flagged ``tiny``: smaller than the discretisation
-  error of the load on the meshes used here;
+  ``TINY_EXTREMUM * (1 + |load|)`` is flagged ``tiny``, read as a wiggle of the
+  discretised path rather than a feature of the membrane;
 * bifurcation points (the sign of ``det J_y``, the parity of its negative eigenvalues,
   changes while the load does not turn) are located on the same chord from the zero of a
   pivot of ``J_y`` (:func:`~wrinkle_casadi.solvers.continuation.pivot_switch`), and

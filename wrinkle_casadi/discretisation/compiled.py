@@ -180,7 +180,7 @@ def default_compiled() -> tuple[bool, str | None]:
         return False, f"${COMPILE_VARIABLE}={value}"
     if value not in ("", *ON) and (COMPILE_VARIABLE, value) not in _noted:
         _noted.add((COMPILE_VARIABLE, value))
-        log.warning("$%s=%s is neither off (%s) nor on (%s): kernels are compiled", COMPILE_VARIABLE, value,
+        log.warning("$%s=%s is neither off (%s) nor on (%s): taken as on", COMPILE_VARIABLE, value,
                     "/".join(OFF), "/".join(ON))
     try:
         compiler()

@@ -88,7 +88,7 @@ def unwritable(folder: str) -> str | None:
     try:
         fd, probe = tempfile.mkstemp(dir=folder, prefix=".probe-", suffix=".tmp")
     except OSError as exc:
-        return exc.strerror or type(exc).__name__
+        return f"creating a file there fails: {exc.strerror or type(exc).__name__}"
     os.close(fd)
     os.unlink(probe)
     return None

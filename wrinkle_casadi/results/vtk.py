@@ -175,8 +175,9 @@ def write_path(branch: Any, folder: str, angles: int = ANGLES) -> str:
     """
     if not os.path.isdir(folder):
         raise InputError(f"--vtk: folder {folder!r} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise InputError(f"--vtk: folder {folder!r} is not writable")
+    reason = unwritable(folder)
+    if reason is not None:
+        raise InputError(f"--vtk: folder {folder!r} is not writable ({reason})")
     frames = []
     for k in range(len(branch.arrays["load"])):
         name = os.path.join(folder, f"point_{k:04d}.vtu")

@@ -17,7 +17,7 @@ from typing import Any, Sequence
 
 from ..config import (KNOWN_KEYS, LOAD_KEYS, build_case, build_load, check_keys, normalise_key, normalise_table,
                       read_toml)
-from ..errors import InputError
+from ..errors import InputError, shown
 from ..model.controls import CONTROL_NAMES as CONTROLS
 from ..model.controls import CONTROLS as CONTROL_REGISTRY
 from ..model.controls import control_of, default_control
@@ -180,7 +180,7 @@ def _positive_number(run: dict[str, Any], key: str, where: str, allow_zero: bool
     if value is None:
         return
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{key} in {where} must be a number, got {value!r}")
+        raise InputError(f"{key} in {where} must be a number, got {shown(value)}")
     if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
         raise InputError(f"{key} in {where} must be a positive finite number, got {value!r}")
     run[key] = float(value)

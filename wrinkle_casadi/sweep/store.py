@@ -15,7 +15,7 @@ import numpy as np
 from ..config import build_case, build_load
 from ..errors import InputError, ResultFileError
 from ..results.branch import Branch
-from ..results.files import write_text
+from ..results.files import unwritable, write_text
 from ..results.result import Result
 from .rows import result_columns
 from .spec import Sweep, SweepCase, _control
@@ -159,8 +159,9 @@ def _prepare(outdir: str) -> None:
         os.makedirs(folder, exist_ok=True)
     except OSError as exc:
         raise InputError(f"--outdir {outdir!r} cannot be created: {exc.strerror}") from None
-    if not os.access(folder, os.W_OK) or not os.access(outdir, os.W_OK):
-        raise InputError(f"--outdir {outdir!r} is not writable")
+    reason = unwritable(folder) or unwritable(outdir)
+    if reason is not None:
+        raise InputError(f"--outdir {outdir!r} is not writable ({reason})")
 
 
 def _clean_temporaries(outdir: str) -> None:

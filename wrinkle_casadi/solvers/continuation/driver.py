@@ -91,8 +91,8 @@ def trace(problem: Problem | ResidualSystem, control: str, start: np.ndarray, st
                 if ds < ds_min:
                     termination = "step too small"
                     if corrector.crossed_axis:
-                        message = (f"the meridian reaches the axis (r <= 0) near load {last.u[-1]:.6g}: every "
-                                   f"step down to ds = {ds_min:g} crosses it")
+                        message = (f"the meridian reaches the axis (r <= 0) near load {last.u[-1]:.6g}: the "
+                                   f"smallest step tried, ds = {2 * ds:.2g}, crosses it")
                     else:
                         message = f"corrector failed (residual {norm:.2e}) with ds below {ds_min:g}"
                     break
