@@ -32,6 +32,7 @@ from ..membrane import Membrane
 from ..model.controls import control_of
 from ..path import follow
 from ..solvers.continuation import solve_at
+from ..solvers.interrupts import interruptible
 from .parameters import ParameterMap
 
 
@@ -267,7 +268,8 @@ def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_i
                 x.size1(), constraints.size1(), lambda count, f: progress(
                     "simultaneous", count, reduced.scale * float(np.sqrt(max(2.0 * f, 0.0) / total_weight))))
         solver = ca.nlpsol("fit", "ipopt", {"x": x, "f": objective, "g": constraints}, options)
-        solution = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
+        with interruptible():
+            solution = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
         stats = solver.stats()
         iterations += int(stats.get("iter_count", 0))
         xs = np.asarray(solution["x"]).ravel()

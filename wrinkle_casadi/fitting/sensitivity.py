@@ -42,6 +42,7 @@ from ..model.controls import control_of
 from ..path import follow
 from ..results.wrinkles import classify, state_runs, switch_indicator
 from ..solvers.continuation import solve_at
+from ..solvers.interrupts import interruptible
 from .parameters import ParameterMap, check_fit_case, free_parameters
 
 OUTPUTS = {
@@ -245,7 +246,8 @@ def _limit(case: Case, output: str, names: list[str], max_volume_ratio: float) -
     j0, r_v0 = ca.Function("start", [y, volume, theta, q], [ca.jacobian(r, y), ca.jacobian(r, volume)])(
         y0, v0, setting.theta, setting.q)
     phi0 = -np.asarray(ca.solve(j0, r_v0, "csparse")).ravel()
-    zs = np.asarray(solver(np.concatenate([y0, [v0], phi0]), setting.theta, setting.q)).ravel()
+    with interruptible():
+        zs = np.asarray(solver(np.concatenate([y0, [v0], phi0]), setting.theta, setting.q)).ravel()
     residual_norm = float(np.max(np.abs(np.asarray(system(zs, setting.theta, setting.q)))))
     if not np.isfinite(residual_norm) or residual_norm > 1e-9:
         raise ConvergenceError(f"the extended system of the pressure maximum did not converge "

@@ -28,6 +28,7 @@ import numpy as np
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError
 from ..model.controls import Control, control_of
+from .interrupts import interruptible
 from .newton import check_physical, residual_norm, solve_tolerance, solver_cache
 from .options import IpoptOptions
 
@@ -97,7 +98,8 @@ def ipopt_solve(problem: Problem, control: str | Control, start: np.ndarray, par
     bounds["lbx"] = lower
     began = time.perf_counter()
     try:
-        sol = solver(x0=x0, p=parameters, **bounds)
+        with interruptible():
+            sol = solver(x0=x0, p=parameters, **bounds)
     except RuntimeError as exc:
         raise ConvergenceError(f"Ipopt failed in CasADi: {str(exc).splitlines()[-1]}") from exc
     seconds = time.perf_counter() - began

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..discretisation.problem import Problem
 from ..errors import ConvergenceError, InputError
+from .interrupts import interruptible
 from .options import NewtonOptions, _Options
 
 log = logging.getLogger(__name__)
@@ -175,7 +176,8 @@ def newton(system, control, start: np.ndarray, parameters: np.ndarray,
     tolerance = solve_tolerance(opts, system)
     solver = rootfinder(system, control, opts)
     try:
-        y = np.asarray(solver(start, parameters)).ravel()
+        with interruptible():
+            y = np.asarray(solver(start, parameters)).ravel()
     except RuntimeError as exc:  # evaluation errors inside CasADi
         return NewtonOutcome(None, 0, float("nan"), tolerance, f"Newton failed in CasADi: {str(exc).splitlines()[-1]}")
     iterations = int(solver.stats().get("iter_count", 0))

@@ -12,6 +12,7 @@ from ...discretisation.buffered import BufferedCall
 from ...discretisation.problem import Problem
 from ...errors import ConvergenceError
 from ..inertia import negative_eigenvalues as count_inertia
+from ..interrupts import interruptible
 from ..newton import control_name, newton_rootfinder, solve_tolerance, solver_cache
 from ..options import ContinuationOptions
 from .banded import bordered_step
@@ -202,10 +203,12 @@ def solve_on_hyperplane(corrector: Corrector, guess: np.ndarray, data: np.ndarra
         if fast is not None:  # converged by the banded step: judged below like any answer
             u, iterations, residual = fast
         elif corrector.max_iter:
-            u, iterations, residual = newton_steps(corrector, guess, data)
+            with interruptible():
+                u, iterations, residual = newton_steps(corrector, guess, data)
         else:
             solve = corrector.solve_call
-            u = solve(guess, data)[0].copy()
+            with interruptible():
+                u = solve(guess, data)[0].copy()
             iterations = int(solve.stats().get("iter_count", 0))
             if solve.return_code != 0:
                 u = None
