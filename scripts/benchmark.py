@@ -44,7 +44,7 @@ import numpy as np
 
 import wrinkle_casadi as w
 from wrinkle_casadi.discretisation.buffered import BufferedCall
-from wrinkle_casadi.discretisation.compiled import build, generate
+from wrinkle_casadi.discretisation.compiled import COMPILE_FLAGS, build, generate
 from wrinkle_casadi.numpy_model import gas_residual, gas_volume
 from wrinkle_casadi.path import (_signature, element_stretches, follow, load_direction, load_scale, path_start,
                                  point_quantities, state_switch)
@@ -611,7 +611,7 @@ def machine() -> str:
         pass
     gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[:1]
     return (f"{cpu}, {os.cpu_count()} cores; Python {platform.python_version()}, CasADi {ca.__version__}, "
-            f"NumPy {np.__version__}; {gcc[0] if gcc else 'no gcc'}")
+            f"NumPy {np.__version__}; {gcc[0] if gcc else 'no gcc'}, kernels built with {' '.join(COMPILE_FLAGS)}")
 
 
 NOTES_MARKER = "<!-- Below this line: notes kept by scripts/benchmark.py when it rewrites the tables. -->"
@@ -751,7 +751,7 @@ def write_report(path: str, rows: dict, base: list[dict], repeats: int, ratios: 
     for name, table in rows.items():
         lines += [f"## {name}", "",
                   "| N | build s | step ms (interp.) | step ms (compiled) | iters/step | eval ms (interp.) | "
-                  "eval ms (compiled) | solve ms | C bytes | gcc -O2 s | path s (compiled, built) | "
+                  "eval ms (compiled) | solve ms | C bytes | gcc s | path s (compiled, built) | "
                   "path s incl. build | limit points |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in table:

@@ -76,6 +76,19 @@ def test_compiled_functions_equal_in_memory_and_check_program_prints_the_norm(me
 
 
 @needs_cc
+def test_the_exported_library_is_built_for_any_processor(membrane, tmp_path, monkeypatch):
+    """The user's libwrinkle.so takes the portable flags, never the host's vector extensions."""
+    from wrinkle_casadi import codegen
+    from wrinkle_casadi.discretisation import compiled as compiled_module
+
+    calls = []
+    monkeypatch.setattr(codegen, "build", lambda source, library, flags=None: calls.append(flags) or
+                        compiled_module.build(source, library, flags))
+    export(membrane, "pressure", str(tmp_path), compile=True, samples=1)
+    assert calls == [compiled_module.PORTABLE_FLAGS] and not any(f.startswith("-m") for f in calls[0])
+
+
+@needs_cc
 def test_compiled_solving_equals_interpreted(tmp_path, monkeypatch):
     monkeypatch.setenv("WRINKLE_CASADI_CACHE", str(tmp_path / "cache"))
     from wrinkle_casadi.path import follow

@@ -87,3 +87,28 @@ def test_compiled_and_no_compile_exclude_each_other(capsys):
     assert main(["solve", "--pressure", "0.2", "--compiled", "--no-compile"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--no-compile" in err[0] and "not allowed with" in err[0]
+
+
+def test_the_vectorised_build_gives_the_results_of_a_plain_o2_build_to_the_bit(monkeypatch, tmp_path):
+    """COMPILE_FLAGS (-O3, with AVX2 where the processor has it) against -O2: the same path, the
+    same wave-number verdicts and the same mode coefficients, bit for bit."""
+    case = w.Case(nodes=61, thickness=w.LinearThickness(0.5), delta=1.5)
+    runs = []
+    for flags in (compiled_module.COMPILE_FLAGS, ("-O2", "-shared", "-fPIC")):
+        monkeypatch.setattr(compiled_module, "COMPILE_FLAGS", flags)
+        monkeypatch.setenv("WRINKLE_CASADI_CACHE", str(tmp_path / "-".join(flags)))
+        membrane = w.Membrane(case, compiled=True)
+        branch = w.follow(membrane, "volume", to=3.0 * membrane.prestretch_volume, modes=16)
+        result = membrane.solve(w.Load("volume-ratio", 1.5), modes=16)
+        nodes = np.empty(2 * result.nodes["r"].size)
+        nodes[0::2], nodes[1::2] = result.nodes["r"], result.nodes["z"]
+        parameters = membrane.load_parameters(w.Load("volume-ratio", 1.5))
+        parameters[membrane.problem.parameter_layout["pressure"]] = result.pressure
+        runs.append((branch.arrays["load"], branch.arrays["pressure"], branch.arrays["critical_wave_number"],
+                     np.asarray(membrane.modes.coefficients(nodes, parameters)),
+                     (result.stability["unstable_wave_numbers"], result.stability["lowest_eigenvalues"])))
+        assert len(list((tmp_path / "-".join(flags)).glob("*.so"))) >= 1  # each build in its own cache
+    (load, pressure, critical, coefficients, unstable), plain = runs
+    assert np.array_equal(load, plain[0]) and np.array_equal(pressure, plain[1])
+    assert np.array_equal(critical, plain[2]) and critical.max() > 0  # some points unstable to some n
+    assert np.array_equal(coefficients, plain[3]) and unstable == plain[4]

@@ -27,7 +27,7 @@ import subprocess
 import casadi as ca
 import numpy as np
 
-from .discretisation.compiled import build, compiler, generate
+from .discretisation.compiled import PORTABLE_FLAGS, build, compiler, generate
 from .errors import InputError
 from .membrane import Membrane, versions
 from .model.controls import Control, control_of
@@ -251,7 +251,7 @@ def check_compiled(functions: list[ca.Function], folder: str, y: np.ndarray, par
         If there is no C compiler or it fails.
     """
     library = os.path.join(folder, "libwrinkle.so")
-    build(os.path.join(folder, "wrinkle.c"), library)
+    build(os.path.join(folder, "wrinkle.c"), library, PORTABLE_FLAGS)  # the user's file: no AVX2
     rng = np.random.default_rng(seed)
     worst = 0.0
     for function in functions:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
+import platform
 import shutil
 import subprocess
 import tempfile
@@ -25,7 +26,25 @@ import casadi as ca
 
 from ..errors import WrinkleError
 
-COMPILE_FLAGS = ("-O2", "-shared", "-fPIC")
+
+
+def _has_avx2() -> bool:
+    """Whether this is an x86-64 processor whose kernel reports AVX2 (Linux's ``/proc/cpuinfo``)."""
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        return False
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as handle:
+            return any(line.startswith("flags") and " avx2" in line for line in handle)
+    except OSError:
+        return False
+
+
+# -O3 vectorises the wave-number check's eight lanes (four at a time with AVX2) without
+# reassociating or contracting anything (no -ffast-math, no -mfma), so the results are
+# those of -O2 to the bit. The flags are part of the cache key: a library built with AVX2
+# is loaded only where the same flags are chosen, on a processor that has it.
+COMPILE_FLAGS = ("-O3", *(("-mavx2",) if _has_avx2() else ()), "-shared", "-fPIC")
+PORTABLE_FLAGS = ("-O2", "-shared", "-fPIC")  # a library handed to the user (codegen), for any x86-64
 COMPILE_VARIABLE = "WRINKLE_CASADI_COMPILE"  # "0", "no", "false" or "off": interpreted by default
 OFF = ("0", "no", "false", "off")
 ON = ("1", "yes", "true", "on")
@@ -99,7 +118,7 @@ def generate(functions: list[ca.Function], folder: str, name: str = "wrinkle") -
     return os.path.join(folder, f"{name}.c")
 
 
-def build(source: str, library: str) -> None:
+def build(source: str, library: str, flags: tuple[str, ...] | None = None) -> None:
     """Compile ``source`` to the shared library ``library`` (atomically).
 
     Parameters
@@ -108,6 +127,8 @@ def build(source: str, library: str) -> None:
         The C file.
     library : str
         The library to write (a temporary file beside it, then renamed).
+    flags : tuple of str, optional
+        The compiler's flags; :data:`COMPILE_FLAGS` by default.
 
     Raises
     ------
@@ -119,7 +140,8 @@ def build(source: str, library: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=folder, suffix=".so.tmp")
     os.close(fd)
     try:
-        run = subprocess.run([cc, *COMPILE_FLAGS, source, "-o", tmp, "-lm"], capture_output=True, text=True)
+        run = subprocess.run([cc, *(COMPILE_FLAGS if flags is None else flags), source, "-o", tmp, "-lm"],
+                             capture_output=True, text=True)
         if run.returncode != 0:
             raise CompilerError(f"{cc} failed on {os.path.basename(source)}: {run.stderr.strip().splitlines()[-1:]}")
         os.replace(tmp, library)
