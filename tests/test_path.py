@@ -446,3 +446,24 @@ def test_the_path_functions_take_a_membrane_and_say_so(name):
         getattr(w, name)(case, *arguments)
     with pytest.raises(w.InputError, match=rf"^{name} takes a Membrane, got str$"):
         getattr(w, name)("case", *arguments)
+
+
+def test_a_fluid_load_stalled_next_to_the_stress_free_state_points_to_the_smooth_switch():
+    """Without pre-stretch the dry elements of a low fluid level sit on the exact switch with almost
+    no stress: path, path start and solve say so and name the smooth switch, which gets through."""
+    case = dict(nodes=41, fluid_density=0.2)
+    exact, smooth = w.Membrane(w.Case(**case)), w.Membrane(w.Case(**case, switching="smooth"))
+    stalled = follow(exact, "fluid-level", to=8.0)
+    assert stalled.termination == "step too small" and stalled.arrays["fluid_level"][-1] < 0.1
+    assert "next to the stress-free state" in stalled.message and "--switch smooth" in stalled.message
+    reached = follow(smooth, "fluid-level", to=8.0)
+    assert reached.termination == "reached target" and "stress-free" not in reached.message
+    with pytest.raises(w.ConvergenceError, match=r"the path cannot start: .* every stretch is at the stress-free "
+                                                 r"state, .*--switch smooth"):
+        follow(exact, "fluid-volume", to=0.5 * exact.prestretch_volume)
+    fine = dict(case, nodes=101)  # at 41 nodes this level still converges
+    with pytest.raises(w.ConvergenceError, match=r"^no equilibrium at fluid-level = 0.05: .*next to the stress-free"):
+        w.Membrane(w.Case(**fine)).solve(w.Load("fluid-level", 0.05))
+    assert w.Membrane(w.Case(**fine, switching="smooth")).solve(w.Load("fluid-level", 0.05)).converged
+    # with pre-stretch the same loads are far from the stress-free state: no such hint
+    assert follow(w.Membrane(w.Case(**case, delta=1.2)), "fluid-level", to=8.0).termination == "reached target"

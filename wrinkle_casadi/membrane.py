@@ -138,6 +138,9 @@ def standard_prestretch(case: Case, problem: Problem) -> PrestretchedState:
     return PrestretchedState(nodes, top_force(problem, nodes, params), None, "standard")
 
 
+NEAR_STRESS_FREE = 1e-3  # a state whose stretches all lie this close to 1 is next to the stress-free one
+
+
 class Membrane:
     """A case with its symbolic problem and pre-stretched state, ready to solve.
 
@@ -264,7 +267,10 @@ class Membrane:
                 # the hint is for a load that was partly reached: no step at all is a failure of the start
                 reached = getattr(exc, "stalled_at", 0.0) > 0
                 hint = f" ({control.failure_hint})" if control.failure_hint and load.value > 0 and reached else ""
-                raise ConvergenceError(f"no equilibrium at {load.kind} = {load.value:g}{hint}: {exc}") from exc
+                state = getattr(exc, "state", None)  # the last state reached
+                near = "" if state is None else self.stress_free_hint(
+                    control, state, self.load_parameters(load, exc.stalled_at))
+                raise ConvergenceError(f"no equilibrium at {load.kind} = {load.value:g}{hint}: {exc}{near}") from exc
             return control.name, y, target, stats.to_dict()
         # an unknown level: the first guess, then lower ones.  A guess at the top is where
         # the fluid volume stops depending on the level (its gradient in the level vanishes
@@ -296,6 +302,26 @@ class Membrane:
         return self.problem.support.applied_force(top_position, self.support_values)
 
     # ------------------------------------------------------------------ results
+    def stress_free_hint(self, control: str | Control, y: np.ndarray, parameters: np.ndarray) -> str:
+        """What a failed solve or a stalled path adds to its message at a state ``y`` next to the stress-free one.
+
+        There (a tube without pre-stretch under a load that tenses only part of it, such as
+        a low fluid level) the elements sit on the exact switch of the relaxed energy, whose
+        second derivative jumps there, with almost no stress to stiffen them: Newton stalls
+        above the tolerance, and the smooth switch follows such a start.  ``""`` with the
+        smooth switch, or where some stretch differs from 1 by ``NEAR_STRESS_FREE`` or more.
+        """
+        if self.case.switching != "exact":
+            return ""
+        effective = self.effective_parameters(control, y, parameters)
+        out = self.problem.energy_call(control)(np.asarray(y)[: self.problem.size], effective)
+        strain = float(max(np.max(np.abs(out[6] - 1)), np.max(np.abs(out[7] - 1))))
+        if not strain < NEAR_STRESS_FREE:
+            return ""
+        where = "at the stress-free state" if strain == 0 else f"within {strain:.1g} of 1, next to the stress-free state"
+        return (f"; every stretch is {where}, where the elements sit on the exact switch of the relaxed energy: "
+                "the smooth switch (--switch smooth) follows such a start")
+
     def effective_parameters(self, control: str | Control, y: np.ndarray, parameters: np.ndarray) -> np.ndarray:
         """Parameters with the control's unknown (the pressure or level of a volume control) filled in."""
         control = control_of(control)

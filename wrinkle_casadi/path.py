@@ -180,7 +180,12 @@ def path_start(membrane: Membrane, control: str | Control) -> tuple[np.ndarray, 
     load = control.load_value(control.path_start, 1.0, membrane.prestretch_volume)
     y = membrane.first_guess(control, load, membrane.start(control))
     if control.path_start_solve:
-        y, _, _ = newton_solve(membrane.problem, control, y, membrane.parameters(**{control.parameter: load}))
+        parameters = membrane.parameters(**{control.parameter: load})
+        try:
+            y, _, _ = newton_solve(membrane.problem, control, y, parameters)
+        except ConvergenceError as exc:
+            raise ConvergenceError(f"the path cannot start: {exc}{membrane.stress_free_hint(control, y, parameters)}"
+                                   ) from exc
     return y, load
 
 
@@ -515,6 +520,9 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
         return negatives, loads, limit_points, bifurcations, events, waves
 
     termination, message = followed.termination, followed.message
+    if termination == "step too small":
+        last = points[-1].u
+        message += membrane.stress_free_hint(control, last[:-1], base + float(last[-1]) * direction)
     try:
         negatives, loads, limit_points, bifurcations, events, waves = report(locate)
     except KeyboardInterrupt:  # during the searches: keep the points, report them as sampled

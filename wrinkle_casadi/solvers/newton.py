@@ -256,6 +256,7 @@ def step_to(problem: Problem, control, start: np.ndarray,
                 stalled = ConvergenceError(f"load stepping stalled at {t:.6g} of the way to the target "
                                            f"(step below {min_step:g}): {exc}")
                 stalled.stalled_at = t  # the fraction of the load reached
+                stalled.state = y  # the state there
                 raise stalled from exc
             continue
         previous = (t, y)
