@@ -506,3 +506,14 @@ def test_a_stability_change_at_the_largest_checked_wave_number_says_so():
     assert "loses stability (n = 32, the largest checked; larger n are not checked) at p = 0.5, V/Vpre = 1.2" in text
     event["wave_number"] = 31
     assert "loses stability (n = 31) at p = 0.5, V/Vpre = 1.2" in _path_summary(branch)
+
+
+def test_a_reader_that_leaves_early_gets_no_traceback():
+    """``wrinkle-casadi solve --json | head -c 100``: the command stops quietly when the pipe closes."""
+    command = [sys.executable, "-c", "import sys; from wrinkle_casadi.cli import main; sys.exit(main(sys.argv[1:]))",
+               "solve", "--nodes", "1001", "--pressure", "0.3", "--json", "--profile"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert len(process.stdout.read(100)) == 100
+    process.stdout.close()  # long before the profile's 250 kB, more than a pipe holds, are written
+    stderr = process.communicate(timeout=120)[1].decode()
+    assert process.returncode == 141 and stderr == ""

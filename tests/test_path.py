@@ -122,8 +122,12 @@ def test_branch_round_trip(pressure_path, tmp_path):
 
 
 def test_to_on_the_wrong_side_is_rejected(tube):
-    with pytest.raises(w.InputError, match="above the path's start"):
-        follow(tube, "volume", to=0.5 * tube.prestretch_volume)
+    start = tube.prestretch_volume
+    with pytest.raises(w.InputError, match=rf"^to must be above the path's start, volume = {start:.6g} \(V/Vpre = 1: "
+                                           r"to is a volume, not a ratio\), got 2$"):
+        follow(tube, "volume", to=2.0)  # a ratio given where the volume is meant
+    with pytest.raises(w.InputError, match=r"^to must be above the path's start, pressure = 0, got -1$"):
+        follow(tube, "pressure", to=-1.0)
     with pytest.raises(w.InputError, match="control must be one of"):
         follow(tube, "temperature")
 

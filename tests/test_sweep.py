@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import multiprocessing
@@ -193,6 +194,27 @@ def test_changed_cases_are_recomputed_and_changed_run_settings_refused(serial, t
         "at_fluid_level = [4.0]", "at_fluid_level = [4.0, 5.0]"))
     report = run_sweep(named, copy, workers=1)
     assert report.computed == [] and "band_start@fluid_level=5.0" in report.columns
+    # a setting missing from sweep.json is one it had at its default: the folder is taken as it is
+    state = json.loads((copy / "sweep.json").read_text())
+    assert state["run"].pop("max_volume_step") is None
+    (copy / "sweep.json").write_text(json.dumps(state))
+    assert run_sweep(named, copy, workers=1).computed == []
+    closer = write(tmp_path, FLUID.replace("max_steps = 60", "max_steps = 60\nmax_volume_step = 0.05"))
+    with pytest.raises(w.InputError, match=r"other \[run\] settings \(max_volume_step None -> 0.05\)"):
+        run_sweep(closer, copy, workers=1)
+
+
+def test_a_sweep_caps_the_volume_step_of_its_paths(tmp_path):
+    spec = write(tmp_path, FLUID.replace("M = [0.5, 1.0]", "M = [0.5]").replace("delta = [1.2, 1.5]", "delta = [1.2]")
+                 .replace("max_steps = 60", "max_steps = 200\nmax_volume_step = 0.02"))
+    report = run_sweep(spec, tmp_path / "out", workers=1)
+    branch = Branch.load(str(tmp_path / "out" / "cases" / f"{report.computed[0]}.npz"))
+    membrane = w.Membrane(w.Case(aspect=8, nodes=21, fluid_density=0.2, delta=1.2, thickness=w.LinearThickness(0.5)))
+    capped = w.follow(membrane, "fluid-level", max_volume_ratio=2.0, max_steps=200, max_volume_step=0.02)
+    free = w.follow(membrane, "fluid-level", max_volume_ratio=2.0, max_steps=200)
+    assert branch.termination == "bound" and len(branch) == len(capped)  # the sweep's kernels are compiled
+    assert np.allclose(branch.arrays["volume_ratio"], capped.arrays["volume_ratio"], rtol=1e-9, atol=0)
+    assert np.diff(capped.arrays["volume_ratio"]).max() < 0.5 * np.diff(free.arrays["volume_ratio"]).max()
 
 
 def test_interrupted_serial_sweep_keeps_finished_cases_and_resumes(tmp_path):

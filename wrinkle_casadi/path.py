@@ -316,6 +316,10 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
     stable), and each change between stable and
     unstable is located by bisection along the path (``non_axisymmetric_events``).
 
+    ``to`` is the target in the control's own load: the pressure ``p``, the level ``zw``, or
+    for ``volume`` and ``fluid-volume`` the volume itself, ``V`` or ``Vf`` (a ratio times
+    ``membrane.prestretch_volume``; the command line's ``--to`` is the ratio).
+
     Starts from the pre-stretched state, or with ``restart=(branch, k)`` from point ``k``
     of a stored branch of the same case and control (the predictor history and step
     length are restored, so the path continues as if it had not stopped).  ``ds`` is the
@@ -389,7 +393,10 @@ def follow(membrane: Membrane, control: str = "pressure", *, to: float | None = 
                 raise InputError(f"{flag} must be above the path's start, {name} = {start_record[name]:.6g}, "
                                  f"got {limit:g}")
     if to is not None and to <= start_load:
-        raise InputError(f"--to must be above the path's start {start_load:g} for control {control.name}, got {to:g}")
+        ratio = (f" (V/Vpre = {start_load / membrane.prestretch_volume:.6g}: to is a volume, not a ratio)"
+                 if control.ratio else "")
+        raise InputError(f"to must be above the path's start, {control.name} = {start_load:.6g}{ratio}, "
+                         f"got {to:g}")
     tolerance = options.tolerance  # None: the default, raised above the rounding floor
 
     def fixed(guess: np.ndarray, load: float) -> tuple[np.ndarray, float] | None:

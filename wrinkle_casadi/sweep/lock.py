@@ -104,10 +104,11 @@ def _check_state(sweep: Sweep, outdir: str) -> None:
                 stored = json.load(handle)
         except (OSError, json.JSONDecodeError):
             stored = None
-        if stored is not None and stored.get("run") != state["run"]:
-            old, new = stored.get("run", {}), state["run"]
-            changed = ", ".join(f"{k} {old.get(k)!r} -> {new.get(k)!r}" for k in sorted(set(old) | set(new))
-                                if old.get(k) != new.get(k))
+        old, new = (stored or {}).get("run", {}), state["run"]
+        # a setting missing from the stored file is one it had at its default, None
+        changed = ", ".join(f"{k} {old.get(k)!r} -> {new.get(k)!r}" for k in sorted(set(old) | set(new))
+                            if old.get(k) != new.get(k))
+        if stored is not None and changed:
             raise InputError(f"--outdir {outdir!r} holds a sweep with other [run] settings ({changed}); "
                              "use another --outdir")
     _write_atomic(path, json.dumps(state, indent=1) + "\n")

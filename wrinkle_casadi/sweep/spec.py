@@ -28,13 +28,14 @@ SOLVERS = ("newton", "ipopt")
 # named loads of a path: run key -> the quantity along the branch
 AT_KEYS = {"at_pressure": "pressure", "at_volume_ratio": "volume_ratio", "at_fluid_level": "fluid_level",
            "at_fluid_volume_ratio": "fluid_volume_ratio"}
-PATH_RUN_KEYS = ("kind", "control", "to", "max_volume_ratio", "max_radius", "max_steps", "ds", "compiled", *AT_KEYS)
+PATH_RUN_KEYS = ("kind", "control", "to", "max_volume_ratio", "max_radius", "max_steps", "ds", "max_volume_step",
+                 "compiled", *AT_KEYS)
 SOLVE_RUN_KEYS = ("kind", "solver", "compiled")
 RUN_KEYS = tuple(dict.fromkeys(PATH_RUN_KEYS + SOLVE_RUN_KEYS))
 # run settings that change a path (the named loads only change the summary)
-PATH_FINGERPRINT = ("control", "to", "max_volume_ratio", "max_radius", "max_steps", "ds")
+PATH_FINGERPRINT = ("control", "to", "max_volume_ratio", "max_radius", "max_steps", "ds", "max_volume_step")
 PATH_DEFAULTS = {"control": None, "to": None, "max_volume_ratio": None, "max_radius": None, "max_steps": 200,
-                 "ds": 0.05, "compiled": None}
+                 "ds": 0.05, "max_volume_step": None, "compiled": None}
 SOLVE_DEFAULTS = {"solver": "newton", "compiled": None}  # None: compiled when a C compiler exists
 ID_CHARACTERS = re.compile(r"[^A-Za-z0-9._=+-]")
 MAX_ID_LENGTH = 120
@@ -218,7 +219,7 @@ def _check_run(table: Any, where: str) -> tuple[str, dict[str, Any], tuple[tuple
         return kind, out, ()
     if out["control"] is not None and out["control"] not in CONTROLS:
         raise InputError(f"control in {rwhere} must be one of {', '.join(CONTROLS)}, got {out['control']!r}")
-    for key in ("to", "max_volume_ratio", "max_radius", "ds"):
+    for key in ("to", "max_volume_ratio", "max_radius", "ds", "max_volume_step"):
         _positive_number(out, key, rwhere)
     steps = out["max_steps"]
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:

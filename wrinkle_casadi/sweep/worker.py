@@ -46,7 +46,8 @@ def _compute(task: dict[str, Any]) -> Branch | Result:
     if to is not None and control_of(control).ratio:
         to = to * membrane.prestretch_volume
     branch = follow(membrane, control, to=to, max_volume_ratio=run["max_volume_ratio"],
-                    max_radius=run["max_radius"], max_steps=run["max_steps"], ds=run["ds"])
+                    max_radius=run["max_radius"], max_steps=run["max_steps"], ds=run["ds"],
+                    max_volume_step=run["max_volume_step"])
     if branch.termination == "interrupted":  # Ctrl-C inside the path: the case is not finished
         raise KeyboardInterrupt
     return branch
