@@ -72,3 +72,29 @@ def test_own_figures_have_a_heading_and_write_files(saved, fluid_result):
     assert (folder / "own.svg").read_text().lstrip().startswith("<?xml")
     heading = plotting.path_figure(w.Branch.load(saved[1])).get_suptitle()
     assert heading.startswith("L = 4, thickness uniform") and heading.endswith("reached target")
+
+
+def test_a_slender_meridian_gets_two_ticks_whose_labels_fit():
+    """An 8-long tube of radius below 1 drawn to scale: the x axis keeps two ticks, at +-t inside the
+    meridian's width, so that their labels do not run into each other."""
+    result = w.solve(w.Case(nodes=41, thickness=w.LinearThickness(0.5), delta=1.5), w.Load("volume-ratio", 1.5))
+    ax = plotting.plot_meridian(result)
+    left, right = ax.get_xticks()
+    widest = max(result.nodes["r"].max(), result.nodes["r_prestretch"].max())
+    assert left == -right and 0.5 * widest <= right <= widest
+    wide = plotting.plot_meridian(w.solve(w.Case(nodes=41, aspect=2), w.Load("volume-ratio", 2.0)))
+    assert len(wide.get_xticks()) > 2  # a stout tube keeps Matplotlib's ticks
+
+
+def test_the_critical_wave_number_label_stays_inside_its_axes():
+    """A critical n near the left end (10 of 64) is labelled to its right, inside the axes."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    case = w.Case(aspect=8, thickness=w.LinearThickness(0.5), delta=1.5, nodes=41)
+    result = w.solve(case, w.Load("volume-ratio", 1.2), modes=64)
+    assert result.stability["critical_wave_number"] < 20
+    ax = plotting.plot_wave_eigenvalues(result)
+    FigureCanvasAgg(ax.figure).draw()
+    label = next(c for c in ax.get_children() if type(c).__name__ == "Annotation")
+    inside, box = label.get_window_extent(), ax.get_window_extent()
+    assert box.x0 <= inside.x0 and inside.x1 <= box.x1 and box.y0 <= inside.y0 and inside.y1 <= box.y1

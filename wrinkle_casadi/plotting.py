@@ -186,6 +186,12 @@ def plot_meridian(result: Result, ax: Any = None) -> Any:
     ax.plot([-r[0], r[0]], [z[0], z[0]], "k-", lw=3)
     ax.plot([-r[-1], r[-1]], [z[-1], z[-1]], "k-", lw=3)
     ax.set_aspect("equal")
+    widest = float(max(np.max(r), np.max(nodes.get("r_prestretch", r))))
+    if 2 * widest < 0.25 * float(np.ptp(z)):  # a slender panel: two ticks near its edges, where labels fit
+        from matplotlib.ticker import MaxNLocator
+
+        t = max(v for v in MaxNLocator(nbins=5).tick_values(0.0, widest) if v <= widest) or widest
+        ax.set_xticks([-t, t])
     ax.set_xlabel("radius $r/A_0$")
     ax.set_ylabel("height $z/A_0$")
     ax.set_title("meridian (to scale)")
@@ -486,7 +492,7 @@ def plot_critical_wave_number(branch: Branch, ax: Any = None) -> Any:
     unstable, stable = critical > 0, critical == 0
     ax.plot(x[unstable], critical[unstable], "o", ms=3.5, color="tab:orange", label="critical n (unstable)")
     ax.plot(x[stable], np.zeros(int(np.sum(stable))), "o", ms=3.5, mfc="none", color="tab:blue",
-            label=f"stable for n = 1..{branch.modes_checked}")
+            label=f"stable for n = 1..{branch.modes_checked} (drawn at 0)")
     if np.any(critical < 0):
         ax.plot(x[critical < 0], np.zeros(int(np.sum(critical < 0))), "x", ms=4, color="tab:red",
                 label="K_n not finite (not checked)")
@@ -496,6 +502,9 @@ def plot_critical_wave_number(branch: Branch, ax: Any = None) -> Any:
     ax.set_xlabel(xlabel)
     ax.set_ylabel("critical wave number $n$")
     ax.set_ylim(-2, branch.modes_checked + 2)
+    from matplotlib.ticker import MaxNLocator
+
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # wave numbers are whole
     ax.set_title(f"non-axisymmetric stability (n = 1..{branch.modes_checked})", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
@@ -559,12 +568,16 @@ def plot_wave_eigenvalues(result: Result, ax: Any = None) -> Any:
         ax.plot(n[unstable], value[unstable], "o", ms=3.5, color="tab:red", label="unstable")
     critical = stability["critical_wave_number"]
     if critical is not None:
-        # on the side of the zero line away from the stable points just before, which the curve crosses from
+        # towards the middle of the axis, so that the label stays inside the axes, and into the
+        # quadrant the curve leaves empty: it comes from the stable side of the zero line
         before = value[n == critical - 1]
-        below = bool(before.size == 0 or before[0] > 0)
+        falling = bool(before.size == 0 or before[0] > 0)
+        right = critical < 0.5 * (n.min() + n.max())
+        up = right == falling
         ax.annotate(f"critical n = {critical}", (critical, value[n == critical][0]), textcoords="offset points",
-                    xytext=(-14, -24 if below else 20), ha="right", va="top" if below else "bottom", fontsize=8,
-                    arrowprops={"arrowstyle": "-", "color": "0.3", "lw": 0.8})
+                    xytext=(14 if right else -14, 20 if up else -24), ha="left" if right else "right",
+                    va="bottom" if up else "top", fontsize=8, arrowprops={"arrowstyle": "-", "color": "0.3",
+                                                                          "lw": 0.8})
     ax.set_xlabel("circumferential wave number $n$")
     ax.set_ylabel(r"lowest eigenvalue of $(K_n, M)$")
     ax.set_title(f"stability per wave number (n = 1..{stability['modes_checked']})", fontsize=10)
