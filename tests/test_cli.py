@@ -205,6 +205,9 @@ def test_study_command(tmp_path, capsys):
     assert main(["study", "--list"]) == 0
     listing = capsys.readouterr().out
     assert "prestretch" in listing and "dimensional" in listing
+    assert main(["study", "--list", "prestretch"]) == 0
+    assert [line.split()[0] for line in capsys.readouterr().out.splitlines()] == ["prestretch"]
+    assert main(["study", "--list", "nonsense"]) == 2 and "study must be one of" in capsys.readouterr().err
     assert main(["study", "dimensional", "--nodes", "21", "--outdir", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "dimensional: wrote" in out
@@ -517,3 +520,12 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     process.stdout.close()  # long before the profile's 250 kB, more than a pipe holds, are written
     stderr = process.communicate(timeout=120)[1].decode()
     assert process.returncode == 141 and stderr == ""
+
+
+def test_a_load_in_the_case_file_of_a_path_is_named_as_coming_from_it(tmp_path, capsys):
+    case = tmp_path / "case.toml"
+    case.write_text("pressure = 0.3\nnodes = 21\n")
+    assert one_line_error(capsys, ["path", "--case", str(case), "--to", "1"]) == (
+        f"wrinkle-casadi: error: a load path takes --control and --to, not a load (pressure) from the case file "
+        f"{str(case)!r}; a load is held fixed only with --control delta, M or a material parameter")
+    assert "from the case file" not in one_line_error(capsys, ["path", "--pressure", "0.3", "--to", "1"])

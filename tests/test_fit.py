@@ -167,6 +167,12 @@ def test_a_fit_that_does_not_converge_says_so_and_writes_nothing(tmp_path, capsy
     assert code == 1 and out == ""
     assert "fit did not converge" in err and "best point found: alpha=" in err and "nothing written" in err
     assert len(err.strip().splitlines()) == 1 and not out_file.exists()
+    # the simultaneous route tries two scalings of at most --max-iter iterations each, and says so
+    code, out, err = run(["fit", str(data), *CLI_CASE, "--free", "alpha,M", "--method", "simultaneous",
+                          "--max-iter", "3"], capsys)
+    assert code == 1
+    assert ("(scaling gradient-based: Maximum_Iterations_Exceeded; scaling none: Maximum_Iterations_Exceeded; "
+            "6 iterations in all)") in err
 
 
 @pytest.mark.parametrize("extra, message", [

@@ -302,7 +302,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "one Ipopt problem in the parameters and all the states; auto (default): sequential, "
                           "then simultaneous if it does not converge")
     run.add_argument("--max-iter", type=_integer("max-iter", 1), default=200,
-                     help="Ipopt iterations, or misfit evaluations of the sequential route (default 200)")
+                     help="Ipopt iterations of each attempt of the simultaneous route (it tries two scalings), "
+                          "or misfit evaluations of the sequential route (default 200)")
     _add_outputs(run, "fit", "the data, the fitted curve with its bands, and the residuals")
     run.add_argument("--json", action="store_true", help=JSON_HELP)
     run.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -325,7 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="output folder, a subfolder per study (default %(default)s)")
     study.add_argument("--nodes", type=_NODES, help="mesh nodes (default: each study's own, given in its section of "
                        "docs/studies.md; fewer for a quick run)")
-    study.add_argument("--list", action="store_true", help="list the studies and their questions")
+    study.add_argument("--list", action="store_true", help="list the studies and their questions (the named one only)")
     study.add_argument("--debug", action="store_true", help="show tracebacks")
     sweep = sub.add_parser("sweep", help="run a grid or list of cases (a path or a solve each) in parallel",
                            description="Run the cases of a sweep file (docs/sweeps.md) in local processes or on "
@@ -550,7 +551,9 @@ def cmd_path(args: argparse.Namespace) -> int:
     given = [k for k in LOAD_KEYS if options.get(k) is not None]
     parametric = args.control is not None and args.control not in LOAD_CONTROLS
     if given and not parametric:
-        raise InputError(f"a load path takes --control and --to, not a load ({', '.join(given)}); "
+        flags = {k for k in given if getattr(args, k, None) is not None}  # the rest came from --case
+        where = "" if flags == set(given) else f" from the case file {args.case!r}"
+        raise InputError(f"a load path takes --control and --to, not a load ({', '.join(given)}){where}; "
                          "a load is held fixed only with --control delta, M or a material parameter")
     if options.get("solver") is not None:
         raise InputError(f"solver = {options['solver']!r} is for solve: a path is traced by arclength continuation "
@@ -728,7 +731,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
         best = ", ".join(f"{name}={value:.6g}" for name, value in found.parameters.items())
         if args.json:
             print(json.dumps(summary, indent=1))
-        print(f"{PROG}: fit did not converge ({found.message}, {found.iterations} iterations); best point found: "
+        print(f"{PROG}: fit did not converge ({found.message}; {found.iterations} iterations in all); best point found: "
               f"{best}, rms {summary['rms']:.3g}; nothing written", file=sys.stderr)
         return 1
     if args.out:
@@ -808,8 +811,8 @@ def cmd_study(args: argparse.Namespace) -> int:
     if args.name is None and not args.list:
         raise InputError(f"study needs a name: one of {', '.join(studies.NAMES)}, or all (--list gives their "
                          "questions)")
-    if args.list:
-        for name in studies.NAMES:
+    if args.list:  # every study, or the one named
+        for name in studies.NAMES if args.name in (None, "all") else (args.name,):
             print(f"{name:22s} {studies.load(name).QUESTION}")
         return 0
     names = studies.NAMES if args.name == "all" else (args.name,)

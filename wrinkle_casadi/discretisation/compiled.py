@@ -78,7 +78,7 @@ def compiler() -> str:
     for candidate in (given, "gcc", "cc"):
         if candidate and shutil.which(candidate):
             return candidate
-    raise CompilerError("no C compiler found (tried $CC, gcc, cc): install gcc, or solve without compiled kernels")
+    raise CompilerError("no C compiler found (tried $CC, gcc, cc): install gcc, or set $CC to a C compiler")
 
 
 def cache_folder() -> str:

@@ -282,9 +282,11 @@ def simultaneous(mapping: ParameterMap, states: np.ndarray, q: np.ndarray, max_i
         message = stats.get("return_status", "")
         if not converged and bool(stats.get("success")):
             message = f"{message}, but the largest equation residual is {worst:.2e} > {tolerance:.1e}"
-        attempts.append(f"{scaling}: {message}")
+        attempts.append(f"scaling {scaling}: {message}")
         if converged:
             break
+    if not converged:  # what each scaling ended with; the iterations are counted over all of them
+        message = "; ".join(attempts)
     return RouteOutcome(converged, theta_out, q_out, states_out, iterations, message, time.perf_counter() - began,
                         {"constraint_residual": worst, "unknowns": int(x.size1()), "attempts": attempts})
 
