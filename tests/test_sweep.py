@@ -805,3 +805,13 @@ def test_named_loads_are_a_dimension_of_the_dataset_also_along_case():
     listed = to_dataset(["delta"], columns, rows + [{**rows[0], "case": "c"}], {}, at=at)  # not a product
     assert listed["band_extent@fluid_level"].dims == ("case", "fluid_level")
     assert listed["band_extent@fluid_level"].values[2].tolist() == [0.5, 0.0]
+
+
+def test_a_solve_sweep_over_a_load_has_one_column_of_it(tmp_path):
+    spec = write(tmp_path, '[base]\nnodes = 21\ndelta = 1.2\n[grid]\npressure = [0.3, 0.5]\n[run]\nkind = "solve"\n')
+    report = run_sweep(spec, tmp_path / "out", workers=1)
+    header = (tmp_path / "out" / "summary.csv").read_text().splitlines()[0].split(",")
+    assert header.count("pressure") == 1 and "volume_ratio" in header
+    rows = read_summary(str(tmp_path / "out" / "summary.csv"))
+    assert [float(r["pressure"]) for r in rows] == [0.3, 0.5] and len(report.computed) == 2
+    assert float(rows[1]["volume_ratio"]) > float(rows[0]["volume_ratio"]) > 1

@@ -177,9 +177,9 @@ def summary_columns(sweep: Sweep) -> list[str]:
     """
     columns = ["case", *sweep.parameter_names, "termination"]
     fluid = ["fluid_level"] if sweep.fluid else []
-    if sweep.kind == "solve":
-        columns += ["pressure", "volume_ratio", *fluid, "negative_eigenvalues",
-                    "band_start", "band_end", "band_extent", "bands"]
+    if sweep.kind == "solve":  # a swept load is a column already
+        columns += [c for c in ("pressure", "volume_ratio", *fluid, "negative_eigenvalues", "band_start", "band_end",
+                                "band_extent", "bands") if c not in sweep.parameter_names]
         return columns
     columns += ["steps", "end_pressure", "end_volume_ratio", *(["end_fluid_level"] if sweep.fluid else []),
                 "limit_points", "bifurcations", "limit_pressure", *(["limit_fluid_level"] if sweep.fluid else []),

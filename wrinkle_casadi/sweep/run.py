@@ -232,6 +232,7 @@ def _ordered_rows(sweep: Sweep, rows: dict[str, dict[str, Any]]) -> list[dict[st
     out = []
     for case in sweep.cases:
         row = {"case": case.id, **case.parameters}
-        row.update(rows.get(case.id, {"termination": "not run"}))
+        # a swept load is the case's own value: a solve's result column of that name repeats it
+        row.update({k: v for k, v in rows.get(case.id, {"termination": "not run"}).items() if k not in case.parameters})
         out.append(row)
     return out
