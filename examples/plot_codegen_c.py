@@ -108,3 +108,5 @@ ax.set_xlabel("entry of the residual (unknown)")
 ax.set_ylabel("residual")
 ax.legend()
 fig.tight_layout()
+
+plt.show()  # run as a script: the figures in windows (on a non-interactive backend, nothing)

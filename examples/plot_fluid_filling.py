@@ -51,3 +51,5 @@ result = membrane.solve(w.Load("fluid-level", 6.0), modes=0)
 print(f"level 6: V/Vpre {result.volume_ratio:.4f}, fluid volume ratio {result.fluid_volume_ratio:.4f}")
 fig, ax = plt.subplots(figsize=(5, 5))
 w.plot_meridian(result, ax=ax)
+
+plt.show()  # run as a script: the figures in windows (on a non-interactive backend, nothing)

@@ -49,3 +49,5 @@ volume_path = w.follow(membrane, "volume", to=6.0 * membrane.prestretch_volume) 
 peak = int(volume_path.pressure.argmax())
 print(f"volume path: largest pressure {volume_path.pressure[peak]:.5f} at V/Vpre "
       f"{volume_path.volume_ratio[peak]:.4f} (a sampled point, not located)")
+
+plt.show()  # run as a script: the figures in windows (on a non-interactive backend, nothing)

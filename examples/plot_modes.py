@@ -53,3 +53,5 @@ fig.tight_layout()
 fig, ax = plt.subplots(figsize=(6, 4))
 w.plot_mode_shape(results["gas, V/Vpre = 1.2"], ax=ax)
 fig.tight_layout()
+
+plt.show()  # run as a script: the figures in windows (on a non-interactive backend, nothing)

@@ -53,3 +53,5 @@ right.semilogy(np.abs(newton.nodes["r"] - ipopt.nodes["r"]) + 1e-18, ".")
 right.set_xlabel("node")
 right.set_ylabel("|r_newton - r_ipopt|")
 fig.tight_layout()
+
+plt.show()  # run as a script: the figures in windows (on a non-interactive backend, nothing)

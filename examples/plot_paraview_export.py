@@ -68,3 +68,5 @@ left.set_box_aspect((np.ptp(points[:, 0]), np.ptp(points[:, 1]), np.ptp(points[:
 left.set_axis_off()
 fig.colorbar(cloud, ax=left, shrink=0.6, label="pressure")
 w.plot_surface(result, ax=fig.add_subplot(1, 2, 2, projection="3d"))
+
+plt.show()  # run as a script: the figures in windows (on a non-interactive backend, nothing)

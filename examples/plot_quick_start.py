@@ -57,3 +57,5 @@ path = os.path.join(folder.name, "fill.npz")
 result.save(path)
 again = w.Result.load(path)
 print(f"loaded back: V/Vpre = {again.volume_ratio:.4f}, {len(again.wrinkled)} wrinkled interval(s)")
+
+plt.show()  # run as a script: the figures in windows (on a non-interactive backend, nothing)

@@ -57,3 +57,5 @@ ax.set_xlabel("M (thickness law)")
 ax.set_ylabel("delta (axial pre-stretch)")
 ax.set_title("fluid filling: start of the wrinkled band", fontsize=10)
 fig.tight_layout()
+
+plt.show()  # run as a script: the figures in windows (on a non-interactive backend, nothing)
