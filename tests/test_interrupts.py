@@ -21,6 +21,15 @@ from wrinkle_casadi.solvers.interrupts import interruptible
 SIZE = 3000
 
 
+@pytest.fixture(autouse=True)
+def python_sigint():
+    """SIGINT raising KeyboardInterrupt, as Python sets it up unless it starts with SIGINT ignored
+    (a shell's background job)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def rootfinder() -> ca.Function:
     x, p = ca.SX.sym("x", SIZE), ca.SX.sym("p")
     return ca.rootfinder("rf", "newton", ca.Function("r", [x, p], [ca.sin(x) * x + x**3 - p]), {"max_iter": 50})

@@ -357,6 +357,12 @@ def test_limit_points_alternate_and_tiny_extrema_are_flagged():
     assert k1 - k0 >= 2 and np.all(loads[k0 + 1 : k1] < high["load"])
 
 
+def terminal_sigint() -> None:
+    """A child's SIGINT at its default, as at a terminal: a shell starts background jobs with
+    SIGINT ignored, children inherit that, and Python then keeps it ignored."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 LONG_PATH = ["path", "--no-compile", "--nodes", "1201", "--aspect", "20", "--delta", "1.2", "--control", "volume",
              "--to", "1000", "--max-steps", "100000"]
 
@@ -367,7 +373,7 @@ def test_a_signalled_path_says_so_at_once_and_saves_every_point(tmp_path, signal
     out = tmp_path / "partial.npz"
     process = subprocess.Popen([sys.executable, "-c", "import sys; from wrinkle_casadi.cli import main; "
                                 "sys.exit(main(sys.argv[1:]))", *LONG_PATH, "--out", str(out)],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=terminal_sigint)
     time.sleep(6.0)  # past the build, inside the steps
     for number in signals:
         process.send_signal(number)

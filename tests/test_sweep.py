@@ -264,7 +264,8 @@ def test_ctrl_c_on_the_command_line_exits_130(tmp_path):
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, "-m", "wrinkle_casadi.cli", "sweep", spec, "--outdir", str(out),
                                 "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)
+                               start_new_session=True,  # SIGINT at its default, even under a shell that ignores it
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and process.poll() is None:
         if (out / "cases").is_dir() and any(n.endswith(".npz") for n in os.listdir(out / "cases")):

@@ -29,6 +29,7 @@ def interruptible() -> Iterator[None]:
     set) the block runs unwrapped.
 
     >>> import os, signal
+    >>> previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # Python's own handler
     >>> try:
     ...     with interruptible():
     ...         try:  # a solver that swallows the interrupt
@@ -38,6 +39,7 @@ def interruptible() -> Iterator[None]:
     ... except KeyboardInterrupt:
     ...     print("given back")
     given back
+    >>> _ = signal.signal(signal.SIGINT, previous)
     """
     if threading.current_thread() is not threading.main_thread():
         yield
