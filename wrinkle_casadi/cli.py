@@ -862,56 +862,52 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 1 if report.failed else 0
 
 
-def _control_value(branch: Any, load: float, digits: int) -> list[str]:
-    """``["label = value"]`` of a path's control at ``load``, or ``[]`` when the control is ``p`` or
-    ``V/Vpre``, which the summary lines show anyway."""
-    if branch.fixed_load:  # a case parameter
-        return [f"{branch.control} = {load:.{digits}g}"]
-    control = control_of(branch.control)
-    if control.label in ("p", "V/Vpre"):
-        return []
-    value = load / branch.prestretch_volume if control.ratio else load
-    return [f"{control.label} = {value:.{digits}g}"]
+def _point_values(branch: Any, point: dict, digits: tuple[int, int, int, int]) -> str:
+    """``"label = value, ..."`` of a path's point: its control's value in the control's own terms
+    (a ratio for the volume controls, the case parameter of a parametric path), then ``p``,
+    ``V/Vpre`` and, where there is one, ``zw``, each once.
+
+    ``digits``: significant digits of the control's value, ``p``, ``V/Vpre`` and ``zw``.  A
+    control that is ``p`` or ``V/Vpre`` takes their place and their digits.
+    """
+    if branch.fixed_load:
+        label, value = branch.control, point["load"]
+    else:
+        control = control_of(branch.control)
+        label = control.label
+        value = point["load"] / branch.prestretch_volume if control.ratio else point["load"]
+    parts = {} if label in ("p", "V/Vpre") else {label: (value, digits[0])}
+    for name, quantity, places in (("p", point["pressure"], digits[1]), ("V/Vpre", point["volume_ratio"], digits[2]),
+                                   ("zw", point.get("fluid_level"), digits[3])):
+        if quantity is not None and math.isfinite(quantity):
+            parts.setdefault(name, (quantity, places))
+    return ", ".join(f"{name} = {number:.{places}g}" for name, (number, places) in parts.items())
 
 
 def _path_summary(branch: Any) -> str:
     a = branch.arrays
-    end = [*_control_value(branch, a["load"][-1], 6), f"p = {a['pressure'][-1]:.6g}",
-           f"V/Vpre = {a['volume_ratio'][-1]:.6g}"]
-    level = a["fluid_level"][-1]
-    if level is not None and math.isfinite(level) and branch.control != "fluid-level":
-        end.append(f"zw = {level:.6g}")
+    end = {name: a[name][-1] for name in ("load", "pressure", "volume_ratio", "fluid_level")}
     lines = [f"termination    {branch.termination}" + (f" ({branch.message})" if branch.message else ""),
              f"steps          {len(branch) - 1}   Newton iterations {branch.timing['newton_iterations']}"
              f"   {branch.timing['path_s']:.3g} s",
-             "end            " + ", ".join(end)]
+             "end            " + _point_values(branch, end, (6, 6, 6, 6))]
     for lp in branch.limit_points:
-        level = "" if lp["fluid_level"] is None or branch.control == "fluid-level" else \
-            f", zw = {lp['fluid_level']:.10g}"
         tiny = (f"  (tiny: {lp['size']:.2g} from its neighbours, a wiggle of the discretised path)"
                 if lp.get("tiny") else "")
-        values = [*_control_value(branch, lp["load"], 10), f"p = {lp['pressure']:.10g}",
-                  f"V/Vpre = {lp['volume_ratio']:.6g}"]
-        lines.append(f"limit point    {lp['kind']}: {', '.join(values)}{level}{tiny}")
+        lines.append(f"limit point    {lp['kind']}: {_point_values(branch, lp, (10, 10, 6, 10))}{tiny}")
     for bp in branch.bifurcation_points:
         lines.append(f"bifurcation    near p = {bp['pressure']:.6g}, V/Vpre = {bp['volume_ratio']:.6g}")
     for ev in branch.events:
         where = "at" if ev.get("located") else "near"
-        values = [*_control_value(branch, ev["load"], 8), f"p = {ev['pressure']:.6g}",
-                  f"V/Vpre = {ev['volume_ratio']:.6g}"]
-        if ev.get("fluid_level") is not None and branch.control != "fluid-level":
-            values.append(f"zw = {ev['fluid_level']:.6g}")
         lines.append(f"event          band {ev['event']} ({', '.join(ev['from']) or 'none'} -> "
-                     f"{', '.join(ev['to']) or 'none'}) {where} " + ", ".join(values))
+                     f"{', '.join(ev['to']) or 'none'}) {where} {_point_values(branch, ev, (8, 6, 6, 6))}")
     if branch.modes_checked:
         lines.append(f"wave numbers   n = 1..{branch.modes_checked} checked at every point")
         for ev in branch.non_axisymmetric_events:
             where = "at" if ev.get("located") else "near"
             top = ", the largest checked; larger n are not checked" if ev["wave_number"] == branch.modes_checked else ""
-            values = [*_control_value(branch, ev["load"], 8), f"p = {ev['pressure']:.6g}",
-                      f"V/Vpre = {ev['volume_ratio']:.6g}"]
-            lines.append(f"               {ev['kind']} stability (n = {ev['wave_number']}{top}) {where} "
-                         + ", ".join(values))
+            values = _point_values(branch, {**ev, "fluid_level": None}, (8, 6, 6, 6))  # stability lines: no level
+            lines.append(f"               {ev['kind']} stability (n = {ev['wave_number']}{top}) {where} {values}")
     else:
         lines.append("wave numbers   not checked (points are checked axisymmetrically only; --modes N_MAX)")
     return "\n".join(lines)
