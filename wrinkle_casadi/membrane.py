@@ -302,6 +302,12 @@ class Membrane:
         return self.problem.support.applied_force(top_position, self.support_values)
 
     # ------------------------------------------------------------------ results
+    def stretches(self, control: str | Control, y: np.ndarray, parameters: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The meridional and hoop stretches of the elements at the unknowns ``y`` under ``parameters``."""
+        effective = self.effective_parameters(control, y, parameters)
+        out = self.problem.energy_call(control)(np.asarray(y)[: self.problem.size], effective)
+        return out[6].copy(), out[7].copy()
+
     def stress_free_hint(self, control: str | Control, y: np.ndarray, parameters: np.ndarray) -> str:
         """What a failed solve or a stalled path adds to its message at a state ``y`` next to the stress-free one.
 
@@ -313,9 +319,8 @@ class Membrane:
         """
         if self.case.switching != "exact":
             return ""
-        effective = self.effective_parameters(control, y, parameters)
-        out = self.problem.energy_call(control)(np.asarray(y)[: self.problem.size], effective)
-        strain = float(max(np.max(np.abs(out[6] - 1)), np.max(np.abs(out[7] - 1))))
+        l1, l2 = self.stretches(control, y, parameters)
+        strain = float(max(np.max(np.abs(l1 - 1)), np.max(np.abs(l2 - 1))))
         if not strain < NEAR_STRESS_FREE:
             return ""
         where = "at the stress-free state" if strain == 0 else f"within {strain:.1g} of 1, next to the stress-free state"

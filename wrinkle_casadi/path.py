@@ -216,11 +216,8 @@ def point_quantities(membrane: Membrane, control: str, u: np.ndarray, base: np.n
 
 def element_stretches(membrane: Membrane, control: str, u: np.ndarray, base: np.ndarray,
                       direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The meridional and hoop stretches of the elements at ``u``."""
-    problem = membrane.problem
-    effective = membrane.effective_parameters(control, u[:-1], base + float(u[-1]) * direction)
-    out = problem.energy_call(control)(u[:-1][: problem.size], effective)
-    return out[6].copy(), out[7].copy()
+    """The meridional and hoop stretches of the elements at ``u`` (:meth:`Membrane.stretches`)."""
+    return membrane.stretches(control, u[:-1], base + float(u[-1]) * direction)
 
 
 def state_switch(stretches):
