@@ -20,9 +20,11 @@ FD_STEP = 1e-6
 
 
 def end_options(end: str) -> dict[str, float]:
-    """Every option of the support ``end`` at 2 (a dead force of 2, a spring of stiffness 2, ...), but a
-    spring's rest position at 10, above the undeformed length L = 8 as a spring end requires."""
-    return {option.key: 10.0 if option.key == "spring_rest" else 2.0 for option in SUPPORTS[end].options}
+    """Every option of the support ``end`` at 2 (a dead force of 2, a spring of stiffness 2, ...), or at
+    10 where the support refuses 2 for the 8-long tube of ``problem`` (a spring's rest below L)."""
+    support = SUPPORTS[end]
+    return {option.key: 2.0 if support.case_conflict({option.key: 2.0}, 8.0, 1.2) is None else 10.0
+            for option in support.options}
 
 
 @pytest.fixture(scope="module")

@@ -231,8 +231,7 @@ def _write_dataset(outdir: str, sweep: Sweep, columns: list[str], rows: list[dic
 def _ordered_rows(sweep: Sweep, rows: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for case in sweep.cases:
-        row = {"case": case.id, **case.parameters}
-        # a swept load is the case's own value: a solve's result column of that name repeats it
-        row.update({k: v for k, v in rows.get(case.id, {"termination": "not run"}).items() if k not in case.parameters})
+        # the case's own values last: a solve's result column named as a swept load repeats it
+        row = {**rows.get(case.id, {"termination": "not run"}), "case": case.id, **case.parameters}
         out.append(row)
     return out
