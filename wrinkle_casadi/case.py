@@ -33,11 +33,6 @@ NODES_ALLOWED = f"an integer from 5 to {MAX_NODES} (4 to {MAX_NODES - 1} element
 MAX_SMOOTH_WIDTH = 0.1  # the smooth switch's half-width, in stretch units (the tests use 0.0025 to 0.02)
 
 
-def _short(value: Any) -> str:
-    """``repr(value)``, cut to 60 characters for an error line."""
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
 PRESTRETCH_MODES = ("relaxed", "standard")
 # the options of every registered support (key -> support name, declaration): one Case field each
 SUPPORT_OPTIONS = option_owners()
@@ -131,7 +126,7 @@ class Case:
             else:
                 raise InputError(f"nodes must be {NODES_ALLOWED}, got {shown(self.nodes)}")
         if not 5 <= self.nodes <= MAX_NODES:
-            raise InputError(f"nodes must be {NODES_ALLOWED}, got {_short(self.nodes)}")
+            raise InputError(f"nodes must be {NODES_ALLOWED}, got {shown(self.nodes)}")
         self._check_support_options(support, aspect, delta)
         if self.fluid_density is not None:
             rho = check_finite("fluid_density", self.fluid_density)
