@@ -586,12 +586,10 @@ def cmd_path(args: argparse.Namespace) -> int:
     _check_outputs(out=args.out, plot=args.plot)
     _check_writable(args.out, args.force, "--out")
     _check_writable(args.plot, True, "--plot")
-    if args.vtk and os.path.exists(args.vtk) and not os.path.isdir(args.vtk):
-        raise InputError(f"--vtk: {args.vtk!r} is a file: give a folder for the path's files")
-    if args.vtk and not os.path.isdir(args.vtk):
-        raise InputError(f"--vtk: folder {args.vtk!r} does not exist (give an existing folder)")
-    if args.vtk and unwritable(args.vtk) is not None:
-        raise InputError(f"--vtk: folder {args.vtk!r} is not writable ({unwritable(args.vtk)})")
+    if args.vtk:
+        from .results.vtk import check_folder
+
+        check_folder(args.vtk, "--vtk")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     from .membrane import Membrane

@@ -75,9 +75,15 @@ def check_target(path: str, suffix: str, flag: str) -> None:
     """A file name with ``suffix`` in a folder that exists and can be written (one-line errors)."""
     if not path.endswith(suffix):
         raise InputError(f"{flag} writes a {suffix} file, got {path!r}")
-    folder = os.path.dirname(os.path.abspath(path))
+    check_folder(os.path.dirname(os.path.abspath(path)), flag)
+
+
+def check_folder(folder: str, flag: str) -> None:
+    """An existing folder that takes new files, or a one-line error naming ``flag``."""
+    if os.path.exists(folder) and not os.path.isdir(folder):
+        raise InputError(f"{flag}: {folder!r} is a file: give a folder")
     if not os.path.isdir(folder):
-        raise InputError(f"{flag}: folder {folder!r} does not exist")
+        raise InputError(f"{flag}: folder {folder!r} does not exist (give an existing folder)")
     reason = unwritable(folder)
     if reason is not None:
         raise InputError(f"{flag}: folder {folder!r} is not writable ({reason})")
@@ -173,11 +179,7 @@ def write_path(branch: Any, folder: str, angles: int = ANGLES) -> str:
     limit point, and ParaView orders frames by time); each frame holds its load as the
     point field ``load``.
     """
-    if not os.path.isdir(folder):
-        raise InputError(f"--vtk: folder {folder!r} does not exist")
-    reason = unwritable(folder)
-    if reason is not None:
-        raise InputError(f"--vtk: folder {folder!r} is not writable ({reason})")
+    check_folder(folder, "--vtk")
     frames = []
     for k in range(len(branch.arrays["load"])):
         name = os.path.join(folder, f"point_{k:04d}.vtu")
