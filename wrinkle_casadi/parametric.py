@@ -52,6 +52,7 @@ from .solvers.continuation import (
 
 # ranges of the geometric parameters; a material parameter ranges from its declared minimum
 RANGES = {"delta": (1.0, np.inf), "M": (0.0, 2.0)}
+OPEN_ENDS = {"M": "so that the thickness stays positive"}  # ranges whose ends are not allowed, and why
 
 
 def case_parameters(case: Case) -> tuple[str, ...]:
@@ -89,17 +90,14 @@ def allowed(case: Case, parameter: str, value: float) -> bool:
 
 def check_target(case: Case, parameter: str, to: float, low: float, high: float, flag: str = "--to") -> None:
     """Raise :class:`InputError` if a target value lies outside ``[low, high]`` or makes the case invalid."""
-    if parameter == "M":  # the thickness law needs 0 < M < 2: the ends are not thicknesses
-        if not low < to < high:
-            raise InputError(f"{flag} for M must lie in ({low:g}, {high:g}) so that the thickness stays positive, "
-                             f"got {to:g}")
-    elif not low <= to <= high:
-        raise InputError(f"{flag} for {parameter} must lie in [{low:g}, {high:g}], got {to:g}")
-    else:
-        try:
-            case_at(case, parameter, to)
-        except InputError as exc:
-            raise InputError(f"{flag} for {parameter} is not allowed: {exc}") from None
+    reason = OPEN_ENDS.get(parameter)
+    if not (low < to < high if reason else low <= to <= high):
+        interval = f"({low:g}, {high:g}) {reason}" if reason else f"[{low:g}, {high:g}]"
+        raise InputError(f"{flag} for {parameter} must lie in {interval}, got {to:g}")
+    try:
+        case_at(case, parameter, to)
+    except InputError as exc:
+        raise InputError(f"{flag} for {parameter} is not allowed: {exc}") from None
 
 
 class ParametricSystem:
